@@ -1,0 +1,401 @@
+"""3-D scenes of the hexapod as self-contained meshcat HTML pages, without a server.
+
+meshcat's ``Visualizer()`` starts a zmq/web server listening on all interfaces.
+hexlab never starts it: a :class:`_Recorder` window collects the commands that
+``meshcat.Visualizer`` would send, and :func:`_page` packs them (msgpack, base64)
+into one HTML document that inlines meshcat's own ``main.min.js`` from the
+installed package, the way meshcat's server answers ``get_scene``. The page
+fetches nothing: it works offline, in an ``<iframe srcdoc>``, in Streamlit and
+in Jupyter.
+
+Scene layout (world frame: ``x`` right, ``y`` ahead, ``z`` up, ground ``z = 0``)::
+
+    /meshcat/hexlab               shifted so the scene's centre sits on the orbit target
+      ground                      grid lines every GRID_STEP_MM on z = 0
+      origin                      x/y/z triad at the world origin (red/green/blue)
+      body                        rigid body frame: centre of the pelvis points
+        disc, nose                the body disc and a marker at its front
+      legs/<FR|MR|RR|FL|ML|RL>/
+        pelvis, femur, tibia      one cylinder per link, each a rigid object
+                                  (green, red, blue as in the paper's Figure 2)
+        foot/support, foot/free   magenta sphere when the foot supports the robot
+                                  (paper Figure 3), grey when it does not
+
+The scene is drawn in metres (meshcat's camera clips at 10 mm .. 100 m and its
+controls are sized for metres); inputs are millimetres.
+
+Animations move the rigid objects (position + quaternion tracks, plus a scale
+track only if a link's length changes) instead of re-sending geometry, store the
+tracks as float32 arrays, and drop keys inside runs of constant value. Feet
+switch between the two spheres with boolean ``visible`` tracks.
+"""
+
+from __future__ import annotations
+
+import base64
+import functools
+import html as _html
+import os
+
+import numpy as np
+
+from hexlab.errors import InvalidInputError
+
+LEG_NAMES = ("FR", "MR", "RR", "FL", "ML", "RL")
+LINK_NAMES = ("pelvis", "femur", "tibia")
+LINK_COLORS = (0x22AA22, 0xDD2222, 0x2255DD)  # pelvis stick green, femur red, tibia blue
+LINK_RADIUS_MM = (5.0, 6.0, 4.5)
+JOINT_RADIUS_MM = 7.5
+SUPPORT_COLOR = 0xFF00FF  # magenta: a supporting foot
+FREE_COLOR = 0x555555
+FOOT_RADIUS_MM = 12.0
+BODY_COLOR = 0xB8B8B8
+BODY_THICKNESS_MM = 10.0
+GRID_STEP_MM = 50.0
+GRID_MARGIN_MM = 150.0
+#: walk_html keeps at most this many frames by default (every k-th increment).
+MAX_FRAMES = 1000
+
+_M = 1e-3  # metres per millimetre
+_ALLOWED_URLS = ("http://www.w3.org/1999/xhtml",)  # a DOM namespace in three.js, never fetched
+
+
+# ----------------------------------------------------------------------------- checks
+def check_array(name, value, shape, *, dtype=float):
+    """``value`` as an array of ``shape`` (``None`` = any size), else InvalidInputError.
+
+    Shared by the scene and figure builders; finite values are required for floats.
+    """
+    try:
+        arr = np.asarray(value, dtype=dtype)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name}: expected an array of shape {_fmt(shape)}, got {type(value).__name__} ({exc})") from None
+    if arr.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, arr.shape)):
+        raise InvalidInputError(f"{name}: expected shape {_fmt(shape)}, got {arr.shape}")
+    if arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name}: expected finite values, got NaN or inf")
+    return arr
+
+
+def _fmt(shape):
+    return "(" + ", ".join("N" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+
+
+# ----------------------------------------------------------------------------- kernel
+def _quat_y_to(d):
+    """Shortest rotation taking +y to unit vectors ``d (..., 3)``; quaternions ``(..., 4)`` as x, y, z, w."""
+    w = 1.0 + d[..., 1]
+    q = np.stack([d[..., 2], np.zeros_like(w), -d[..., 0], w], axis=-1)
+    flip = w < 1e-9  # d = -y: half turn about x
+    q[flip] = (1.0, 0.0, 0.0, 0.0)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def _quat_from_matrix(r):
+    """Rotation matrices ``(..., 3, 3)`` -> quaternions ``(..., 4)`` (x, y, z, w), Shepperd's method."""
+    r = r.reshape(-1, 3, 3)
+    diag = np.stack([r[:, 0, 0], r[:, 1, 1], r[:, 2, 2], np.trace(r, axis1=1, axis2=2)], axis=1)
+    k = diag.argmax(axis=1)
+    q = np.empty((len(r), 4))
+    for case in range(4):
+        m = r[k == case]
+        if case == 3:
+            s = 2.0 * np.sqrt(1.0 + diag[k == case, 3])
+            q[k == case] = np.stack([(m[:, 2, 1] - m[:, 1, 2]) / s, (m[:, 0, 2] - m[:, 2, 0]) / s, (m[:, 1, 0] - m[:, 0, 1]) / s, s / 4], 1)
+            continue
+        i, j, l = case, (case + 1) % 3, (case + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + m[:, i, i] - m[:, j, j] - m[:, l, l])
+        out = np.empty((len(m), 4))
+        out[:, i], out[:, 3] = s / 4, (m[:, l, j] - m[:, j, l]) / s
+        out[:, j], out[:, l] = (m[:, j, i] + m[:, i, j]) / s, (m[:, l, i] + m[:, i, l]) / s
+        q[k == case] = out
+    return q
+
+
+def _matrix_from_quat(q):
+    """Quaternions ``(..., 4)`` (x, y, z, w) -> rotation matrices ``(..., 3, 3)``."""
+    x, y, z, w = np.moveaxis(q, -1, 0)
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def rigid_frames(points_t):
+    """Poses of the scene's rigid objects, batched over frames.
+
+    Args:
+        points_t: ``(T, 6, 4, 3)`` mm, pelvis/hip/knee/foot of each leg.
+
+    Returns:
+        dict of arrays in metres: ``body_pos (T, 3)``, ``body_quat (T, 4)`` (x, y, z, w;
+        body frame: x right, y towards the front legs, z the disc's upward normal),
+        ``body_radius`` (float, frame 0), ``link_pos (T, 6, 3, 3)`` link midpoints,
+        ``link_quat (T, 6, 3, 4)`` (+y along the link), ``link_len (T, 6, 3)``,
+        ``foot_pos (T, 6, 3)``.
+    """
+    p = points_t * _M
+    pelvis = p[:, :, 0]
+    centre = pelvis.mean(axis=1)
+    rim = pelvis - centre[:, None]
+    normal = np.linalg.svd(rim)[2][:, 2]  # least-squares normal of the six pelvis points
+    normal *= np.where(normal[:, 2] < 0, -1.0, 1.0)[:, None]
+    ahead = (rim[:, 0] + rim[:, 3]) / 2  # towards the two front pelvis points
+    ahead -= np.sum(ahead * normal, axis=1, keepdims=True) * normal
+    ahead /= np.maximum(np.linalg.norm(ahead, axis=1, keepdims=True), 1e-12)
+    right = np.cross(ahead, normal)
+    body_rot = np.stack([right, ahead, normal], axis=-1)
+
+    start, end = p[:, :, :3], p[:, :, 1:]
+    vec = end - start
+    length = np.linalg.norm(vec, axis=-1)
+    unit = np.where(length[..., None] > 1e-12, vec / np.maximum(length, 1e-12)[..., None], (0.0, 1.0, 0.0))
+    return {
+        "body_pos": centre, "body_quat": _quat_from_matrix(body_rot),
+        "body_radius": float(np.linalg.norm(rim[0], axis=1).mean()),
+        "link_pos": (start + end) / 2, "link_quat": _quat_y_to(unit), "link_len": length,
+        "foot_pos": p[:, :, 3],
+    }
+
+
+# ----------------------------------------------------------------------------- meshcat
+@functools.lru_cache(maxsize=1)
+def _meshcat_js() -> str:
+    import meshcat
+
+    with open(os.path.join(meshcat.viewer_assets_path(), "dist", "main.min.js"), encoding="utf-8") as f:
+        return f.read()
+
+
+class _Recorder:
+    """A meshcat window that keeps the lowered commands instead of sending them to a server."""
+
+    def __init__(self):
+        self.commands = []
+
+    def send(self, command):
+        self.commands.append(command.lower())
+
+
+def _matrix(pos, quat=None):
+    m = np.eye(4)
+    if quat is not None:
+        m[:3, :3] = _matrix_from_quat(np.asarray(quat))
+    m[:3, 3] = pos
+    return m
+
+
+def _build(vis, frames, support, animated):
+    """Send the objects of one scene (frame 0 of ``frames``) to ``vis``; returns the hexlab view."""
+    import meshcat.geometry as g
+
+    lo = frames["foot_pos"][..., :2].min(axis=(0, 1)) / _M - GRID_MARGIN_MM
+    hi = frames["foot_pos"][..., :2].max(axis=(0, 1)) / _M + GRID_MARGIN_MM
+    lo, hi = np.floor(lo / GRID_STEP_MM) * GRID_STEP_MM, np.ceil(hi / GRID_STEP_MM) * GRID_STEP_MM
+    centre = (lo + hi) / 2 * _M
+    root = vis["hexlab"]
+    root.set_transform(_matrix([-centre[0], -centre[1], 0.0]))
+
+    xs, ys = np.arange(lo[0], hi[0] + 1e-6, GRID_STEP_MM) * _M, np.arange(lo[1], hi[1] + 1e-6, GRID_STEP_MM) * _M
+    seg = [((x, lo[1] * _M), (x, hi[1] * _M)) for x in xs] + [((lo[0] * _M, y), (hi[0] * _M, y)) for y in ys]
+    pts = np.array([(a[0], a[1], 0.0, b[0], b[1], 0.0) for a, b in seg], dtype=np.float32).reshape(-1, 3).T
+    root["ground"].set_object(g.LineSegments(g.PointsGeometry(pts), g.LineBasicMaterial(color=0x999999)))
+    root["origin"].set_object(g.triad(0.1))
+    vis["/Grid"].set_property("visible", False)
+    vis["/Axes"].set_property("visible", False)
+
+    radius = frames["body_radius"]
+    body = root["body"]
+    body["disc"].set_object(g.Cylinder(BODY_THICKNESS_MM * _M, radius), g.MeshLambertMaterial(color=BODY_COLOR))
+    body["disc"].set_transform(np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]]))
+    body["nose"].set_object(g.Box([0.03, 0.03, 0.012]), g.MeshLambertMaterial(color=0x222222))
+    body["nose"].set_transform(_matrix([0.0, 0.75 * radius, BODY_THICKNESS_MM * _M / 2]))
+    body.set_transform(_matrix(frames["body_pos"][0], frames["body_quat"][0]))
+
+    for i, leg in enumerate(LEG_NAMES):
+        for j, link in enumerate(LINK_NAMES):
+            node = root["legs"][leg][link]
+            length = max(float(frames["link_len"][0, i, j]), 1e-4)
+            node.set_object(g.Cylinder(length, LINK_RADIUS_MM[j] * _M), g.MeshLambertMaterial(color=LINK_COLORS[j]))
+            node["joint"].set_object(g.Sphere(JOINT_RADIUS_MM * _M), g.MeshLambertMaterial(color=0x333333))
+            node["joint"].set_transform(_matrix([0.0, -length / 2, 0.0]))
+            node.set_transform(_matrix(frames["link_pos"][0, i, j], frames["link_quat"][0, i, j]))
+        foot = root["legs"][leg]["foot"]
+        foot.set_transform(_matrix(frames["foot_pos"][0, i]))
+        states = (True, False) if animated else (bool(support[0, i]),)
+        for state in states:
+            sphere = foot["support" if state else "free"]
+            sphere.set_object(g.Sphere(FOOT_RADIUS_MM * _M), g.MeshLambertMaterial(color=SUPPORT_COLOR if state else FREE_COLOR))
+            if animated:  # as at frame 0 until the animation takes over
+                sphere.set_property("visible", bool(support[0, i]) == state)
+    return root
+
+
+def _set_camera(vis, frames):
+    """Behind-right and above the robot, far enough to see the whole scene."""
+    xy = frames["foot_pos"][..., :2].reshape(-1, 2)
+    extent = float(np.linalg.norm(xy.max(axis=0) - xy.min(axis=0))) / 2
+    direction = np.array([0.55, -1.0, 0.8]) / np.linalg.norm([0.55, -1.0, 0.8])
+    eye = direction * max(0.7, 1.3 * extent)
+    # /Cameras/default/rotated is turned +90 deg about x: world (x, y, z) is (x, z, -y) there.
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [eye[0], eye[2], -eye[1]])
+
+
+def _page(commands, height_px):
+    import umsgpack
+
+    payload = ",\n".join('"' + base64.b64encode(umsgpack.packb(c)).decode("ascii") + '"' for c in commands)
+    return f"""<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>hexlab scene</title>
+<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100%; height: {int(height_px)}px; overflow: hidden; }}</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<script>
+{_meshcat_js()}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var hexlabCommands = [
+{payload}
+];
+// Decoded synchronously, in order (meshcat's server uses fetch() of data: URLs, which is asynchronous).
+hexlabCommands.forEach(function (b64) {{
+  var s = atob(b64), bytes = new Uint8Array(s.length);
+  for (var i = 0; i < s.length; i++) bytes[i] = s.charCodeAt(i);
+  viewer.handle_command_bytearray(bytes);
+}});
+</script>
+</body>
+</html>
+"""
+
+
+def _points(name, value, batched):
+    shape = (None, 6, 4, 3) if batched else (6, 4, 3)
+    return check_array(name, value, shape)
+
+
+def _support(name, value, shape):
+    arr = np.asarray(value)
+    if arr.dtype != bool and not (arr.dtype.kind in "iu" and np.isin(arr, (0, 1)).all()):
+        raise InvalidInputError(f"{name}: expected booleans (or 0/1), got dtype {arr.dtype}")
+    return check_array(name, arr, shape, dtype=bool)
+
+
+# ----------------------------------------------------------------------------- public
+def pose_html(points, support, *, height_px=480) -> str:
+    """One pose as a self-contained interactive 3-D page.
+
+    Args:
+        points: ``(6, 4, 3)`` mm, pelvis/hip/knee/foot of legs FR, MR, RR, FL, ML, RL.
+        support: ``(6,)`` bool, True for the feet supporting the robot (drawn magenta).
+        height_px: height of the viewer pane in CSS pixels.
+
+    Returns:
+        A complete HTML document (meshcat's viewer inlined; no external URL).
+    """
+    points = _points("points", points, batched=False)
+    support = _support("support", support, (6,))
+    return _scene_html(points[None], support[None], None, height_px)
+
+
+def walk_html(points_t, support_t, *, fps=30, height_px=480, max_frames=MAX_FRAMES) -> str:
+    """A trajectory as a self-contained 3-D page that plays in a loop, offline.
+
+    Args:
+        points_t: ``(T, 6, 4, 3)`` mm, one pose per increment.
+        support_t: ``(T, 6)`` bool, supporting feet per increment.
+        fps: increments shown per second.
+        height_px: height of the viewer pane in CSS pixels.
+        max_frames: if ``T`` exceeds it, only every ``ceil(T / max_frames)``-th increment
+            (and the last) is keyed; playback keeps its speed of ``fps`` increments per
+            second, and the scene interpolates between kept keys.
+
+    Returns:
+        A complete HTML document; meshcat's Animations panel has play/pause and a scrubber.
+    """
+    points_t = _points("points_t", points_t, batched=True)
+    support_t = _support("support_t", support_t, (points_t.shape[0], 6))
+    if points_t.shape[0] < 1:
+        raise InvalidInputError("points_t: expected at least one frame, got T = 0")
+    if not (np.isfinite(fps) and fps > 0):
+        raise InvalidInputError(f"fps: expected a positive number, got {fps!r}")
+    step = -(-points_t.shape[0] // max(int(max_frames), 2))
+    keep = np.unique(np.r_[np.arange(0, points_t.shape[0], step), points_t.shape[0] - 1])
+    return _scene_html(points_t[keep], support_t[keep], (keep, float(fps)), height_px)
+
+
+def _scene_html(points_t, support_t, timing, height_px):
+    import meshcat
+
+    recorder = _Recorder()
+    vis = meshcat.Visualizer(window=recorder)
+    frames = rigid_frames(points_t)
+    root = _build(vis, frames, support_t, animated=timing is not None)
+    _set_camera(vis, frames)
+    if timing is not None:
+        vis.set_animation(_animation(root, frames, support_t, *timing), play=True, repetitions=float("inf"))
+    return _page(recorder.commands, height_px)
+
+
+def _animation(root, frames, support_t, keys, fps):
+    import umsgpack
+    from meshcat.animation import Animation, AnimationClip, AnimationTrack
+
+    def f32(a):  # msgpack ext 0x17: meshcat's viewer decodes it to a Float32Array
+        return umsgpack.Ext(0x17, np.ascontiguousarray(a, dtype="<f4").tobytes())
+
+    class ArrayTrack(AnimationTrack):
+        """A track lowered as three.js ``times``/``values`` float32 arrays instead of a list of keys."""
+
+        def lower(self):
+            values = np.asarray(self.values)
+            out = [bool(v) for v in values] if self.jstype == "bool" else f32(values.ravel())
+            return {"name": "." + self.name, "type": self.jstype, "times": f32(self.frames), "values": out}
+
+    def track(name, jstype, values):
+        values = np.asarray(values)
+        if jstype == "bool":
+            mask = np.r_[True, values[1:] != values[:-1]]  # discrete: keep the changes
+        else:
+            v = values.astype(np.float32).reshape(len(values), -1)
+            same = np.all(v[1:] == v[:-1], axis=1)
+            mask = np.r_[True, ~(same[1:] & same[:-1]), True] if len(v) > 1 else np.array([True])
+        return ArrayTrack(name, jstype, keys[mask], values[mask])
+
+    anim = Animation(default_framerate=fps)
+
+    def clip(node, tracks):
+        anim.clips[node.path] = AnimationClip(tracks={t.name: t for t in tracks}, fps=fps)
+
+    clip(root["body"], [track("position", "vector3", frames["body_pos"]), track("quaternion", "quaternion", frames["body_quat"])])
+    for i, leg in enumerate(LEG_NAMES):
+        for j, link in enumerate(LINK_NAMES):
+            tracks = [track("position", "vector3", frames["link_pos"][:, i, j]),
+                      track("quaternion", "quaternion", frames["link_quat"][:, i, j])]
+            length = frames["link_len"][:, i, j]
+            scale = length / max(float(length[0]), 1e-4)
+            if np.ptp(scale) > 1e-6:
+                tracks.append(track("scale", "vector3", np.stack([np.ones_like(scale), scale, np.ones_like(scale)], 1)))
+            clip(root["legs"][leg][link], tracks)
+        foot = root["legs"][leg]["foot"]
+        clip(foot, [track("position", "vector3", frames["foot_pos"][:, i])])
+        clip(foot["support"], [track("visible", "bool", support_t[:, i])])
+        clip(foot["free"], [track("visible", "bool", ~support_t[:, i])])
+    return anim
+
+
+def iframe_html(html, *, height_px=480) -> str:
+    """``html`` wrapped in an ``<iframe srcdoc=...>`` element (for notebooks and HTML reports)."""
+    return (f'<iframe srcdoc="{_html.escape(html, quote=True)}" '
+            f'style="width: 100%; height: {int(height_px) + 4}px; border: none"></iframe>')
+
+
+def display_html(html, *, height_px=480):
+    """``html`` as an ``IPython.display.HTML`` object; make it the last value of a Jupyter cell."""
+    from IPython.display import HTML
+
+    return HTML(iframe_html(html, height_px=height_px))
