@@ -1,3 +1,50 @@
-"""hexlab: evolve and explore hexapod walking gaits (Currie, Beckerleg & Collins 2010)."""
+"""hexlab: evolve and explore hexapod walking gaits.
+
+A faithful, fast implementation of the static and dynamic model and the genetic
+algorithm of Currie, Beckerleg & Collins (2010), *Software evolution of a
+hexapod robot walking gait*. Units: millimetres and degrees. See docs/model.md.
+
+>>> import hexlab
+>>> robot = hexlab.default_robot()
+>>> sim = hexlab.simulate(robot, hexlab.load_preset("tripod"), cycles=2)
+>>> round(float(sim.summary.rho_mm[0]))
+79
+"""
+
+from hexlab.errors import GaitFileError, HexlabError, InvalidInputError, RobotFileError, RunRecordError
+from hexlab.gait import Gait, load_gait, load_preset, parse_gait, preset_names, save_gait
+from hexlab.kinematics import leg_points
+from hexlab.motion import Simulation, Trajectory, evaluate_gaits, simulate
+from hexlab.robot import JOINT_NAMES, LEG_NAMES, Robot, default_robot, load_robot
+from hexlab.static import StaticPose, static_pose
+from hexlab.summary import CycleSummary, extrapolate_path
 
 __version__ = "0.1.0"
+
+__all__ = [
+    "CycleSummary",
+    "Gait",
+    "GaitFileError",
+    "HexlabError",
+    "InvalidInputError",
+    "JOINT_NAMES",
+    "LEG_NAMES",
+    "Robot",
+    "RobotFileError",
+    "RunRecordError",
+    "Simulation",
+    "StaticPose",
+    "Trajectory",
+    "default_robot",
+    "evaluate_gaits",
+    "extrapolate_path",
+    "leg_points",
+    "load_gait",
+    "load_preset",
+    "load_robot",
+    "parse_gait",
+    "preset_names",
+    "save_gait",
+    "simulate",
+    "static_pose",
+]

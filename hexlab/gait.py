@@ -1,0 +1,289 @@
+"""Gait look-up tables (the GA's chromosome) and their CSV/JSON files.
+
+A gait is an ``(18, 9)`` table of integer servo states: rows are servos in
+leg-major order (FR pelvis, FR hip, FR knee, MR pelvis, ..., RL knee), columns
+the 9 static positions of one cycle. With the default robot a state ``s`` is the
+angle ``4.5 deg * (s - 10)``, so every entry and every servo increment lies on
+the 4.5 deg grid. One cycle runs positions 1..9 and back to 1.
+
+Files a person can read and edit:
+
+* CSV: 18 rows of 9 integers; an optional header row (``servo,p1..p9``) and an
+  optional first column of row labels (``FR_pelvis``...); ``#`` comments allowed.
+* JSON: ``{"format": "hexlab-gait", "version": 1, "name": ..., "states": [[...9], x18]}``.
+
+Loading validates the whole table before returning: a bad file raises
+:class:`~hexlab.errors.GaitFileError` naming what is wrong, never a half-parsed gait.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hexlab.errors import GaitFileError, InvalidInputError
+from hexlab.fileio import atomic_write_text
+from hexlab.robot import JOINT_NAMES, LEG_NAMES, MIRROR_LEG, data_dir
+
+N_SERVOS = 18
+N_POSITIONS = 9
+N_STATES = 20
+ZERO_STATE = 10
+SERVO_NAMES: tuple[str, ...] = tuple(f"{leg}_{joint}" for leg in LEG_NAMES for joint in JOINT_NAMES)
+_FORMAT = "hexlab-gait"
+_MAX_BYTES = 1_000_000
+
+
+def check_states(states, *, name: str = "states", n_states: int = N_STATES) -> np.ndarray:
+    """Validate a LUT or a batch of LUTs; return them as an int64 array.
+
+    Args:
+        states: ``(18, 9)`` or ``(B, 18, 9)`` integers in ``0..n_states-1``.
+
+    Raises:
+        InvalidInputError: wrong shape, non-integer or out-of-range entries.
+    """
+    arr = np.asarray(states)
+    if arr.shape[-2:] != (N_SERVOS, N_POSITIONS) or arr.ndim not in (2, 3):
+        raise InvalidInputError(f"{name} must have shape (18, 9) or (B, 18, 9), got {arr.shape}")
+    if arr.dtype.kind == "f":
+        if not np.all(np.isfinite(arr)) or not np.all(arr == np.round(arr)):
+            raise InvalidInputError(f"{name} must hold integers, got non-integer values")
+    elif arr.dtype.kind not in "iu":
+        raise InvalidInputError(f"{name} must hold integers, got dtype {arr.dtype}")
+    arr = arr.astype(np.int64)
+    if arr.size and (arr.min() < 0 or arr.max() >= n_states):
+        bad = arr[(arr < 0) | (arr >= n_states)].flat[0]
+        raise InvalidInputError(f"{name} must be states in 0..{n_states - 1}, got {bad}")
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Gait:
+    """One gait LUT.
+
+    Attributes:
+        states: ``(18, 9)`` int64 servo states (read-only array).
+        name: a label shown in plots and files.
+    """
+
+    states: np.ndarray
+    name: str = field(default="")
+
+    def __post_init__(self) -> None:
+        arr = check_states(self.states)
+        if arr.ndim != 2:
+            raise InvalidInputError(f"Gait.states must have shape (18, 9), got {arr.shape}")
+        arr = arr.copy()
+        arr.setflags(write=False)
+        object.__setattr__(self, "states", arr)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Gait) and np.array_equal(self.states, other.states)
+
+    def __hash__(self) -> int:
+        return hash(self.states.tobytes())
+
+    def angles_deg(self, step_deg: float = 4.5, zero_state: int = ZERO_STATE) -> np.ndarray:
+        """``(18, 9)`` servo angles in degrees."""
+        return step_deg * (self.states - zero_state).astype(np.float64)
+
+    def mirrored(self) -> "Gait":
+        """The gait mirrored across the forward axis: left and right legs swap, pelvis angles negate.
+
+        Raises:
+            InvalidInputError: a pelvis state has no mirror image on the state grid
+                (state 0 would need state 20).
+        """
+        legs = self.states.reshape(6, 3, N_POSITIONS)[list(MIRROR_LEG)].copy()
+        legs[:, 0, :] = 2 * ZERO_STATE - legs[:, 0, :]
+        if legs.min() < 0 or legs.max() >= N_STATES:
+            raise InvalidInputError("gait cannot be mirrored: a pelvis state 0 has no mirror (20)")
+        return Gait(legs.reshape(N_SERVOS, N_POSITIONS), name=f"{self.name} (mirrored)".strip())
+
+    @classmethod
+    def standing(cls) -> "Gait":
+        """All servos at 0 deg in every position (the paper's Figure 1 pose)."""
+        return cls(np.full((N_SERVOS, N_POSITIONS), ZERO_STATE), name="stand")
+
+    @classmethod
+    def random(cls, rng: np.random.Generator, name: str = "random") -> "Gait":
+        """A uniformly random LUT drawn from ``rng``."""
+        return cls(rng.integers(0, N_STATES, size=(N_SERVOS, N_POSITIONS)), name=name)
+
+
+# ---------------------------------------------------------------------------- files
+
+
+def gait_to_csv(gait: Gait) -> str:
+    out = io.StringIO()
+    out.write(f"# hexlab gait {gait.name}\n" if gait.name else "# hexlab gait\n")
+    out.write("# state s = 4.5 deg * (s - 10); rows leg-major, columns static positions 1..9\n")
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(["servo", *[f"p{i}" for i in range(1, N_POSITIONS + 1)]])
+    for label, row in zip(SERVO_NAMES, gait.states.tolist()):
+        writer.writerow([label, *row])
+    return out.getvalue()
+
+
+def gait_to_json(gait: Gait) -> str:
+    doc = {"format": _FORMAT, "version": 1, "name": gait.name, "servos": list(SERVO_NAMES)}
+    rows = ",\n    ".join(json.dumps(r) for r in gait.states.tolist())
+    head = json.dumps(doc, indent=2)[:-2]
+    return f'{head},\n  "states": [\n    {rows}\n  ]\n}}\n'
+
+
+def save_gait(gait: Gait, path: str | Path) -> Path:
+    """Write ``gait`` to ``path`` (``.csv`` or ``.json``) atomically."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        return atomic_write_text(path, gait_to_csv(gait))
+    if suffix == ".json":
+        return atomic_write_text(path, gait_to_json(gait))
+    raise InvalidInputError(f"gait file must end in .csv or .json, got {path.name!r}")
+
+
+def _parse_cell(text: str, where: str) -> int:
+    cell = text.strip()
+    try:
+        value = float(cell)
+    except ValueError:
+        raise GaitFileError(f"{where}: {cell!r} is not an integer state") from None
+    if not math.isfinite(value):
+        raise GaitFileError(f"{where}: {cell!r} is not a finite number")
+    if value != int(value):
+        raise GaitFileError(f"{where}: {cell!r} is not an integer state")
+    return int(value)
+
+
+def gait_from_csv(text: str, *, name: str = "", source: str = "gait") -> Gait:
+    rows = [r for r in csv.reader(io.StringIO(text)) if r and not r[0].lstrip().startswith("#")]
+    rows = [r for r in rows if any(c.strip() for c in r)]
+    if not rows:
+        raise GaitFileError(f"{source}: empty gait file (expected 18 rows of 9 states)")
+    if not _is_number(rows[0][-1]):
+        rows = rows[1:]  # header
+    if len(rows) != N_SERVOS:
+        raise GaitFileError(f"{source}: expected 18 rows (servos), got {len(rows)}")
+    table = []
+    for i, row in enumerate(rows):
+        cells = [c for c in row]
+        if len(cells) == N_POSITIONS + 1 and not _is_number(cells[0]):
+            cells = cells[1:]  # row label
+        if len(cells) != N_POSITIONS:
+            raise GaitFileError(f"{source}: row {i + 1} ({SERVO_NAMES[i]}) has {len(cells)} values, expected 9")
+        table.append([_parse_cell(c, f"{source}: row {i + 1} ({SERVO_NAMES[i]}), column p{j + 1}") for j, c in enumerate(cells)])
+    return _checked(np.array(table), name, source)
+
+
+def _is_number(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
+
+
+def gait_from_json(text: str, *, name: str = "", source: str = "gait") -> Gait:
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise GaitFileError(f"{source}: not valid JSON: {err}") from None
+    if not isinstance(doc, dict):
+        raise GaitFileError(f"{source}: expected a JSON object with a 'states' key, got {type(doc).__name__}")
+    if doc.get("format", _FORMAT) != _FORMAT:
+        raise GaitFileError(f"{source}: 'format' must be {_FORMAT!r}, got {doc.get('format')!r}")
+    unknown = sorted(set(doc) - {"format", "version", "name", "servos", "states"})
+    if unknown:
+        raise GaitFileError(f"{source}: unknown key {unknown[0]!r}; expected format, version, name, servos, states")
+    if "states" not in doc:
+        raise GaitFileError(f"{source}: missing key 'states' (18 lists of 9 states)")
+    rows = doc["states"]
+    if not isinstance(rows, list) or len(rows) != N_SERVOS:
+        got = len(rows) if isinstance(rows, list) else type(rows).__name__
+        raise GaitFileError(f"{source}: 'states' must be 18 lists (servos), got {got}")
+    for i, row in enumerate(rows):
+        if not isinstance(row, list) or len(row) != N_POSITIONS:
+            got = len(row) if isinstance(row, list) else type(row).__name__
+            raise GaitFileError(f"{source}: states row {i + 1} ({SERVO_NAMES[i]}) must list 9 states, got {got}")
+        for j, v in enumerate(row):
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise GaitFileError(f"{source}: states row {i + 1} ({SERVO_NAMES[i]}), column p{j + 1}: {v!r} is not an integer state")
+    label = doc.get("name", name)
+    if not isinstance(label, str):
+        raise GaitFileError(f"{source}: 'name' must be a string, got {label!r}")
+    return _checked(np.array(rows, dtype=np.int64), label or name, source)
+
+
+def _checked(table: np.ndarray, name: str, source: str) -> Gait:
+    bad = np.argwhere((table < 0) | (table >= N_STATES))
+    if bad.size:
+        i, j = bad[0]
+        raise GaitFileError(
+            f"{source}: row {i + 1} ({SERVO_NAMES[i]}), column p{j + 1}: state {table[i, j]} is outside 0..{N_STATES - 1}"
+        )
+    return Gait(table, name=name)
+
+
+def parse_gait(data: bytes | str, *, fmt: str, name: str = "", source: str = "gait") -> Gait:
+    """Parse gait file contents (``fmt`` is ``"csv"`` or ``"json"``), e.g. from an upload."""
+    if isinstance(data, bytes):
+        if len(data) > _MAX_BYTES:
+            raise GaitFileError(f"{source}: file too large ({len(data)} bytes) for a gait")
+        if b"\x00" in data:
+            raise GaitFileError(f"{source}: binary file, expected a text CSV or JSON gait")
+        try:
+            data = data.decode("utf-8-sig")
+        except UnicodeDecodeError:
+            raise GaitFileError(f"{source}: not UTF-8 text, expected a CSV or JSON gait") from None
+    if not data.strip():
+        raise GaitFileError(f"{source}: empty gait file")
+    fmt = fmt.lower().lstrip(".")
+    if fmt == "csv":
+        return gait_from_csv(data, name=name, source=source)
+    if fmt == "json":
+        return gait_from_json(data, name=name, source=source)
+    raise GaitFileError(f"{source}: unknown gait format {fmt!r}; expected csv or json")
+
+
+def load_gait(path: str | Path) -> Gait:
+    """Load a ``.csv`` or ``.json`` gait file, validated whole.
+
+    Raises:
+        GaitFileError: missing, unreadable, empty, binary, wrong shape, non-integer,
+            out-of-range or wrong JSON schema; the message names the row and column.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower().lstrip(".")
+    if suffix not in ("csv", "json"):
+        raise GaitFileError(f"gait file must end in .csv or .json, got {path.name!r}")
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise GaitFileError(f"gait file not found: {path}") from None
+    except OSError as err:
+        raise GaitFileError(f"cannot read gait file {path}: {err.strerror or err}") from None
+    return parse_gait(data, fmt=suffix, name=path.stem, source=str(path))
+
+
+# ---------------------------------------------------------------------------- presets
+
+
+def preset_names() -> list[str]:
+    """Names of the preset gaits shipped in ``data/gaits/``."""
+    return sorted(p.stem for p in (data_dir() / "gaits").glob("*.csv"))
+
+
+def load_preset(name: str) -> Gait:
+    """A preset gait by name (``tripod``, ``ripple``, ``wave``, ``stand``)."""
+    names = preset_names()
+    if name not in names:
+        raise InvalidInputError(f"unknown preset gait {name!r}; choose one of {', '.join(names)}")
+    return load_gait(data_dir() / "gaits" / f"{name}.csv")

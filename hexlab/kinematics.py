@@ -1,0 +1,98 @@
+"""Forward kinematics in the body frame (paper eqs. 1-2 and their knee/foot analogues).
+
+The body frame has its origin at the body centre (the centre of mass, paper
+assumption 2) in the plane of the pelvis servos; ``x`` right, ``y`` straight
+ahead, ``z`` up; millimetres. For leg ``i`` with polar mounting angle
+``delta_i`` (from ``+x``) and servo angles ``(gamma, h, k)``::
+
+    pelvis = R (cos d, sin d, 0)                                   eq. 1
+    a      = d + pelvis0 + gamma                                   eq. 2: the pelvis angle adds to delta
+    hip    = pelvis + coxa  (cos a, sin a, 0)                      eq. 2
+    e1     = hip0 + h                                              femur elevation
+    knee   = hip    + femur (cos e1 cos a, cos e1 sin a, sin e1)
+    e2     = e1 + knee0 + k                                        tibia elevation
+    foot   = knee   + tibia (cos e2 cos a, cos e2 sin a, sin e2)
+
+This is the "body sitting on the ground" stage of §2.1: feet may be at any
+height; :mod:`hexlab.static` then finds the support plane.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from hexlab.errors import InvalidInputError
+
+#: Points per leg, in order.
+POINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee", "foot")
+
+
+@njit(cache=True)
+def leg_points_kernel(angles_rad, geom, out):
+    """Fill ``out (6, 4, 3)`` with body-frame points for ``angles_rad (18,)``; ``geom`` see Robot.kernel_params."""
+    radius, coxa, femur, tibia = geom[0], geom[1], geom[2], geom[3]
+    pelvis0, hip0, knee0 = geom[4], geom[5], geom[6]
+    for leg in range(6):
+        d = geom[7 + leg]
+        a = d + pelvis0 + angles_rad[3 * leg]
+        e1 = hip0 + angles_rad[3 * leg + 1]
+        e2 = e1 + knee0 + angles_rad[3 * leg + 2]
+        ca, sa = math.cos(a), math.sin(a)
+        c1, s1 = math.cos(e1), math.sin(e1)
+        c2, s2 = math.cos(e2), math.sin(e2)
+        px, py = radius * math.cos(d), radius * math.sin(d)
+        hx, hy = px + coxa * ca, py + coxa * sa
+        kx, ky, kz = hx + femur * c1 * ca, hy + femur * c1 * sa, femur * s1
+        out[leg, 0, 0], out[leg, 0, 1], out[leg, 0, 2] = px, py, 0.0
+        out[leg, 1, 0], out[leg, 1, 1], out[leg, 1, 2] = hx, hy, 0.0
+        out[leg, 2, 0], out[leg, 2, 1], out[leg, 2, 2] = kx, ky, kz
+        out[leg, 3, 0] = kx + tibia * c2 * ca
+        out[leg, 3, 1] = ky + tibia * c2 * sa
+        out[leg, 3, 2] = kz + tibia * s2
+
+
+@njit(cache=True, parallel=True)
+def _leg_points_batch(angles_rad, geom, out):
+    for b in prange(angles_rad.shape[0]):
+        leg_points_kernel(angles_rad[b], geom, out[b])
+
+
+def as_angle_batch(angles, name: str = "angles") -> tuple[np.ndarray, tuple[int, ...]]:
+    """Validate servo angles; return ``(B, 18)`` radians and the caller's batch shape.
+
+    Accepts ``(..., 6, 3)`` or ``(..., 18)`` degrees, finite.
+    """
+    arr = np.asarray(angles, dtype=np.float64)
+    if arr.ndim >= 2 and arr.shape[-2:] == (6, 3):
+        batch = arr.shape[:-2]
+    elif arr.ndim >= 1 and arr.shape[-1] == 18:
+        batch = arr.shape[:-1]
+    else:
+        raise InvalidInputError(f"{name} must have shape (..., 6, 3) or (..., 18) in degrees, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} must be finite, got NaN or infinity")
+    return np.ascontiguousarray(np.deg2rad(arr).reshape(-1, 18)), batch
+
+
+def leg_points(robot, angles) -> np.ndarray:
+    """Body-frame coordinates of every leg point.
+
+    Args:
+        robot: a :class:`hexlab.Robot`.
+        angles: servo angles in degrees, ``(..., 6, 3)`` (leg, joint) or ``(..., 18)``.
+
+    Returns:
+        ``(..., 6, 4, 3)`` mm: leg, point (pelvis, hip, knee, foot), xyz.
+
+    >>> import hexlab
+    >>> p = leg_points(hexlab.default_robot(), [0.0] * 18)
+    >>> round(float(p[1, 3, 0]), 1), round(float(p[1, 3, 2]), 1)   # MR foot: x, z
+    (307.0, -59.4)
+    """
+    rad, batch = as_angle_batch(angles)
+    out = np.empty((rad.shape[0], 6, 4, 3))
+    _leg_points_batch(rad, robot.kernel_params, out)
+    return out.reshape(*batch, 6, 4, 3)

@@ -1,0 +1,386 @@
+"""The dynamic model (paper §2.2): servo increments, body movement, heading and height.
+
+A walk starts standing in the neutral pose (step 1: every servo at 0 deg), facing
+``+y`` at the world origin. The *lead-in* moves the servos from neutral to LUT
+position 1; then each cycle runs positions 1, 2, ..., 9 and back to 1.
+
+Increment routine: from one static position to the next every servo moves one
+state (4.5 deg) per increment towards its target until all have arrived, so a
+transition takes ``max |target - current|`` increments (0 if the positions are
+equal). Every increment is a static pose (:mod:`hexlab.static`).
+
+Per increment, between consecutive poses ``k`` and ``k + 1`` (ground frames):
+
+* ``C`` = feet supporting in both poses. If fewer than two feet of ``C`` moved
+  (assumption 3), the feet slip and the body does not move.
+* Heading (eqs. 13-15): each foot of ``C`` gives ``dtheta_i = atan2(f_k) -
+  atan2(f_{k+1})`` about the centre, wrapped to (-pi, pi]; the body turns by the
+  mean over ``C`` (step 5).
+* Lateral movement (step 3): the body moves so that the feet of ``C`` stay where
+  they were on the ground, on average: ``dp = mean_i [Rot(psi) f_k,i -
+  Rot(psi + dpsi) f_{k+1},i]``. With no turn this is minus the *mean* of the
+  feet's displacement vectors in the body -- the paper's "added" vectors read
+  as a mean, since a sum would move the body three times as far as its feet
+  when three feet push (docs/model.md).
+* Height: eq. 12 of pose ``k + 1``; world points: ``Rot(psi) local + (x, y, 0)``
+  (step 6, "fed back").
+
+The per-cycle summary (:class:`hexlab.summary.CycleSummary`) measures the first
+cycle after the lead-in in the frame of its start; the lead-in is a one-off and
+is left out, so that repeating the cycle repeats exactly the same motion (eq. 16).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from hexlab.errors import InvalidInputError
+from hexlab.gait import Gait, check_states
+from hexlab.kinematics import leg_points_kernel
+from hexlab.static import _TRIANGLES, solve_support_kernel
+from hexlab.summary import CycleSummary
+
+#: A supporting foot that moved less than this between increments did not move (mm).
+MOVE_TOL_MM = 1e-6
+_N_REC = 8  # recorded scalars: x, y, psi, height, nx, ny, nz, stable
+
+
+@njit(cache=True)
+def _wrap(a):
+    """Wrap an angle (rad) to (-pi, pi]."""
+    return a - 2.0 * math.pi * math.ceil((a - math.pi) / (2.0 * math.pi))
+
+
+@njit(cache=True)
+def count_increments(states, start):
+    """Increments of the lead-in and of one cycle for ``states (18, 9)`` from ``start (18,)``."""
+    lead = 0
+    for s in range(18):
+        lead = max(lead, abs(states[s, 0] - start[s]))
+    cycle = 0
+    for j in range(9):
+        jj = (j + 1) % 9
+        m = 0
+        for s in range(18):
+            m = max(m, abs(states[s, jj] - states[s, j]))
+        cycle += m
+    return lead, cycle
+
+
+@njit(cache=True)
+def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_height, cycles,
+                rec_states, rec_points, rec_support, rec_scalars, rec_target):
+    """Walk one gait: lead-in, then ``cycles`` cycles; return the first cycle's summary.
+
+    Recording is on when ``rec_points`` has a first dimension > 0 (``T`` poses).
+    Returns ``(dx, dy, dpsi, height_mean, height_std, steps, increments, unstable)``
+    with the displacement in the frame of the first cycle's start.
+    """
+    lead, per_cycle = count_increments(states, start)
+    record = rec_points.shape[0] > 0
+    cur = start.copy()
+    angles = np.empty(18)
+    body = np.empty((6, 4, 3))
+    loc_a = np.empty((6, 4, 3))
+    loc_b = np.empty((6, 4, 3))
+    sup_a = np.empty(6, dtype=np.bool_)
+    sup_b = np.empty(6, dtype=np.bool_)
+    tri = np.empty(3, dtype=np.int64)
+    c0 = lead
+    c1 = lead + per_cycle
+    x = y = psi = 0.0
+    x0 = y0 = psi0 = 0.0
+    x1 = y1 = psi1 = 0.0
+    h_n = 0
+    h_mean = 0.0
+    h_m2 = 0.0
+    steps = 0
+    unstable = 0
+    for s in range(18):
+        angles[s] = step_rad * (cur[s] - zero_state)
+    leg_points_kernel(angles, geom, body)
+    h, nx, ny, nz, ok = solve_support_kernel(body, triangles, loc_a, sup_a, tri)
+    height = base_height + h
+    if record:
+        _record(0, cur, loc_a, sup_a, x, y, psi, height, nx, ny, nz, ok, -1,
+                rec_states, rec_points, rec_support, rec_scalars, rec_target)
+    if c0 == 0 and per_cycle == 0:
+        h_n, h_mean, unstable = 1, height, 0 if ok else 1
+    k = 0
+    for seg in range(1 + cycles * 9):
+        col = seg % 9  # seg 0 is the lead-in to position 1 (column 0)
+        while True:
+            moving = False
+            for s in range(18):
+                t = states[s, col]
+                if cur[s] < t:
+                    cur[s] += 1
+                    moving = True
+                elif cur[s] > t:
+                    cur[s] -= 1
+                    moving = True
+            if not moving:
+                break
+            for s in range(18):
+                angles[s] = step_rad * (cur[s] - zero_state)
+            leg_points_kernel(angles, geom, body)
+            h, nx, ny, nz, ok = solve_support_kernel(body, triangles, loc_b, sup_b, tri)
+            height = base_height + h
+            n_common = 0
+            n_moved = 0
+            for leg in range(6):
+                if sup_a[leg] and sup_b[leg]:
+                    n_common += 1
+                    ddx = loc_b[leg, 3, 0] - loc_a[leg, 3, 0]
+                    ddy = loc_b[leg, 3, 1] - loc_a[leg, 3, 1]
+                    if ddx * ddx + ddy * ddy > MOVE_TOL_MM * MOVE_TOL_MM:
+                        n_moved += 1
+            if n_moved >= 2:  # assumption 3
+                dpsi = 0.0
+                for leg in range(6):
+                    if sup_a[leg] and sup_b[leg]:
+                        a1 = math.atan2(loc_a[leg, 3, 1], loc_a[leg, 3, 0])  # eq. 13
+                        a2 = math.atan2(loc_b[leg, 3, 1], loc_b[leg, 3, 0])  # eq. 14
+                        dpsi += _wrap(a1 - a2)  # eq. 15
+                dpsi /= n_common  # step 5: the mean
+                c_a, s_a = math.cos(psi), math.sin(psi)
+                c_b, s_b = math.cos(psi + dpsi), math.sin(psi + dpsi)
+                mx = 0.0
+                my = 0.0
+                for leg in range(6):
+                    if sup_a[leg] and sup_b[leg]:
+                        fax, fay = loc_a[leg, 3, 0], loc_a[leg, 3, 1]
+                        fbx, fby = loc_b[leg, 3, 0], loc_b[leg, 3, 1]
+                        mx += (c_a * fax - s_a * fay) - (c_b * fbx - s_b * fby)
+                        my += (s_a * fax + c_a * fay) - (s_b * fbx + c_b * fby)
+                x += mx / n_common
+                y += my / n_common
+                psi += dpsi
+            k += 1
+            if c0 < k <= c1:
+                h_n += 1
+                delta = height - h_mean
+                h_mean += delta / h_n
+                h_m2 += delta * (height - h_mean)
+                if not ok:
+                    unstable += 1
+                for leg in range(6):
+                    if sup_a[leg] and not sup_b[leg]:
+                        steps += 1
+            if k == c0 and per_cycle == 0:
+                h_n, h_mean, unstable = 1, height, 0 if ok else 1
+            if record:
+                _record(k, cur, loc_b, sup_b, x, y, psi, height, nx, ny, nz, ok, col,
+                        rec_states, rec_points, rec_support, rec_scalars, rec_target)
+            loc_a, loc_b = loc_b, loc_a
+            sup_a, sup_b = sup_b, sup_a
+            if k == c0:
+                x0, y0, psi0 = x, y, psi
+            if k == c1:
+                x1, y1, psi1 = x, y, psi
+    if c0 == 0:
+        x0, y0, psi0 = 0.0, 0.0, 0.0
+    if c1 == 0:
+        x1, y1, psi1 = 0.0, 0.0, 0.0
+    c, s_ = math.cos(psi0), math.sin(psi0)
+    ex, ey = x1 - x0, y1 - y0
+    dx = c * ex + s_ * ey
+    dy = -s_ * ex + c * ey
+    std = math.sqrt(max(h_m2, 0.0) / h_n) if h_n > 0 else 0.0
+    return dx, dy, _wrap(psi1 - psi0), h_mean, std, steps, per_cycle, unstable
+
+
+@njit(cache=True, parallel=True)
+def _evaluate_batch(states, start, geom, triangles, step_rad, zero_state, base_height, out_f, out_i):
+    no_states = np.empty((0, 18), dtype=np.int64)
+    no_points = np.empty((0, 6, 4, 3))
+    no_support = np.empty((0, 6), dtype=np.bool_)
+    no_scalars = np.empty((0, 8))
+    no_target = np.empty(0, dtype=np.int64)
+    for b in prange(states.shape[0]):
+        dx, dy, dpsi, hm, hs, steps, inc, unst = walk_kernel(
+            states[b], start, geom, triangles, step_rad, zero_state, base_height, 1,
+            no_states, no_points, no_support, no_scalars, no_target)
+        out_f[b, 0] = dx
+        out_f[b, 1] = dy
+        out_f[b, 2] = dpsi
+        out_f[b, 3] = hm
+        out_f[b, 4] = hs
+        out_i[b, 0] = steps
+        out_i[b, 1] = inc
+        out_i[b, 2] = unst
+
+
+@njit(cache=True)
+def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col,
+            rec_states, rec_points, rec_support, rec_scalars, rec_target):
+    c, s = math.cos(psi), math.sin(psi)
+    for i in range(18):
+        rec_states[k, i] = cur[i]
+    for leg in range(6):
+        rec_support[k, leg] = sup[leg]
+        for p in range(4):
+            lx, ly = loc[leg, p, 0], loc[leg, p, 1]
+            rec_points[k, leg, p, 0] = c * lx - s * ly + x
+            rec_points[k, leg, p, 1] = s * lx + c * ly + y
+            rec_points[k, leg, p, 2] = loc[leg, p, 2]
+    rec_scalars[k, 0] = x
+    rec_scalars[k, 1] = y
+    rec_scalars[k, 2] = psi
+    rec_scalars[k, 3] = height
+    rec_scalars[k, 4] = nx
+    rec_scalars[k, 5] = ny
+    rec_scalars[k, 6] = nz
+    rec_scalars[k, 7] = 1.0 if ok else 0.0
+    rec_target[k] = col
+
+
+def _kernel_args(robot):
+    start = np.full(18, robot.zero_state, dtype=np.int64)
+    return start, robot.kernel_params, _TRIANGLES, math.radians(robot.step_deg), robot.zero_state, robot.base_height_mm
+
+
+def _summary(out_f: np.ndarray, out_i: np.ndarray) -> CycleSummary:
+    dx, dy = out_f[:, 0], out_f[:, 1]
+    rho = np.hypot(dx, dy)
+    direction = np.where(rho > 0.0, np.rad2deg(np.arctan2(-dx, dy)), 0.0)
+    inc = out_i[:, 1]
+    poses = np.maximum(inc, 1)
+    return CycleSummary(
+        dx_mm=dx.copy(),
+        dy_mm=dy.copy(),
+        rho_mm=rho,
+        direction_deg=direction,
+        heading_change_deg=np.rad2deg(out_f[:, 2]),
+        height_mean_mm=out_f[:, 3].copy(),
+        height_std_mm=out_f[:, 4].copy(),
+        steps=out_i[:, 0].copy(),
+        increments=inc.copy(),
+        unstable_fraction=out_i[:, 2] / poses,
+    )
+
+
+def evaluate_gaits(robot, states) -> CycleSummary:
+    """Simulate a whole population: one closed cycle per gait, in parallel.
+
+    Args:
+        robot: a :class:`hexlab.Robot`.
+        states: ``(B, 18, 9)`` int LUTs (or one ``(18, 9)`` LUT, a batch of one).
+
+    Returns:
+        :class:`CycleSummary` of ``B`` gaits.
+    """
+    arr = check_states(states, n_states=robot.states)
+    arr = np.ascontiguousarray(arr.reshape(-1, 18, 9))
+    out_f = np.empty((arr.shape[0], 5))
+    out_i = np.empty((arr.shape[0], 3), dtype=np.int64)
+    _evaluate_batch(arr, *_kernel_args(robot), out_f, out_i)
+    return _summary(out_f, out_i)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Every increment of a walk (``T`` poses: neutral, lead-in, then the cycles).
+
+    ==================  ==================  ============================================
+    field               shape / unit        meaning
+    ==================  ==================  ============================================
+    states              (T, 18) int         servo states of each pose
+    points              (T, 6, 4, 3) mm     world coordinates of every leg point
+    support             (T, 6) bool         feet on the ground
+    x_mm, y_mm          (T,) mm             body centre on the ground (x right, y ahead)
+    heading_deg         (T,) deg            heading, CCW (left) +, not wrapped
+    height_mm           (T,) mm             eq. 12 body height
+    tilt_deg            (T,) deg            phi
+    tilt_direction_deg  (T,) deg            theta, from straight ahead, CCW +
+    stable              (T,) bool           centre inside the support triangle
+    target_position     (T,) int            LUT column (0..8) being moved to; -1 at start
+    cycle_start         int                 index of the first pose at position 1
+    increments_per_cycle int                poses per cycle
+    ==================  ==================  ============================================
+    """
+
+    states: np.ndarray
+    points: np.ndarray
+    support: np.ndarray
+    x_mm: np.ndarray
+    y_mm: np.ndarray
+    heading_deg: np.ndarray
+    height_mm: np.ndarray
+    tilt_deg: np.ndarray
+    tilt_direction_deg: np.ndarray
+    stable: np.ndarray
+    target_position: np.ndarray
+    cycle_start: int
+    increments_per_cycle: int
+
+    def __len__(self) -> int:
+        return int(self.states.shape[0])
+
+    def cycle_ends(self) -> np.ndarray:
+        """Indices of the poses that end each cycle (back at position 1)."""
+        n = (len(self) - 1 - self.cycle_start) // max(self.increments_per_cycle, 1)
+        return self.cycle_start + self.increments_per_cycle * np.arange(1, n + 1)
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Result of :func:`simulate`: the increments and the per-cycle summary (a batch of one)."""
+
+    gait: Gait
+    cycles: int
+    trajectory: Trajectory
+    summary: CycleSummary
+
+
+def simulate(robot, gait: Gait, cycles: int = 1) -> Simulation:
+    """Walk ``gait`` from the neutral pose through the lead-in and ``cycles`` cycles.
+
+    Args:
+        robot: a :class:`hexlab.Robot`.
+        gait: a :class:`hexlab.Gait` (or an ``(18, 9)`` state array).
+        cycles: number of closed cycles (>= 1).
+
+    Returns:
+        :class:`Simulation` with every increment (world frame) and the summary of
+        one cycle.
+    """
+    if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or not 1 <= cycles <= 10_000:
+        raise InvalidInputError(f"cycles must be an integer in 1..10000, got {cycles!r}")
+    if not isinstance(gait, Gait):
+        gait = Gait(np.asarray(gait))
+    states = np.ascontiguousarray(check_states(gait.states, n_states=robot.states))
+    start, geom, tris, step, zero, base = _kernel_args(robot)
+    lead, per_cycle = count_increments(states, start)
+    T = 1 + lead + cycles * per_cycle
+    rec_states = np.empty((T, 18), dtype=np.int64)
+    rec_points = np.empty((T, 6, 4, 3))
+    rec_support = np.empty((T, 6), dtype=np.bool_)
+    rec_scalars = np.empty((T, _N_REC))
+    rec_target = np.empty(T, dtype=np.int64)
+    result = walk_kernel(states, start, geom, tris, step, zero, base, int(cycles),
+                         rec_states, rec_points, rec_support, rec_scalars, rec_target)
+    out_f = np.array([result[:5]], dtype=np.float64)
+    out_i = np.array([result[5:]], dtype=np.int64)
+    normal = rec_scalars[:, 4:7]
+    tilt = np.rad2deg(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
+    trajectory = Trajectory(
+        states=rec_states,
+        points=rec_points,
+        support=rec_support,
+        x_mm=rec_scalars[:, 0].copy(),
+        y_mm=rec_scalars[:, 1].copy(),
+        heading_deg=np.rad2deg(rec_scalars[:, 2]),
+        height_mm=rec_scalars[:, 3].copy(),
+        tilt_deg=tilt,
+        tilt_direction_deg=np.where(tilt > 0.0, np.rad2deg(np.arctan2(-normal[:, 0], normal[:, 1])), 0.0),
+        stable=rec_scalars[:, 7] > 0.5,
+        target_position=rec_target,
+        cycle_start=int(lead),
+        increments_per_cycle=int(per_cycle),
+    )
+    return Simulation(gait=gait, cycles=int(cycles), trajectory=trajectory, summary=_summary(out_f, out_i))

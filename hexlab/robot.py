@@ -1,0 +1,254 @@
+"""Robot geometry: a frozen, validated description loaded from ``data/robots/*.toml``.
+
+::
+
+    Top view (body frame, z out of the page)       Side view of one leg (its vertical plane)
+
+                 +y  (straight ahead)                          knee
+          FL  \   |   /  FR     mount -30 deg                  o
+          +30  \  |  /                              femur  /     \\  tibia
+                \ | /                                     /       \\
+     ML ---------(O)--------- MR  -> +x (right)   pelvis o--o hip   \\
+     +90        /   \\         -90                  (rim)  coxa       \\
+               /     \\                                                 * foot
+          RL  /       \\  RR
+         +150           -150
+
+Leg order everywhere in hexlab: 0 front-right (FR), 1 middle-right (MR), 2 rear-right
+(RR), 3 front-left (FL), 4 middle-left (ML), 5 rear-left (RL). Mirror pairs are
+``(i, i + 3)``. Mounting angles are measured from straight ahead, counter-clockwise
+(to the robot's left) positive; the paper's ``delta`` in eq. 1 is the polar angle
+``90 deg + mount`` measured from ``+x``.
+
+Servo angles are ``step_deg * (state - zero_state)``: positive pelvis turns the leg
+counter-clockwise seen from above (it adds to the mounting angle, eq. 2); positive
+hip raises the femur; positive knee raises the tibia relative to the femur.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+
+from hexlab.errors import RobotFileError
+
+LEG_NAMES: tuple[str, ...] = ("FR", "MR", "RR", "FL", "ML", "RL")
+JOINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee")
+#: Index of each leg's mirror image across the forward axis.
+MIRROR_LEG: tuple[int, ...] = (3, 4, 5, 0, 1, 2)
+
+_SCHEMA: dict[str, tuple[str, ...]] = {
+    "": ("name", "description", "body", "leg", "servo"),
+    "body": ("radius_mm", "base_height_mm", "leg_mount_deg"),
+    "leg": ("coxa_mm", "femur_mm", "tibia_mm"),
+    "servo": ("step_deg", "states", "zero_state", "pelvis_zero_deg", "hip_zero_deg", "knee_zero_deg"),
+}
+
+
+def data_dir() -> Path:
+    """The folder holding ``robots/`` and ``gaits/``: packaged copy first, else the repo's."""
+    packaged = Path(__file__).parent / "_data"
+    return packaged if packaged.is_dir() else Path(__file__).resolve().parent.parent / "data"
+
+
+@dataclass(frozen=True)
+class Robot:
+    """Geometry of a circular hexapod with three servos per leg.
+
+    ===============  =====  ===================================================
+    field            unit   meaning
+    ===============  =====  ===================================================
+    name             -      short identifier
+    description      -      human-readable description
+    radius_mm        mm     body centre to each pelvis servo axis
+    base_height_mm   mm     eq. 12 BaseHeight (paper: 5.1 cm)
+    leg_mount_deg    deg    6 mounting angles from straight ahead, CCW +
+    coxa_mm          mm     pelvis stick length (pelvis axis to hip axis)
+    femur_mm         mm     hip axis to knee axis
+    tibia_mm         mm     knee axis to foot tip
+    step_deg         deg    angle of one LUT state, also one servo increment
+    states           1      number of LUT states per servo
+    zero_state       1      the state whose angle is 0 deg
+    pelvis_zero_deg  deg    pelvis stick direction at 0 deg, from radial, CCW +
+    hip_zero_deg     deg    femur elevation at 0 deg, up +
+    knee_zero_deg    deg    tibia angle relative to the femur at 0 deg, up +
+    source           -      file it was loaded from ("" if built in code)
+    ===============  =====  ===================================================
+    """
+
+    name: str
+    description: str
+    radius_mm: float
+    base_height_mm: float
+    leg_mount_deg: tuple[float, float, float, float, float, float]
+    coxa_mm: float
+    femur_mm: float
+    tibia_mm: float
+    step_deg: float
+    states: int
+    zero_state: int
+    pelvis_zero_deg: float
+    hip_zero_deg: float
+    knee_zero_deg: float
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        _validate(self)
+
+    @property
+    def state_angles_deg(self) -> np.ndarray:
+        """``(states,)`` servo angle of every LUT state, deg."""
+        return self.step_deg * (np.arange(self.states) - self.zero_state)
+
+    @property
+    def mount_polar_rad(self) -> np.ndarray:
+        """``(6,)`` the paper's delta: mounting angles as polar angles from ``+x``, rad."""
+        return np.deg2rad(90.0 + np.asarray(self.leg_mount_deg, dtype=float))
+
+    @property
+    def kernel_params(self) -> np.ndarray:
+        """``(13,)`` float64 geometry vector consumed by the compiled kernels.
+
+        ``[radius, coxa, femur, tibia, pelvis0, hip0, knee0, delta_0..delta_5]``,
+        lengths in mm, angles in rad.
+        """
+        head = [self.radius_mm, self.coxa_mm, self.femur_mm, self.tibia_mm]
+        zeros = np.deg2rad([self.pelvis_zero_deg, self.hip_zero_deg, self.knee_zero_deg])
+        return np.concatenate([head, zeros, self.mount_polar_rad]).astype(np.float64)
+
+    def states_to_angles(self, states) -> np.ndarray:
+        """Servo angles (deg) of integer LUT states, any shape."""
+        return self.step_deg * (np.asarray(states, dtype=np.float64) - self.zero_state)
+
+    def to_dict(self) -> dict:
+        """The TOML layout as a dict (for run manifests)."""
+        return {
+            "name": self.name,
+            "description": self.description,
+            "body": {
+                "radius_mm": self.radius_mm,
+                "base_height_mm": self.base_height_mm,
+                "leg_mount_deg": list(self.leg_mount_deg),
+            },
+            "leg": {"coxa_mm": self.coxa_mm, "femur_mm": self.femur_mm, "tibia_mm": self.tibia_mm},
+            "servo": {
+                "step_deg": self.step_deg,
+                "states": self.states,
+                "zero_state": self.zero_state,
+                "pelvis_zero_deg": self.pelvis_zero_deg,
+                "hip_zero_deg": self.hip_zero_deg,
+                "knee_zero_deg": self.knee_zero_deg,
+            },
+        }
+
+
+def _number(value, field: str, *, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise RobotFileError(f"{field} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise RobotFileError(f"{field} must be finite, got {value!r}")
+    if positive and value <= 0:
+        raise RobotFileError(f"{field} must be > 0, got {value!r}")
+    return float(value)
+
+
+def _validate(robot: Robot) -> None:
+    for field in ("radius_mm", "base_height_mm", "coxa_mm", "femur_mm", "tibia_mm", "step_deg"):
+        _number(getattr(robot, field), field, positive=True)
+    for field in ("pelvis_zero_deg", "hip_zero_deg", "knee_zero_deg"):
+        _number(getattr(robot, field), field)
+    mounts = robot.leg_mount_deg
+    if not isinstance(mounts, (tuple, list)) or len(mounts) != 6:
+        got = len(mounts) if isinstance(mounts, (tuple, list)) else type(mounts).__name__
+        raise RobotFileError(f"leg_mount_deg must list 6 legs (FR, MR, RR, FL, ML, RL), got {got}")
+    for i, angle in enumerate(mounts):
+        _number(angle, f"leg_mount_deg[{i}] ({LEG_NAMES[i]})")
+    for field in ("states", "zero_state"):
+        value = getattr(robot, field)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise RobotFileError(f"{field} must be an integer, got {value!r}")
+    if not 2 <= robot.states <= 127:
+        raise RobotFileError(f"states must be in 2..127, got {robot.states}")
+    if not 0 <= robot.zero_state < robot.states:
+        raise RobotFileError(f"zero_state must be in 0..{robot.states - 1}, got {robot.zero_state}")
+    for field in ("name", "description"):
+        if not isinstance(getattr(robot, field), str) or not getattr(robot, field):
+            raise RobotFileError(f"{field} must be a non-empty string, got {getattr(robot, field)!r}")
+
+
+def _check_keys(table: dict, section: str, where: str) -> None:
+    expected = _SCHEMA[section]
+    label = f"[{section}]" if section else "the top level"
+    unknown = sorted(set(table) - set(expected))
+    if unknown:
+        raise RobotFileError(f"{where}: unknown key {unknown[0]!r} in {label}; expected {', '.join(expected)}")
+    missing = [k for k in expected if k not in table]
+    if missing:
+        raise RobotFileError(f"{where}: missing key {missing[0]!r} in {label}")
+    for key in expected:
+        if key in _SCHEMA and not isinstance(table[key], dict):
+            raise RobotFileError(f"{where}: {key!r} must be a table [{key}]")
+
+
+def robot_from_dict(data: dict, *, source: str = "") -> Robot:
+    """Build a validated :class:`Robot` from the TOML layout (see data/robots/ch3r.toml)."""
+    where = source or "robot"
+    if not isinstance(data, dict):
+        raise RobotFileError(f"{where}: expected a table, got {type(data).__name__}")
+    _check_keys(data, "", where)
+    for section in ("body", "leg", "servo"):
+        _check_keys(data[section], section, where)
+    body, leg, servo = data["body"], data["leg"], data["servo"]
+    mounts = body["leg_mount_deg"]
+    try:
+        return Robot(
+            name=data["name"],
+            description=data["description"],
+            radius_mm=body["radius_mm"],
+            base_height_mm=body["base_height_mm"],
+            leg_mount_deg=tuple(mounts) if isinstance(mounts, list) else mounts,
+            coxa_mm=leg["coxa_mm"],
+            femur_mm=leg["femur_mm"],
+            tibia_mm=leg["tibia_mm"],
+            step_deg=servo["step_deg"],
+            states=servo["states"],
+            zero_state=servo["zero_state"],
+            pelvis_zero_deg=servo["pelvis_zero_deg"],
+            hip_zero_deg=servo["hip_zero_deg"],
+            knee_zero_deg=servo["knee_zero_deg"],
+            source=source,
+        )
+    except RobotFileError as err:
+        raise RobotFileError(f"{where}: {err}") from None
+
+
+def load_robot(path: str | Path) -> Robot:
+    """Load and validate a robot geometry TOML file.
+
+    Raises:
+        RobotFileError: the file is missing, not TOML, or a field is missing,
+            unknown or invalid; the message names the field.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise RobotFileError(f"robot file not found: {path}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise RobotFileError(f"cannot read robot file {path}: {err}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise RobotFileError(f"{path}: not valid TOML: {err}") from None
+    return robot_from_dict(data, source=str(path))
+
+
+@cache
+def default_robot() -> Robot:
+    """The Lynxmotion CH3-R stand-in for the paper's BH3-R (data/robots/ch3r.toml)."""
+    return load_robot(data_dir() / "robots" / "ch3r.toml")

@@ -1,0 +1,238 @@
+"""The static model (paper §2.1): support triangle, tilt, rotation onto the ground, height.
+
+Given body-frame leg points (:mod:`hexlab.kinematics`), find the plane the robot
+rests on and express the pose in the *ground frame*: the support plane is
+``z = 0``, the centre of mass (the body origin, assumption 2) is at ``(0, 0, h)``.
+
+Algorithm (equivalent to the paper's iteration, but closed-form and deterministic):
+
+1. Every triangle of three feet (20 of them) is a candidate support plane, with
+   its normal ``n`` pointing up (towards the body).
+2. A candidate is *admissible* when no other foot is below its plane by more
+   than ``CONTACT_TOL_MM`` -- the paper's "iterate until all feet are at
+   Z >= 0", solved directly: only lower-hull facets of the feet qualify.
+3. An admissible candidate is *stable* when the centre of mass, projected along
+   ``n`` onto the plane, lies in the triangle (barycentric test, eq. 3:
+   ``u >= 0, v >= 0, u + v <= 1``, to ``BARY_TOL``).
+4. Choice (the paper's "three lowest feet first, then substitutes"): the stable
+   candidate whose three feet are lowest in the body frame (smallest sum of z);
+   ties (within ``1e-6`` mm, e.g. coplanar feet) go to the triangle containing
+   the centre most deeply (largest smallest barycentric coordinate), then to the
+   first in leg order.
+5. If no candidate is stable the robot would tip over. The pose is flagged
+   ``stable = False`` and the admissible candidate closest to containing the
+   centre (largest smallest barycentric coordinate) is used. If no candidate is
+   admissible at all (degenerate feet), the level plane through the lowest foot
+   is used. Either way the result is finite: a batch never raises or yields NaN
+   for one bad pose.
+
+Tilt ``phi`` is the angle between ``n`` and the body's ``z`` axis, tilt
+direction ``theta`` the azimuth of ``n`` in the body frame (eqs. 4-6's spherical
+coordinates). The pose is turned by the smallest rotation taking ``n`` to
+``+z`` (Rodrigues; equivalent to eqs. 7-11's change of axes) and lifted by the
+centre's height ``h = -n . foot`` above the plane. Height (eq. 12) is
+``BaseHeight + h``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from hexlab.kinematics import as_angle_batch, leg_points_kernel
+
+#: A foot within this distance of the support plane is on the ground (mm).
+CONTACT_TOL_MM = 1e-6
+#: Barycentric coordinates down to ``-BARY_TOL`` count as inside (centre on an edge).
+BARY_TOL = 1e-9
+_KEY_TOL = 1e-6
+_DEGENERATE = 1e-9
+
+_TRIANGLES = np.array([(i, j, k) for i in range(6) for j in range(i + 1, 6) for k in range(j + 1, 6)], dtype=np.int64)
+
+
+@njit(cache=True)
+def solve_support_kernel(body, triangles, out_local, support, tri):
+    """Static model for one pose.
+
+    Args:
+        body: ``(6, 4, 3)`` body-frame points, mm.
+        triangles: ``(20, 3)`` int candidate foot triples.
+        out_local: ``(6, 4, 3)`` filled with ground-frame points, mm.
+        support: ``(6,)`` bool filled: feet on the support plane.
+        tri: ``(3,)`` int filled: the chosen triangle.
+
+    Returns:
+        ``(h, nx, ny, nz, stable)``: centre height above the plane (mm), the
+        body-frame unit normal, and whether the chosen triangle contains the centre.
+    """
+    best = -1
+    best_key = 1e300
+    best_depth = -1e300
+    fall = -1
+    fall_depth = -1e300
+    bnx = 0.0
+    bny = 0.0
+    bnz = 1.0
+    bc = 0.0
+    fnx = 0.0
+    fny = 0.0
+    fnz = 1.0
+    fc = 0.0
+    for t in range(triangles.shape[0]):
+        i, j, k = triangles[t, 0], triangles[t, 1], triangles[t, 2]
+        ax, ay, az = body[i, 3, 0], body[i, 3, 1], body[i, 3, 2]
+        ux, uy, uz = body[j, 3, 0] - ax, body[j, 3, 1] - ay, body[j, 3, 2] - az
+        vx, vy, vz = body[k, 3, 0] - ax, body[k, 3, 1] - ay, body[k, 3, 2] - az
+        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if norm < _DEGENERATE:
+            continue
+        if nz < 0.0:
+            nx, ny, nz = -nx, -ny, -nz
+        nx, ny, nz = nx / norm, ny / norm, nz / norm
+        if nz < _DEGENERATE:
+            continue
+        c = nx * ax + ny * ay + nz * az
+        ok = True
+        for m in range(6):
+            if m != i and m != j and m != k:
+                if nx * body[m, 3, 0] + ny * body[m, 3, 1] + nz * body[m, 3, 2] - c < -CONTACT_TOL_MM:
+                    ok = False
+                    break
+        if not ok:
+            continue
+        # Barycentric coordinates of the centre's projection P = c n (eq. 3).
+        wx, wy, wz = c * nx - ax, c * ny - ay, c * nz - az
+        d00 = ux * ux + uy * uy + uz * uz
+        d01 = ux * vx + uy * vy + uz * vz
+        d11 = vx * vx + vy * vy + vz * vz
+        d20 = wx * ux + wy * uy + wz * uz
+        d21 = wx * vx + wy * vy + wz * vz
+        den = d00 * d11 - d01 * d01
+        v = (d11 * d20 - d01 * d21) / den
+        w = (d00 * d21 - d01 * d20) / den
+        depth = min(1.0 - v - w, min(v, w))
+        if depth >= -BARY_TOL:
+            key = body[i, 3, 2] + body[j, 3, 2] + body[k, 3, 2]
+            if key < best_key - _KEY_TOL or (key <= best_key + _KEY_TOL and depth > best_depth + 1e-12):
+                best, best_key, best_depth = t, key, depth
+                bnx, bny, bnz, bc = nx, ny, nz, c
+        elif depth > fall_depth:
+            fall, fall_depth = t, depth
+            fnx, fny, fnz, fc = nx, ny, nz, c
+    stable = best >= 0
+    if not stable:
+        best, bnx, bny, bnz, bc = fall, fnx, fny, fnz, fc
+    if best < 0:
+        low = 0
+        for m in range(1, 6):
+            if body[m, 3, 2] < body[low, 3, 2]:
+                low = m
+        bnx, bny, bnz, bc = 0.0, 0.0, 1.0, body[low, 3, 2]
+        tri[0], tri[1], tri[2] = low, low, low
+    else:
+        tri[0], tri[1], tri[2] = triangles[best, 0], triangles[best, 1], triangles[best, 2]
+    h = -bc
+    # Smallest rotation taking n to +z: R = I + [v]x + [v]x^2 / (1 + n.z), v = n x z.
+    vx, vy = bny, -bnx
+    f = 1.0 / (1.0 + bnz)
+    r00, r01, r02 = 1.0 - f * vy * vy, f * vx * vy, vy
+    r10, r11, r12 = f * vx * vy, 1.0 - f * vx * vx, -vx
+    r20, r21, r22 = -vy, vx, 1.0 - f * (vx * vx + vy * vy)
+    for leg in range(6):
+        for p in range(4):
+            x, y, z = body[leg, p, 0], body[leg, p, 1], body[leg, p, 2]
+            out_local[leg, p, 0] = r00 * x + r01 * y + r02 * z
+            out_local[leg, p, 1] = r10 * x + r11 * y + r12 * z
+            out_local[leg, p, 2] = r20 * x + r21 * y + r22 * z + h
+        support[leg] = abs(out_local[leg, 3, 2]) <= CONTACT_TOL_MM
+    return h, bnx, bny, bnz, stable
+
+
+@njit(cache=True, parallel=True)
+def _static_batch(angles_rad, geom, triangles, body, local, support, tri, scalars, stable):
+    for b in prange(angles_rad.shape[0]):
+        leg_points_kernel(angles_rad[b], geom, body[b])
+        h, nx, ny, nz, ok = solve_support_kernel(body[b], triangles, local[b], support[b], tri[b])
+        scalars[b, 0] = h
+        scalars[b, 1] = nx
+        scalars[b, 2] = ny
+        scalars[b, 3] = nz
+        stable[b] = ok
+
+
+@dataclass(frozen=True)
+class StaticPose:
+    """The static model's answer for a batch of poses (leading batch shape ``...``).
+
+    ===================  ================  =========================================
+    field                shape / unit      meaning
+    ===================  ================  =========================================
+    body_points          (..., 6, 4, 3) mm body frame, before tilting
+    points               (..., 6, 4, 3) mm ground frame: support plane z = 0,
+                                           centre of mass at (0, 0, height - base)
+    support              (..., 6) bool     feet on the ground plane (within tol)
+    triangle             (..., 3) int      the chosen support triangle (leg indices)
+    normal               (..., 3)          support-plane unit normal, body frame
+    tilt_deg             (...) deg         phi: angle of the body from level
+    tilt_direction_deg   (...) deg         theta: azimuth of the normal from straight
+                                           ahead, CCW + (the side that is raised)
+    height_mm            (...) mm          eq. 12: BaseHeight + centre height
+    stable               (...) bool        the centre projects inside the triangle
+    ===================  ================  =========================================
+    """
+
+    body_points: np.ndarray
+    points: np.ndarray
+    support: np.ndarray
+    triangle: np.ndarray
+    normal: np.ndarray
+    tilt_deg: np.ndarray
+    tilt_direction_deg: np.ndarray
+    height_mm: np.ndarray
+    stable: np.ndarray
+
+
+def static_pose(robot, angles) -> StaticPose:
+    """Solve the static model for one pose or a batch.
+
+    Args:
+        robot: a :class:`hexlab.Robot`.
+        angles: servo angles, degrees, ``(..., 6, 3)`` or ``(..., 18)``; a single
+            pose is ``(6, 3)`` or ``(18,)``.
+
+    Returns:
+        :class:`StaticPose` with the caller's batch shape.
+
+    >>> import hexlab
+    >>> pose = static_pose(hexlab.default_robot(), [0.0] * 18)
+    >>> round(float(pose.height_mm), 1), float(pose.tilt_deg), int(pose.support.sum())
+    (110.4, 0.0, 6)
+    """
+    rad, batch = as_angle_batch(angles)
+    n = rad.shape[0]
+    body = np.empty((n, 6, 4, 3))
+    local = np.empty((n, 6, 4, 3))
+    support = np.empty((n, 6), dtype=np.bool_)
+    tri = np.empty((n, 3), dtype=np.int64)
+    scalars = np.empty((n, 4))
+    stable = np.empty(n, dtype=np.bool_)
+    _static_batch(rad, robot.kernel_params, _TRIANGLES, body, local, support, tri, scalars, stable)
+    normal = scalars[:, 1:4]
+    tilt = np.rad2deg(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
+    direction = np.where(tilt > 0.0, np.rad2deg(np.arctan2(-normal[:, 0], normal[:, 1])), 0.0)
+    return StaticPose(
+        body_points=body.reshape(*batch, 6, 4, 3),
+        points=local.reshape(*batch, 6, 4, 3),
+        support=support.reshape(*batch, 6),
+        triangle=tri.reshape(*batch, 3),
+        normal=normal.reshape(*batch, 3),
+        tilt_deg=tilt.reshape(batch),
+        tilt_direction_deg=direction.reshape(batch),
+        height_mm=(robot.base_height_mm + scalars[:, 0]).reshape(batch),
+        stable=stable.reshape(batch),
+    )
