@@ -1,0 +1,5 @@
+import sys
+
+from hexlab.cli import main
+
+sys.exit(main())
