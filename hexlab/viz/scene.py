@@ -389,9 +389,9 @@ def _animation(root, frames, support_t, keys, fps):
 
 
 def iframe_html(html, *, height_px=480) -> str:
-    """``html`` wrapped in an ``<iframe srcdoc=...>`` element (for notebooks and HTML reports)."""
-    return (f'<iframe srcdoc="{_html.escape(html, quote=True)}" '
-            f'style="width: 100%; height: {int(height_px) + 4}px; border: none"></iframe>')
+    """``html`` in an ``<iframe srcdoc=...>`` inside a ``<div>`` (for notebooks and HTML reports)."""
+    return (f'<div style="width: 100%"><iframe srcdoc="{_html.escape(html, quote=True)}" '
+            f'style="width: 100%; height: {int(height_px) + 4}px; border: none"></iframe></div>')
 
 
 def display_html(html, *, height_px=480):
