@@ -1,4 +1,4 @@
-"""Robot geometry: a frozen, validated description loaded from ``data/robots/*.toml``.
+r"""Robot geometry: a frozen, validated description loaded from ``data/robots/*.toml``.
 
 ::
 
