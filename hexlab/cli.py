@@ -105,7 +105,181 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_simulate)
+    _add_evolution_commands(sub)
     return parser
+
+
+# ---------------------------------------------------------------- evolution commands (issue 3)
+
+
+def _param(text: str) -> tuple[str, object]:
+    """``KEY=VALUE`` for a strategy parameter; VALUE is parsed as JSON (numbers, true/false)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        return key, json.loads(value)
+    except json.JSONDecodeError:
+        return key, value
+
+
+def _ga_config(args):
+    from hexlab.evolution import GAConfig
+
+    changes = {"population_size": args.population, "crossover_rate": args.crossover_rate, "mutants": args.mutants,
+               "genes_per_mutant": args.genes_per_mutant, "generations": args.generations,
+               "target_fitness": args.target_fitness, "stagnation": args.stagnation, "wall_time_s": args.wall_time}
+    return GAConfig(**{k: v for k, v in changes.items() if v is not None})
+
+
+def _drive(run, quiet: bool) -> int:
+    """Run to the end with a progress bar on stderr; Ctrl-C saves and says how to resume."""
+    from tqdm import tqdm
+
+    start = run.state.generation if run.state is not None else 0
+    bar = tqdm(total=run.ga.config.generations, initial=start, unit="gen", file=sys.stderr,
+               disable=quiet, dynamic_ncols=True, desc="evolve")
+    first = {}
+
+    def update(state):
+        first.setdefault("t", state.elapsed_s)
+        first.setdefault("e", state.evaluations)
+        bar.n = state.generation
+        rate = (state.evaluations - first["e"]) / max(state.elapsed_s - first["t"], 1e-9)
+        bar.set_postfix_str(f"best {state.best_fitness:.2f} | {rate:,.0f} eval/s", refresh=False)
+        bar.refresh()
+
+    try:
+        state = run.execute(update)
+    except KeyboardInterrupt:
+        bar.close()
+        done = run.state.generation if run.state is not None else 0
+        print(f"hexlab: interrupted; generations 0..{done} are saved in {run.run_dir}. "
+              f"Resume with: {run.resume_hint()}", file=sys.stderr)
+        return 130
+    bar.close()
+    print(f"{run.run_dir}: stopped ({state.stop_reason}) after {state.generation} generations; "
+          f"best fitness {state.best_fitness:.4f} (generation {state.best_generation}); "
+          f"{state.elapsed_s:.1f} s, {state.evaluations / max(state.elapsed_s, 1e-9):,.0f} evaluations/s")
+    return 0
+
+
+def cmd_evolve(args) -> int:
+    from hexlab.runs import Run
+
+    run = Run.create(args.out, strategy=args.strategy, strategy_params=dict(args.param), config=_ga_config(args),
+                     seed=args.seed, robot_file=args.robot, checkpoint_every=args.checkpoint_every,
+                     command=["hexlab", *sys.argv[1:]], overwrite=args.force, plugins=args.plugin)
+    if not args.quiet:
+        print(f"run {args.out}: strategy {args.strategy}, seed {run.ga.seed}", file=sys.stderr)
+    return _drive(run, args.quiet)
+
+
+def cmd_resume(args) -> int:
+    from hexlab.runs import Run
+
+    run = Run.open(args.run_dir, generations=args.generations, wall_time_s=args.wall_time)
+    return _drive(run, args.quiet)
+
+
+def cmd_show(args) -> int:
+    from hexlab.gait import SERVO_NAMES
+    from hexlab.runs import best_gait, score_report, summarize_run
+
+    info = summarize_run(args.run_dir)
+    gait = best_gait(args.run_dir)
+    from hexlab.fitness import load_plugins
+    from hexlab.runs import read_manifest
+
+    load_plugins(read_manifest(args.run_dir).get("plugins", []))
+    info["best_components"] = score_report(_robot(args), gait.states, [info["strategy"]],
+                                           {info["strategy"]: info["strategy_params"]})[info["strategy"]]["components"]
+    if args.json:
+        print(json.dumps({**info, "best_states": gait.states.tolist()}, indent=2))
+        return 0
+    print(f"run {args.run_dir}: {info['status']} ({info['stop_reason']}), generation {info['generation']} "
+          f"of {info['generations_budget']}, population {info['population_size']}, seed {info['seed']}")
+    print(f"  strategy {info['strategy']}, robot {info['robot']}, {info['evaluations']} evaluations "
+          f"in {info['elapsed_s'] or 0:.1f} s")
+    print(f"  best fitness {info['best_fitness']:.4f} (generation {info['best_generation']}): {info['best_gait']}")
+    print("  components: " + ", ".join(f"{k} {v:.4g}" for k, v in info["best_components"].items()))
+    print(f"  reproduce: {info['reproduce']}")
+    print("  best gait (states; 4.5 deg * (s - 10)):")
+    for label, row in zip(SERVO_NAMES, gait.states.tolist()):
+        print(f"    {label:<12} " + " ".join(f"{v:2d}" for v in row))
+    return 0
+
+
+def cmd_score(args) -> int:
+    from hexlab.fitness import load_plugins
+    from hexlab.runs import score_report
+
+    load_plugins(args.plugin)
+    gait = _gait_arg(args.gait)
+    report = score_report(_robot(args), gait.states, args.strategy or None)
+    if args.json:
+        print(json.dumps({"gait": gait.name or args.gait, "strategies": report}, indent=2))
+        return 0
+    print(f"gait {gait.name or args.gait}")
+    for name, item in report.items():
+        comps = ", ".join(f"{k} {v:.4g}" for k, v in item["components"].items())
+        print(f"  {name:<10} {item['total']:9.4f}   {comps}")
+    return 0
+
+
+def _add_evolution_commands(sub) -> None:
+    plugin = dict(action="append", default=[], metavar="MODULE_OR_FILE",
+                  help="import a module or .py file that registers fitness strategies (repeatable)")
+    p = sub.add_parser("evolve", help="evolve a gait with the paper's GA and record the run")
+    p.add_argument("--strategy", default="paper", help="fitness strategy (default paper; see `hexlab score`)")
+    p.add_argument("--param", type=_param, action="append", default=[], metavar="KEY=VALUE",
+                   help="strategy parameter, e.g. --param target_mm=1500 (repeatable)")
+    p.add_argument("--generations", type=_nonnegative_int, help="generation budget (default 700)")
+    p.add_argument("--population", type=_positive_int, help="population size (default 100)")
+    p.add_argument("--mutants", type=_nonnegative_int, help="offspring mutated per generation (default 5)")
+    p.add_argument("--genes-per-mutant", type=_nonnegative_int, help="genes changed per mutant (default 10)")
+    p.add_argument("--crossover-rate", type=float, help="probability of crossover per offspring (default 1)")
+    p.add_argument("--target-fitness", type=float, help="stop once the best fitness reaches this")
+    p.add_argument("--stagnation", type=_positive_int, help="stop after this many generations without improvement")
+    p.add_argument("--wall-time", type=float, metavar="SECONDS", help="stop after this much wall time")
+    p.add_argument("--seed", type=_nonnegative_int, help="run seed (default: drawn and recorded)")
+    p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
+    p.add_argument("--checkpoint-every", type=_positive_int, default=10, help="save every N generations (default 10)")
+    p.add_argument("--out", required=True, metavar="RUN_DIR", help="run folder to create")
+    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    p.add_argument("--plugin", **plugin)
+    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    p.set_defaults(func=cmd_evolve)
+
+    p = sub.add_parser("resume", help="continue a recorded run from its last checkpoint")
+    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument("--generations", type=_nonnegative_int, help="new generation budget (default: the recorded one)")
+    p.add_argument("--wall-time", type=float, metavar="SECONDS", help="new wall-time budget")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    p.set_defaults(func=cmd_resume)
+
+    p = sub.add_parser("show", help="summarise a recorded run and print its best gait")
+    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.set_defaults(func=cmd_show)
+
+    p = sub.add_parser("score", help="score a gait under every registered fitness strategy")
+    p.add_argument("gait", metavar="GAIT_FILE", help="a .csv/.json gait file, or preset:NAME")
+    p.add_argument("--strategy", action="append", default=[], help="only these strategies (repeatable)")
+    p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
+    p.add_argument("--plugin", **plugin)
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.set_defaults(func=cmd_score)
+
+
+def _nonnegative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -58,6 +58,7 @@ __all__ = [
     "get_strategy",
     "strategy_names",
     "target_fitness",
+    "load_plugins",
 ]
 
 
@@ -214,6 +215,40 @@ def get_strategy(name: str) -> Strategy:
 def strategy_names() -> tuple[str, ...]:
     """Names of all registered strategies, in registration order."""
     return tuple(_REGISTRY)
+
+
+def load_plugins(specs: "list[str] | tuple[str, ...]") -> None:
+    """Import modules that register strategies: a dotted module name or a ``.py`` file path each.
+
+    This is how a user's own strategy reaches the CLI (``--plugin my_fitness.py``);
+    run records store the specs so ``hexlab resume`` re-imports them.
+    """
+    import importlib
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    for spec in specs:
+        path = Path(spec)
+        if spec.endswith(".py"):
+            if not path.is_file():
+                raise InvalidInputError(f"plugin file not found: {spec}")
+            key = f"hexlab_plugin_{abs(hash(str(path.resolve())))}"
+            if key in sys.modules:
+                continue
+            module_spec = importlib.util.spec_from_file_location(key, path)
+            module = importlib.util.module_from_spec(module_spec)
+            sys.modules[key] = module
+            try:
+                module_spec.loader.exec_module(module)
+            except Exception:
+                del sys.modules[key]
+                raise
+        else:
+            try:
+                importlib.import_module(spec)
+            except ImportError as err:
+                raise InvalidInputError(f"cannot import plugin module {spec!r}: {err}") from None
 
 
 # --------------------------------------------------------------------- helpers

@@ -58,6 +58,7 @@ __all__ = [
     "best_gait",
     "reproduce_command",
     "summarize_run",
+    "score_report",
 ]
 
 MANIFEST = "manifest.json"
@@ -213,10 +214,12 @@ def _generations_csv(history: Sequence[GenerationStats]) -> str:
 
 
 def reproduce_command(out: str | Path, config: GAConfig, strategy: str, params: Mapping[str, Any],
-                      seed: int, robot_file: str | None, checkpoint_every: int) -> str:
+                      seed: int, robot_file: str | None, checkpoint_every: int, plugins: Sequence[str] = ()) -> str:
     """The ``hexlab evolve`` command line that repeats a run (strategy parameters included)."""
     default = GAConfig()
     args = ["hexlab", "evolve", "--strategy", strategy]
+    for plugin in plugins:
+        args += ["--plugin", plugin]
     defaults = get_strategy(strategy).defaults
     for key, value in params.items():
         if defaults.get(key) != value:
@@ -281,6 +284,7 @@ class Run:
         command: Sequence[str] | None = None,
         overwrite: bool = False,
         summarize: Summarize | None = None,
+        plugins: Sequence[str] = (),
     ) -> "Run":
         """Start a new run in folder ``out`` (which must not already hold a run unless ``overwrite``).
 
@@ -292,7 +296,12 @@ class Run:
             checkpoint_every: save the record every this many generations (>= 1).
             command: the command line that started the run (recorded).
             summarize: ``(robot, (B, 18, 9)) -> CycleSummary``; default :func:`hexlab.motion.evaluate_gaits`.
+            plugins: modules or ``.py`` files registering strategies (recorded; re-imported on resume).
         """
+        from hexlab.fitness import load_plugins
+
+        plugins = [str(Path(p).resolve()) if p.endswith(".py") else p for p in plugins]
+        load_plugins(plugins)
         out = Path(out)
         config = config or GAConfig()
         if isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, int) or checkpoint_every < 1:
@@ -322,9 +331,10 @@ class Run:
             "strategy": {"name": strategy, "params": params},
             "robot": {"name": robot.name, "file": robot_file, "source": robot.source, "geometry": robot.to_dict()},
             "seed": ga.seed,
+            "plugins": plugins,
             "checkpoint_every": checkpoint_every,
             "command": list(command) if command is not None else list(sys.argv),
-            "reproduce": reproduce_command(out, config, strategy, params, ga.seed, robot_file, checkpoint_every),
+            "reproduce": reproduce_command(out, config, strategy, params, ga.seed, robot_file, checkpoint_every, plugins),
             "status": "running",
             "stop_reason": None,
             "sessions": [{"started_at": _now(), "from_generation": 0}],
@@ -349,9 +359,12 @@ class Run:
             wall_time_s: new wall-time budget (default: the recorded one).
             robot: override the robot (must have the recorded geometry).
         """
+        from hexlab.fitness import load_plugins
+
         run_dir = Path(run_dir)
         manifest = read_manifest(run_dir)
         state, _ = load_checkpoint(run_dir / CHECKPOINT)
+        load_plugins(manifest.get("plugins", []))
         try:
             config = GAConfig.from_dict(manifest["config"])
             strategy = manifest["strategy"]["name"]
@@ -376,7 +389,8 @@ class Run:
         ga = GeneticAlgorithm(config, make_evaluator(robot, strategy, params, summarize), seed)
         manifest["config"] = config.to_dict()
         manifest["reproduce"] = reproduce_command(
-            run_dir, config, strategy, params, seed, robot_file, int(manifest.get("checkpoint_every", 10))
+            run_dir, config, strategy, params, seed, robot_file, int(manifest.get("checkpoint_every", 10)),
+            manifest.get("plugins", []),
         )
         manifest["status"] = "running"
         manifest.setdefault("sessions", []).append({"started_at": _now(), "from_generation": state.generation})
@@ -500,3 +514,27 @@ def summarize_run(run_dir: str | Path) -> dict[str, Any]:
     )
     return out
 
+
+
+def score_report(robot, states, strategies: Sequence[str] | None = None,
+                 params: Mapping[str, Mapping[str, Any]] | None = None,
+                 summarize: Summarize | None = None) -> dict[str, dict[str, Any]]:
+    """Score one LUT ``(18, 9)`` under several strategies (default: every registered one).
+
+    Returns:
+        strategy name -> ``{"total": float, "params": {...}, "components": {name: float}}``.
+    """
+    from hexlab.fitness import strategy_names
+
+    summary = (summarize or _default_summarize)(robot, np.asarray(states)[None])
+    report = {}
+    for name in strategies or strategy_names():
+        strat = get_strategy(name)
+        resolved = strat.resolve((params or {}).get(name))
+        result = strat(summary, **resolved)
+        report[name] = {
+            "total": float(result.total[0]),
+            "params": resolved,
+            "components": {k: np.asarray(v)[0].item() for k, v in result.components.items()},
+        }
+    return report
