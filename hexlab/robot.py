@@ -43,17 +43,80 @@ JOINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee")
 MIRROR_LEG: tuple[int, ...] = (3, 4, 5, 0, 1, 2)
 
 _SCHEMA: dict[str, tuple[str, ...]] = {
-    "": ("name", "description", "body", "leg", "servo"),
+    "": ("name", "description", "body", "leg", "servo", "ssc32"),
     "body": ("radius_mm", "base_height_mm", "leg_mount_deg"),
     "leg": ("coxa_mm", "femur_mm", "tibia_mm"),
     "servo": ("step_deg", "states", "zero_state", "pelvis_zero_deg", "hip_zero_deg", "knee_zero_deg"),
+    "ssc32": ("channels", "direction", "trim_us", "center_us", "us_per_deg"),
 }
+#: Keys that may be left out (the whole ``[ssc32]`` table is optional).
+_OPTIONAL: dict[str, tuple[str, ...]] = {"": ("ssc32",)}
 
 
 def data_dir() -> Path:
     """The folder holding ``robots/`` and ``gaits/``: packaged copy first, else the repo's."""
     packaged = Path(__file__).parent / "_data"
     return packaged if packaged.is_dir() else Path(__file__).resolve().parent.parent / "data"
+
+
+@dataclass(frozen=True)
+class Ssc32Config:
+    """How the 18 servos hang on a Lynxmotion SSC-32 (the optional ``[ssc32]`` table).
+
+    A servo at hexlab angle ``a`` (deg) gets the pulse
+    ``center_us + trim_us[s] + direction[s] * us_per_deg * a`` (see :mod:`hexlab.ssc32`).
+
+    ==========  =====  ==========================================================
+    field       unit   meaning
+    ==========  =====  ==========================================================
+    channels    -      18 SSC-32 channels (0..31, distinct), servos leg-major
+    direction   -      18 of +1/-1: +1 when a longer pulse increases the angle
+    trim_us     us     18 per-servo offsets added to every pulse (|trim| <= 250)
+    center_us   us     pulse at 0 deg before trim (SSC-32: 1500)
+    us_per_deg  us/deg pulse change per degree (SSC-32 manual: ~1000 us per 90 deg)
+    ==========  =====  ==========================================================
+    """
+
+    channels: tuple[int, ...]
+    direction: tuple[int, ...]
+    trim_us: tuple[float, ...]
+    center_us: float = 1500.0
+    us_per_deg: float = 2000.0 / 180.0
+
+    def __post_init__(self) -> None:
+        for field in ("channels", "direction", "trim_us"):
+            value = getattr(self, field)
+            if not isinstance(value, (tuple, list)) or len(value) != 18:
+                got = f"{len(value)} values" if isinstance(value, (tuple, list)) else type(value).__name__
+                raise RobotFileError(f"ssc32.{field} must list 18 servos (leg-major: FR pelvis, hip, knee, ...), got {got}")
+            object.__setattr__(self, field, tuple(value))
+        for s, ch in enumerate(self.channels):
+            if isinstance(ch, bool) or not isinstance(ch, int) or not 0 <= ch <= 31:
+                raise RobotFileError(f"ssc32.channels[{s}] must be an integer channel 0..31, got {ch!r}")
+        if len(set(self.channels)) != 18:
+            dup = next(c for c in self.channels if self.channels.count(c) > 1)
+            raise RobotFileError(f"ssc32.channels must be distinct, got channel {dup} twice")
+        for s, d in enumerate(self.direction):
+            if isinstance(d, bool) or d not in (1, -1):
+                raise RobotFileError(f"ssc32.direction[{s}] must be 1 or -1, got {d!r}")
+        trims = tuple(_number(t, f"ssc32.trim_us[{s}]") for s, t in enumerate(self.trim_us))
+        for s, t in enumerate(trims):
+            if abs(t) > 250.0:
+                raise RobotFileError(f"ssc32.trim_us[{s}] must be within -250..250 us, got {t!r}")
+        object.__setattr__(self, "trim_us", trims)
+        center = _number(self.center_us, "ssc32.center_us")
+        if not 500.0 <= center <= 2500.0:
+            raise RobotFileError(f"ssc32.center_us must be in 500..2500 us, got {center!r}")
+        scale = _number(self.us_per_deg, "ssc32.us_per_deg", positive=True)
+        if scale > 25.0:
+            raise RobotFileError(f"ssc32.us_per_deg must be in (0, 25] us/deg, got {scale!r}")
+        object.__setattr__(self, "center_us", center)
+        object.__setattr__(self, "us_per_deg", scale)
+
+    def to_dict(self) -> dict:
+        """The ``[ssc32]`` table as a dict."""
+        return {"channels": list(self.channels), "direction": list(self.direction), "trim_us": list(self.trim_us),
+                "center_us": self.center_us, "us_per_deg": self.us_per_deg}
 
 
 @dataclass(frozen=True)
@@ -78,6 +141,7 @@ class Robot:
     hip_zero_deg     deg    femur elevation at 0 deg, up +
     knee_zero_deg    deg    tibia angle relative to the femur at 0 deg, up +
     source           -      file it was loaded from ("" if built in code)
+    ssc32            -      optional :class:`Ssc32Config` (servo controller wiring)
     ===============  =====  ===================================================
     """
 
@@ -96,6 +160,7 @@ class Robot:
     hip_zero_deg: float
     knee_zero_deg: float
     source: str = ""
+    ssc32: Ssc32Config | None = None
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -126,7 +191,12 @@ class Robot:
         return self.step_deg * (np.asarray(states, dtype=np.float64) - self.zero_state)
 
     def to_dict(self) -> dict:
-        """The TOML layout as a dict (for run manifests)."""
+        """The geometry tables of the TOML layout as a dict (for run manifests).
+
+        The optional ``[ssc32]`` wiring is calibration, not geometry, and is left
+        out (see ``robot.ssc32.to_dict()``), so re-trimming a servo does not make a
+        run record's geometry differ.
+        """
         return {
             "name": self.name,
             "description": self.description,
@@ -176,6 +246,8 @@ def _validate(robot: Robot) -> None:
         raise RobotFileError(f"states must be in 2..127, got {robot.states}")
     if not 0 <= robot.zero_state < robot.states:
         raise RobotFileError(f"zero_state must be in 0..{robot.states - 1}, got {robot.zero_state}")
+    if robot.ssc32 is not None and not isinstance(robot.ssc32, Ssc32Config):
+        raise RobotFileError(f"ssc32 must be an Ssc32Config or None, got {type(robot.ssc32).__name__}")
     for field in ("name", "description"):
         if not isinstance(getattr(robot, field), str) or not getattr(robot, field):
             raise RobotFileError(f"{field} must be a non-empty string, got {getattr(robot, field)!r}")
@@ -183,15 +255,16 @@ def _validate(robot: Robot) -> None:
 
 def _check_keys(table: dict, section: str, where: str) -> None:
     expected = _SCHEMA[section]
+    optional = _OPTIONAL.get(section, ())
     label = f"[{section}]" if section else "the top level"
     unknown = sorted(set(table) - set(expected))
     if unknown:
         raise RobotFileError(f"{where}: unknown key {unknown[0]!r} in {label}; expected {', '.join(expected)}")
-    missing = [k for k in expected if k not in table]
+    missing = [k for k in expected if k not in table and k not in optional]
     if missing:
         raise RobotFileError(f"{where}: missing key {missing[0]!r} in {label}")
     for key in expected:
-        if key in _SCHEMA and not isinstance(table[key], dict):
+        if key in _SCHEMA and key in table and not isinstance(table[key], dict):
             raise RobotFileError(f"{where}: {key!r} must be a table [{key}]")
 
 
@@ -205,7 +278,10 @@ def robot_from_dict(data: dict, *, source: str = "") -> Robot:
         _check_keys(data[section], section, where)
     body, leg, servo = data["body"], data["leg"], data["servo"]
     mounts = body["leg_mount_deg"]
+    if "ssc32" in data:
+        _check_keys(data["ssc32"], "ssc32", where)
     try:
+        ssc32 = Ssc32Config(**data["ssc32"]) if "ssc32" in data else None
         return Robot(
             name=data["name"],
             description=data["description"],
@@ -222,6 +298,7 @@ def robot_from_dict(data: dict, *, source: str = "") -> Robot:
             hip_zero_deg=servo["hip_zero_deg"],
             knee_zero_deg=servo["knee_zero_deg"],
             source=source,
+            ssc32=ssc32,
         )
     except RobotFileError as err:
         raise RobotFileError(f"{where}: {err}") from None
