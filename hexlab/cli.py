@@ -106,6 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_simulate)
     _add_evolution_commands(sub)
+    _add_robot_commands(sub)
     return parser
 
 
@@ -280,6 +281,85 @@ def _nonnegative_int(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
     return value
+
+
+# ---------------------------------------------------------------- real robot and physics (issue 7)
+
+
+def cmd_export(args) -> int:
+    from hexlab.ssc32 import commands_text, export_ssc32, send_ssc32, write_commands
+
+    robot = _robot(args)
+    gait = _gait_arg(args.gait)
+    per = "increment" if args.increments else "position"
+    time_ms = args.ms_per_increment if args.increments else args.ms_per_position
+    commands = export_ssc32(robot, gait, time_ms=time_ms, cycles=args.cycles, per=per)
+    if args.send and not args.port:
+        raise HexlabError("--send needs --port PORT (e.g. /dev/ttyUSB0)")
+    if args.out:
+        size = write_commands(args.out, commands)
+        print(f"wrote {len(commands)} SSC-32 group moves ({size} bytes) to {args.out}", file=sys.stderr)
+    elif not args.send:
+        sys.stdout.write(commands_text(commands).replace("\r\n", "\n"))
+    if args.send:
+        sent = send_ssc32(commands, args.port, baud=args.baud)
+        print(f"sent {sent} group moves to {args.port} at {args.baud} baud", file=sys.stderr)
+    elif args.port:
+        print(f"dry run: add --send to write {len(commands)} group moves to {args.port}", file=sys.stderr)
+    return 0
+
+
+def cmd_physics(args) -> int:
+    from hexlab.physics import compare_physics
+
+    robot = _robot(args)
+    gait = _gait_arg(args.gait)
+    result = compare_physics(robot, gait, cycles=args.cycles, settle_s=args.settle)
+    report = {k: v for k, v in result.items() if k != "paths"}
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return 0
+    print(f"gait {report['gait']} on robot {robot.name}: {args.cycles} cycle(s), "
+          f"{report['increments']} increments, {args.settle:g} s per increment in MuJoCo "
+          f"({report['wall_time_s']:.2f} s wall)")
+    print(f"  {'over the cycles':<26} {'model':>10} {'MuJoCo':>10}")
+    rows = [("forward dy (mm)", "dy_mm"), ("sideways dx (mm, right +)", "dx_mm"), ("distance (mm)", "distance_mm"),
+            ("heading change (deg)", "heading_change_deg"), ("mean height (mm)", "height_mean_mm"),
+            ("height range (mm)", "height_range_mm")]
+    for label, key in rows:
+        print(f"  {label:<26} {report['model'][key]:>10.1f} {report['physics'][key]:>10.1f}")
+    if report["physics"].get("fell"):
+        print("  MuJoCo: the body touched the ground or tipped over")
+    return 0
+
+
+def _add_robot_commands(sub) -> None:
+    robot = dict(metavar="TOML", help="robot file (default: the CH3-R stand-in, with its [ssc32] wiring)")
+    p = sub.add_parser("export", help="export a gait for a real robot")
+    target = p.add_subparsers(dest="target", metavar="TARGET", parser_class=_Parser)
+    target.required = True
+    e = target.add_parser("ssc32", help="Lynxmotion SSC-32 group moves (dry run unless --send)")
+    e.add_argument("gait", metavar="GAIT_FILE", help="a .csv/.json gait file, or preset:NAME")
+    e.add_argument("--out", metavar="FILE", help="write the commands here (default: print them)")
+    e.add_argument("--ms-per-position", type=_positive_int, default=500, help="time of each group move (default 500)")
+    e.add_argument("--increments", action="store_true",
+                   help="one move per servo increment, the kinematic model's exact sequence")
+    e.add_argument("--ms-per-increment", type=_positive_int, default=100, help="with --increments (default 100)")
+    e.add_argument("--cycles", type=_positive_int, default=1, help="closed cycles after the lead-in (default 1)")
+    e.add_argument("--robot", **robot)
+    e.add_argument("--port", metavar="PORT", help="serial port of the SSC-32, e.g. /dev/ttyUSB0")
+    e.add_argument("--baud", type=_positive_int, default=115200, help="serial baud rate (default 115200)")
+    e.add_argument("--send", action="store_true", help="really send to --port (needs pyserial)")
+    e.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("physics", help="walk a gait in MuJoCo and print it beside the kinematic model")
+    p.add_argument("gait", metavar="GAIT_FILE", help="a .csv/.json gait file, or preset:NAME")
+    p.add_argument("--cycles", type=_positive_int, default=3, help="closed cycles (default 3)")
+    p.add_argument("--settle", type=float, default=0.1, metavar="SECONDS",
+                   help="simulated time per servo increment (default 0.1)")
+    p.add_argument("--robot", **robot)
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.set_defaults(func=cmd_physics)
 
 
 def main(argv: list[str] | None = None) -> int:
