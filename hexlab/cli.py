@@ -154,9 +154,12 @@ def _drive(run, quiet: bool) -> int:
         state = run.execute(update)
     except KeyboardInterrupt:
         bar.close()
-        done = run.state.generation if run.state is not None else 0
-        print(f"hexlab: interrupted; generations 0..{done} are saved in {run.run_dir}. "
-              f"Resume with: {run.resume_hint()}", file=sys.stderr)
+        if run.state is None:
+            print(f"hexlab: interrupted before generation 0 finished; nothing to resume in {run.run_dir}",
+                  file=sys.stderr)
+        else:
+            print(f"hexlab: interrupted; generations 0..{run.state.generation} are saved in {run.run_dir}. "
+                  f"Resume with: {run.resume_hint()}", file=sys.stderr)
         return 130
     bar.close()
     print(f"{run.run_dir}: stopped ({state.stop_reason}) after {state.generation} generations; "
@@ -184,14 +187,12 @@ def cmd_resume(args) -> int:
 
 
 def cmd_show(args) -> int:
+    from hexlab.fitness import load_plugins
     from hexlab.gait import SERVO_NAMES
-    from hexlab.runs import best_gait, score_report, summarize_run
+    from hexlab.runs import best_gait, read_manifest, score_report, summarize_run
 
     info = summarize_run(args.run_dir)
     gait = best_gait(args.run_dir)
-    from hexlab.fitness import load_plugins
-    from hexlab.runs import read_manifest
-
     load_plugins(read_manifest(args.run_dir).get("plugins", []))
     info["best_components"] = score_report(_robot(args), gait.states, [info["strategy"]],
                                            {info["strategy"]: info["strategy_params"]})[info["strategy"]]["components"]
