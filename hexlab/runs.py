@@ -36,7 +36,7 @@ import json
 import platform
 import shlex
 import sys
-from dataclasses import asdict, fields
+from dataclasses import fields
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
