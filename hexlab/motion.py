@@ -301,6 +301,7 @@ class Trajectory:
     target_position     (T,) int            LUT column (0..8) being moved to; -1 at start
     cycle_start         int                 index of the first pose at position 1
     increments_per_cycle int                poses per cycle
+    cycles              int                 closed cycles walked
     ==================  ==================  ============================================
     """
 
@@ -317,14 +318,14 @@ class Trajectory:
     target_position: np.ndarray
     cycle_start: int
     increments_per_cycle: int
+    cycles: int
 
     def __len__(self) -> int:
         return int(self.states.shape[0])
 
     def cycle_ends(self) -> np.ndarray:
         """Indices of the poses that end each cycle (back at position 1)."""
-        n = (len(self) - 1 - self.cycle_start) // max(self.increments_per_cycle, 1)
-        return self.cycle_start + self.increments_per_cycle * np.arange(1, n + 1)
+        return self.cycle_start + self.increments_per_cycle * np.arange(1, self.cycles + 1)
 
 
 @dataclass(frozen=True)
@@ -382,5 +383,6 @@ def simulate(robot, gait: Gait, cycles: int = 1) -> Simulation:
         target_position=rec_target,
         cycle_start=int(lead),
         increments_per_cycle=int(per_cycle),
+        cycles=int(cycles),
     )
     return Simulation(gait=gait, cycles=int(cycles), trajectory=trajectory, summary=_summary(out_f, out_i))

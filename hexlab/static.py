@@ -18,7 +18,11 @@ Algorithm (equivalent to the paper's iteration, but closed-form and deterministi
    candidate whose three feet are lowest in the body frame (smallest sum of z);
    ties (within ``1e-6`` mm, e.g. coplanar feet) go to the triangle containing
    the centre most deeply (largest smallest barycentric coordinate), then to the
-   first in leg order.
+   triangle furthest forward (largest sum of y), then to the first in leg order.
+   The first three criteria are unchanged by mirroring the robot across its
+   forward axis, so a mirrored pose chooses the mirrored triangle; only a pose
+   balanced on a knife edge across that axis (two mirror-image triangles tied on
+   all three) falls through to leg order.
 5. If no candidate is stable the robot would tip over. The pose is flagged
    ``stable = False`` and the admissible candidate closest to containing the
    centre (largest smallest barycentric coordinate) is used. If no candidate is
@@ -49,6 +53,7 @@ CONTACT_TOL_MM = 1e-6
 #: Barycentric coordinates down to ``-BARY_TOL`` count as inside (centre on an edge).
 BARY_TOL = 1e-9
 _KEY_TOL = 1e-6
+_TIE_TOL = 1e-12
 _DEGENERATE = 1e-9
 
 _TRIANGLES = np.array([(i, j, k) for i in range(6) for j in range(i + 1, 6) for k in range(j + 1, 6)], dtype=np.int64)
@@ -72,6 +77,7 @@ def solve_support_kernel(body, triangles, out_local, support, tri):
     best = -1
     best_key = 1e300
     best_depth = -1e300
+    best_ahead = -1e300
     fall = -1
     fall_depth = -1e300
     bnx = 0.0
@@ -118,8 +124,15 @@ def solve_support_kernel(body, triangles, out_local, support, tri):
         depth = min(1.0 - v - w, min(v, w))
         if depth >= -BARY_TOL:
             key = body[i, 3, 2] + body[j, 3, 2] + body[k, 3, 2]
-            if key < best_key - _KEY_TOL or (key <= best_key + _KEY_TOL and depth > best_depth + 1e-12):
-                best, best_key, best_depth = t, key, depth
+            ahead = body[i, 3, 1] + body[j, 3, 1] + body[k, 3, 1]
+            better = best < 0 or key < best_key - _KEY_TOL
+            if not better and key <= best_key + _KEY_TOL:
+                if depth > best_depth + _TIE_TOL:
+                    better = True
+                elif depth >= best_depth - _TIE_TOL and ahead > best_ahead + _KEY_TOL:
+                    better = True
+            if better:
+                best, best_key, best_depth, best_ahead = t, key, depth, ahead
                 bnx, bny, bnz, bc = nx, ny, nz, c
         elif depth > fall_depth:
             fall, fall_depth = t, depth
