@@ -326,7 +326,7 @@ def cmd_physics(args) -> int:
     print(f"  {'over the cycles':<26} {'model':>10} {'MuJoCo':>10}")
     rows = [("forward dy (mm)", "dy_mm"), ("sideways dx (mm, right +)", "dx_mm"), ("distance (mm)", "distance_mm"),
             ("heading change (deg)", "heading_change_deg"), ("mean height (mm)", "height_mean_mm"),
-            ("height range (mm)", "height_range_mm")]
+            ("height range (mm)", "height_range_mm"), ("stance-foot slip (mm)", "foot_slip_mm")]
     for label, key in rows:
         print(f"  {label:<26} {report['model'][key]:>10.1f} {report['physics'][key]:>10.1f}")
     if report["physics"].get("fell"):
