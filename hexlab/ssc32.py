@@ -176,17 +176,20 @@ def parse_ssc32(text: str) -> list[tuple[dict[int, int], int | None]]:
     """Parse group-move commands back into ``[(channel -> pulse_us, time_ms or None), ...]``.
 
     Commands are split at carriage returns; spaces, tabs and line feeds are
-    ignored, as the SSC-32 does. Only position moves (``#<ch>P<pw>``, optional
+    ignored, as the SSC-32 does. Text with no carriage return at all (a file read
+    with universal newlines) is split at line feeds instead. Only position moves (``#<ch>P<pw>``, optional
     ``S<spd>``, optional trailing ``T<ms>``) are accepted.
 
     Raises:
         InvalidInputError: anything else, naming the command number and text.
     """
     moves = []
+    text = text if TERMINATOR in text else text.replace("\n", TERMINATOR)
     for n, raw in enumerate(text.replace("\n", "").split(TERMINATOR), start=1):
         cmd = raw.replace("\t", " ").strip()
         if not cmd:
             continue
+        shown = cmd if len(cmd) <= 60 else cmd[:57] + "..."
         t = _TIME.search(cmd)
         head = cmd[: t.start()] if t else cmd
         pulses: dict[int, int] = {}
@@ -196,11 +199,11 @@ def parse_ssc32(text: str) -> list[tuple[dict[int, int], int | None]]:
                 break
             ch, pw = int(m.group(1)), int(m.group(2))
             if ch > 31 or not PULSE_MIN_US <= pw <= PULSE_MAX_US or ch in pulses:
-                raise InvalidInputError(f"command {n}: bad or repeated channel/pulse #{ch}P{pw} in {cmd!r}")
+                raise InvalidInputError(f"command {n}: bad or repeated channel/pulse #{ch}P{pw} in {shown!r}")
             pulses[ch] = pw
             pos = m.end()
         if not pulses or head[pos:].strip():
-            raise InvalidInputError(f"command {n}: not an SSC-32 group move (#<ch>P<us> ... T<ms>): {cmd!r}")
+            raise InvalidInputError(f"command {n}: not an SSC-32 group move (#<ch>P<us> ... T<ms>): {shown!r}")
         moves.append((pulses, int(t.group(1)) if t else None))
     return moves
 
