@@ -12,6 +12,8 @@ hexapod robot walking gait*. Units: millimetres and degrees. See docs/model.md.
 """
 
 from hexlab.errors import GaitFileError, HexlabError, InvalidInputError, RobotFileError, RunRecordError
+from hexlab.evolution import GAConfig, GAState, GeneticAlgorithm
+from hexlab.fitness import STRATEGIES, FitnessResult, get_strategy, register_strategy, strategy_names
 from hexlab.gait import Gait, load_gait, load_preset, parse_gait, preset_names, save_gait
 from hexlab.kinematics import leg_points
 from hexlab.motion import Simulation, Trajectory, evaluate_gaits, simulate
@@ -22,6 +24,14 @@ from hexlab.summary import CycleSummary, extrapolate_path
 __version__ = "0.1.0"
 
 __all__ = [
+    "STRATEGIES",
+    "FitnessResult",
+    "GAConfig",
+    "GAState",
+    "GeneticAlgorithm",
+    "get_strategy",
+    "register_strategy",
+    "strategy_names",
     "CycleSummary",
     "Gait",
     "GaitFileError",

@@ -41,6 +41,7 @@ from typing import Any, Callable, Iterator, Mapping
 import numpy as np
 
 from hexlab.errors import InvalidInputError
+from hexlab.gait import N_POSITIONS, N_SERVOS
 
 __all__ = [
     "N_SERVOS",
@@ -59,8 +60,6 @@ __all__ = [
     "new_seed",
 ]
 
-N_SERVOS = 18
-N_POSITIONS = 9
 N_GENES = N_SERVOS * N_POSITIONS  # 162
 #: Purposes of the independent random streams, in spawn order (never reorder).
 STREAMS = ("init", "crossover", "mutation", "shuffle")

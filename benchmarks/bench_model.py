@@ -1,0 +1,123 @@
+"""Speed of hexlab's model and GA, with the reference measured in the same run.
+
+Run: ``.venv/bin/python benchmarks/bench_model.py [--json results.json]``
+
+Every figure is the best of several repeats (machines here are noisy); ratios
+compare figures measured in this run only. Results are recorded in
+docs/benchmarks.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))
+
+import hexlab  # noqa: E402
+import reference  # noqa: E402  (the slow, obviously-correct oracle in tests/)
+from hexlab.evolution import GAConfig, GeneticAlgorithm  # noqa: E402
+from hexlab.runs import make_evaluator  # noqa: E402
+
+
+def best_of(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def first_call_seconds() -> float:
+    """A fresh process: import hexlab and evaluate 100 gaits once (numba cache warm)."""
+    code = (
+        "import time; t = time.perf_counter(); import numpy as np, hexlab; "
+        "hexlab.evaluate_gaits(hexlab.default_robot(), np.random.default_rng(0).integers(0, 20, (100, 18, 9))); "
+        "print(time.perf_counter() - t)"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)  # fill the cache
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    return float(out.stdout.strip())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--json", type=Path, help="also write the figures to this JSON file")
+    parser.add_argument("--quick", action="store_true", help="fewer repeats and a 100-generation GA")
+    args = parser.parse_args()
+    repeats = 3 if args.quick else 5
+    robot = hexlab.default_robot()
+    rng = np.random.default_rng(0)
+    results: dict[str, float] = {}
+
+    # -- static model
+    angles = robot.states_to_angles(rng.integers(0, 20, size=(200_000, 18)))
+    hexlab.static_pose(robot, angles[:10])  # compile / load cache
+    t = best_of(lambda: hexlab.static_pose(robot, angles), repeats)
+    results["static_poses_per_s"] = len(angles) / t
+    few = angles[:300]
+    t_ref = best_of(lambda: [reference.static_pose(robot, a) for a in few], 1)
+    results["static_reference_poses_per_s"] = len(few) / t_ref
+    results["static_speedup"] = results["static_poses_per_s"] / results["static_reference_poses_per_s"]
+
+    # -- dynamic model: full gait evaluations (lead-in + closed cycle + summary)
+    population = rng.integers(0, 20, size=(100, 18, 9))
+    hexlab.evaluate_gaits(robot, population)
+    calls = 30
+    t = best_of(lambda: [hexlab.evaluate_gaits(robot, population) for _ in range(calls)], repeats)
+    results["gait_evaluations_per_s_pop100"] = calls * len(population) / t
+    big = rng.integers(0, 20, size=(10_000, 18, 9))
+    t = best_of(lambda: hexlab.evaluate_gaits(robot, big), repeats)
+    results["gait_evaluations_per_s_batch10000"] = len(big) / t
+    summary = hexlab.evaluate_gaits(robot, big)
+    results["increments_per_random_cycle_mean"] = float(summary.increments.mean())
+    ref_gaits = population[:5]
+    t_ref = best_of(lambda: [reference.cycle_summary(robot, g) for g in ref_gaits], 1)
+    results["gait_reference_evaluations_per_s"] = len(ref_gaits) / t_ref
+    results["gait_speedup"] = results["gait_evaluations_per_s_pop100"] / results["gait_reference_evaluations_per_s"]
+
+    # -- the paper's GA: 700 generations of the `paper` strategy, default preset
+    generations = 100 if args.quick else 700
+    config = GAConfig(generations=generations)
+    evaluate = make_evaluator(robot, "paper")
+    ga_times, ga_best = [], []
+    for seed in (1, 2, 3):
+        start = time.perf_counter()
+        for state in GeneticAlgorithm(config, evaluate, seed=seed).run():
+            pass
+        ga_times.append(time.perf_counter() - start)
+        ga_best.append(state.best_fitness)
+    results["ga_generations"] = generations
+    results["ga_run_seconds_best"] = min(ga_times)
+    results["ga_run_seconds_median"] = float(np.median(ga_times))
+    results["paper_run_seconds"] = 39 * 3600.0
+    results["ga_speedup_vs_paper"] = results["paper_run_seconds"] * (generations / 684) / results["ga_run_seconds_median"]
+    results["first_call_seconds"] = first_call_seconds()
+
+    info = {
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "cpus": os.cpu_count(),
+        "numba_threads": __import__("numba").get_num_threads(),
+        "hexlab": hexlab.__version__,
+    }
+    width = max(map(len, results))
+    for key, value in results.items():
+        print(f"{key:<{width}}  {value:,.3f}" if value < 100 else f"{key:<{width}}  {value:,.0f}")
+    print("   ", info)
+    if args.json:
+        args.json.write_text(json.dumps({"results": results, "machine": info}, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
