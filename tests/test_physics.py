@@ -1,0 +1,155 @@
+"""MuJoCo cross-check: the generated model is the robot file's geometry, it stands, and the tripod walks.
+
+Headless (no rendering). Run on the default CH3-R stand-in and on a modified robot
+(longer femur and tibia, smaller body) so that nothing is tied to the default numbers.
+"""
+
+import json
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pytest
+
+import hexlab
+from hexlab.robot import data_dir, robot_from_dict
+
+mujoco = pytest.importorskip("mujoco")
+
+from hexlab.physics import (  # noqa: E402
+    PhysicsOptions,
+    build_model,
+    compare_physics,
+    foot_slip_mm,
+    mjcf,
+    mujoco_leg_points,
+    simulate_physics,
+)
+
+
+def _modified():
+    data = tomllib.loads((data_dir() / "robots" / "ch3r.toml").read_text())
+    data["leg"].update(femur_mm=70.0, tibia_mm=170.0)
+    data["body"]["radius_mm"] = 120.0
+    return robot_from_dict(data, source="long-legs")
+
+
+ROBOTS = {"default": hexlab.default_robot(), "long_legs": _modified()}
+
+
+@pytest.fixture(params=sorted(ROBOTS))
+def robot(request):
+    return ROBOTS[request.param]
+
+
+def test_generated_model_compiles_with_18_position_servos(robot):
+    model = build_model(robot)
+    assert model.nu == 18 and model.njnt == 19  # free joint + 18 hinges
+    names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(model.nu)]
+    assert names == list(hexlab.gait.SERVO_NAMES)  # leg-major, the gait's servo order
+
+
+def test_link_lengths_are_the_robot_files(robot):
+    model = build_model(robot)
+    for leg in hexlab.LEG_NAMES:
+        for link, length in (("coxa", robot.coxa_mm), ("femur", robot.femur_mm), ("tibia", robot.tibia_mm)):
+            gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_{link}")
+            assert 2e3 * model.geom_size[gid, 1] == pytest.approx(length, abs=1e-6)  # capsule half-length
+
+
+def test_forward_kinematics_agree_at_neutral(robot):
+    zero = np.zeros(18)
+    np.testing.assert_allclose(mujoco_leg_points(robot, zero), hexlab.leg_points(robot, zero), atol=1e-3)
+
+
+def test_forward_kinematics_agree_at_random_poses(robot):
+    rng = np.random.default_rng(2010)
+    angles = robot.states_to_angles(rng.integers(0, robot.states, size=(8, 18)))
+    err = np.abs(mujoco_leg_points(robot, angles) - hexlab.leg_points(robot, angles)).max()
+    assert err < 1e-2  # mm; the brief asks for < 1 mm
+    continuous = rng.uniform(-60, 60, size=(3, 6, 3))  # off the state grid, in (6, 3) layout
+    assert np.abs(mujoco_leg_points(robot, continuous) - hexlab.leg_points(robot, continuous)).max() < 1e-2
+
+
+def test_standing_is_stable_near_the_kinematic_height(robot):
+    neutral = np.full((11, 18), robot.zero_state)  # hold neutral for 10 x 0.1 s after settling
+    run = simulate_physics(robot, hexlab.Gait.standing(), 1, states=neutral)
+    model_height = float(hexlab.static_pose(robot, np.zeros(18)).height_mm)
+    assert not run.fell and run.feet_down.all()
+    assert abs(run.height_mm.mean() - model_height) < 6.0  # servo sag under the body's weight
+    assert np.ptp(run.height_mm) < 0.5 and run.tilt_deg.max() < 0.5
+    assert np.hypot(run.x_mm, run.y_mm).max() < 0.5 and np.abs(run.heading_deg).max() < 0.1
+
+
+def test_tripod_walks_forward_like_the_model(robot):
+    result = compare_physics(robot, hexlab.load_preset("tripod"), cycles=2)
+    model, physics = result["model"], result["physics"]
+    assert not physics["fell"]
+    assert physics["dy_mm"] > 0.5 * model["dy_mm"] > 0  # forward, at least half as far
+    assert physics["dy_mm"] < 1.1 * model["dy_mm"]
+    assert abs(physics["dx_mm"]) < 0.15 * physics["dy_mm"] and abs(physics["heading_change_deg"]) < 5.0
+    assert abs(physics["height_mean_mm"] - model["height_mean_mm"]) < 12.0
+
+
+def test_compare_physics_gives_both_paths_per_increment():
+    robot, gait = hexlab.default_robot(), hexlab.load_preset("ripple")
+    result = compare_physics(robot, gait, cycles=1, settle_s=0.05)
+    sim = hexlab.simulate(robot, gait, cycles=1)
+    paths = result["paths"]
+    assert len(paths) == len(sim.trajectory) == result["increments"]
+    np.testing.assert_array_equal(paths["model_y_mm"], sim.trajectory.y_mm)
+    for col in ("physics_x_mm", "physics_y_mm", "physics_heading_deg", "physics_height_mm", "physics_tilt_deg"):
+        assert np.all(np.isfinite(paths[col]))
+    assert paths["physics_x_mm"].iloc[0] == 0.0 and paths["physics_y_mm"].iloc[0] == 0.0
+    # the model's summary over one cycle is the core's per-cycle summary
+    assert result["model"]["dy_mm"] == pytest.approx(sim.summary.dy_mm[0], abs=1e-9)
+    assert result["options"]["settle_s"] == 0.05
+    json.dumps({k: v for k, v in result.items() if k != "paths"})  # the CLI's --json
+
+
+def test_physics_is_deterministic():
+    robot, gait = hexlab.default_robot(), hexlab.load_preset("wave")
+    a = simulate_physics(robot, gait, 1, settle_s=0.03)
+    b = simulate_physics(robot, gait, 1, settle_s=0.03)
+    np.testing.assert_array_equal(a.x_mm, b.x_mm)
+    np.testing.assert_array_equal(a.height_mm, b.height_mm)
+
+
+def test_foot_slip_counts_only_feet_down_in_both_poses():
+    xy = np.zeros((3, 6, 2))
+    xy[1, 0] = (3.0, 4.0)  # foot 0 slides 5 mm, then back
+    down = np.ones((3, 6), dtype=bool)
+    assert foot_slip_mm(xy, down) == pytest.approx(10.0)
+    down[2, 0] = False  # lifted before sliding back
+    assert foot_slip_mm(xy, down) == pytest.approx(5.0)
+
+
+def test_options_are_validated_and_reach_the_xml():
+    with pytest.raises(hexlab.InvalidInputError, match="PhysicsOptions.friction must be a finite number > 0"):
+        PhysicsOptions(friction=0.0)
+    with pytest.raises(hexlab.InvalidInputError, match="unknown physics option 'mu'"):
+        simulate_physics(hexlab.default_robot(), hexlab.Gait.standing(), 1, mu=0.5)
+    xml = mjcf(hexlab.default_robot(), PhysicsOptions(friction=0.7, servo_torque_nm=2.5))
+    assert 'friction="0.7 ' in xml and 'forcerange="-2.5 2.5"' in xml
+
+
+def test_cli_physics_prints_model_beside_mujoco():
+    res = subprocess.run([sys.executable, "-m", "hexlab", "physics", "preset:tripod", "--cycles", "1"],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert "model" in res.stdout and "MuJoCo" in res.stdout and "forward dy (mm)" in res.stdout
+    res = subprocess.run([sys.executable, "-m", "hexlab", "physics", "preset:stand", "--json", "--cycles", "1"],
+                         capture_output=True, text=True, timeout=120)
+    report = json.loads(res.stdout)
+    assert report["physics"]["fell"] is False and report["model"]["distance_mm"] == 0.0
+
+
+@pytest.mark.parametrize("args, match", [
+    (["physics", "missing.csv"], "gait file not found"),
+    (["physics", "preset:tripod", "--robot", "nope.toml"], "robot file not found"),
+    (["physics", "preset:tripod", "--settle", "0"], "settle_s must be"),
+])
+def test_cli_physics_bad_input_is_one_line_and_exit_2(args, match):
+    res = subprocess.run([sys.executable, "-m", "hexlab", *args], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and match in res.stderr
