@@ -76,6 +76,25 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def cmd_app(args) -> int:
+    import subprocess
+
+    root = Path(__file__).resolve().parent.parent
+    entry = root / "apps" / "hexlab_app.py"
+    if not entry.is_file():
+        raise HexlabError(f"the app is not installed here (no {entry}); run from a clone of the hexlab repository")
+    command = [
+        sys.executable, "-m", "streamlit", "run", str(entry),
+        "--server.address", "127.0.0.1", "--server.port", str(args.port),
+        "--server.headless", "true", "--browser.gatherUsageStats", "false",
+    ]
+    print(f"hexlab app: http://127.0.0.1:{args.port}  (Ctrl-C stops it)", file=sys.stderr)
+    try:
+        return subprocess.call(command, cwd=root)
+    except KeyboardInterrupt:
+        return 0
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -105,6 +124,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("app", help="launch the Streamlit app on http://127.0.0.1 (local only)")
+    p.add_argument("--port", type=_positive_int, default=8501, help="port (default 8501)")
+    p.set_defaults(func=cmd_app)
     _add_evolution_commands(sub)
     _add_robot_commands(sub)
     return parser

@@ -1,0 +1,30 @@
+"""The README's promises: two command lines, the second one is what CI runs, the example runs."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+README = (ROOT / "README.md").read_text()
+
+
+def quick_start() -> list[str]:
+    block = re.search(r"```bash\n(.*?)```", README, re.S).group(1)
+    return [line for line in block.splitlines() if line.strip()]
+
+
+def test_quick_start_is_exactly_two_command_lines_and_ci_runs_the_second():
+    lines = quick_start()
+    assert len(lines) == 2
+    assert "hexlab app" in lines[0] and "pytest" in lines[1]
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert lines[1] in ci.splitlines()
+
+
+def test_the_python_example_runs():
+    code = re.search(r"```python\n(.*?)```", README, re.S).group(1)
+    scope: dict = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    assert scope["sim"].summary.steps[0] == 6
+    assert scope["fitness"].shape == (100,) and np.all(np.isfinite(scope["fitness"]))
