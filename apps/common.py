@@ -1,0 +1,237 @@
+"""Session-state helpers shared by the app's pages (no model code here).
+
+Everything a user changes lives in ``st.session_state`` (one per browser
+session); this module holds no mutable state of its own. Model work is done by
+public ``hexlab`` calls; this file only wires them to Streamlit.
+
+Session keys:
+
+=================  ===========================================================
+key                value
+=================  ===========================================================
+``pose_deg``       ``(6, 3)`` list of servo angles (deg) shown on the Pose page
+``gait``           the :class:`hexlab.Gait` open on the Gait page
+``gait_version``   int, bumped whenever ``gait`` is replaced (resets the editor)
+``gait_notice``    ``(kind, message)`` shown once on the Gait page, or absent
+``evolve_job``     the Evolve page's :class:`EvolutionJob`, or absent
+``compare_jobs``   list of the Compare page's :class:`EvolutionJob`
+=================  ===========================================================
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import io
+import os
+import time
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+import streamlit as st
+
+import hexlab
+from hexlab.evolution import GAConfig, GAState
+from hexlab.runs import Run, best_gait, read_generations, read_manifest
+
+#: Folder for run records written by the app (override with HEXLAB_RUNS_DIR).
+RUNS_ENV = "HEXLAB_RUNS_DIR"
+#: The GA is advanced in slices of about this long between screen updates (s).
+UPDATE_EVERY_S = 0.25
+
+
+# ------------------------------------------------------------------ robot and gait
+
+
+def robot() -> hexlab.Robot:
+    """The robot every page uses (hexlab's default geometry; frozen, so shared safely)."""
+    return hexlab.default_robot()
+
+
+def current_gait() -> hexlab.Gait:
+    ss = st.session_state
+    if "gait" not in ss:
+        ss["gait"] = hexlab.load_preset("tripod")
+        ss["gait_version"] = 0
+    return ss["gait"]
+
+
+def set_gait(gait: hexlab.Gait, notice: str | None = None) -> None:
+    """Replace the session's gait (and reset the grid editor, whose edits are relative to it)."""
+    ss = st.session_state
+    ss["gait"] = gait
+    ss["gait_version"] = ss.get("gait_version", 0) + 1
+    if notice:
+        ss["gait_notice"] = ("success", notice)
+
+
+def notify(kind: str, message: str) -> None:
+    """Queue a message (``"success"``, ``"error"``, ``"info"``) for the next Gait page render."""
+    st.session_state["gait_notice"] = (kind, message)
+
+
+def show_notice() -> None:
+    notice = st.session_state.pop("gait_notice", None)
+    if notice:
+        getattr(st, notice[0])(notice[1])
+
+
+# ------------------------------------------------------------------ run records
+
+
+def runs_dir() -> Path:
+    return Path(os.environ.get(RUNS_ENV, "runs"))
+
+
+def saved_runs() -> dict[str, Path]:
+    """Run records under :func:`runs_dir`, newest first: label -> folder."""
+    root = runs_dir()
+    if not root.is_dir():
+        return {}
+    found = []
+    for manifest in root.glob("*/manifest.json"):
+        try:
+            doc = read_manifest(manifest.parent)
+        except hexlab.HexlabError:
+            continue  # a folder being written or not a hexlab run: not listed
+        label = (f"{manifest.parent.name} ({doc['strategy']['name']}, gen {doc.get('generation', '?')}, "
+                 f"best {doc.get('best_fitness', float('nan')):.2f})")
+        found.append((manifest.stat().st_mtime, label, manifest.parent))
+    return {label: path for _, label, path in sorted(found, reverse=True)}
+
+
+def zip_folder(folder: Path) -> bytes:
+    """A run record folder as zip bytes (for a download button)."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+        for path in sorted(folder.rglob("*")):
+            if path.is_file():
+                zf.write(path, Path(folder.name) / path.relative_to(folder))
+    return buf.getvalue()
+
+
+def new_run_folder(strategy: str, seed: int) -> Path:
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S-%f")
+    return runs_dir() / f"app-{stamp}-{strategy}-s{seed}"
+
+
+# ------------------------------------------------------------------ evolution jobs
+
+
+@dataclass
+class EvolutionJob:
+    """A GA run driven from the page: the caller-owned loop of :class:`hexlab.runs.Run`.
+
+    It lives in ``st.session_state`` and is advanced a slice at a time, so a rerun
+    (any click) pauses it and the next script run carries on where it stopped.
+    """
+
+    label: str
+    strategy: str
+    seed: int
+    run: Run
+    generations: Iterator[GAState]
+    state: GAState | None = None
+    done: bool = False
+    stopped: bool = False
+    wall_s: float = 0.0  # time spent inside advance() (GA plus record saving)
+    started_at: float = 0.0  # perf_counter at creation; finished_at when done
+    finished_at: float | None = None
+
+    @property
+    def budget(self) -> int:
+        return self.run.ga.config.generations
+
+    @property
+    def generation(self) -> int:
+        return -1 if self.state is None else self.state.generation
+
+    @property
+    def folder(self) -> Path:
+        return self.run.run_dir
+
+    @property
+    def status(self) -> str:
+        if self.stopped:
+            return "stopped"
+        return self.state.stop_reason if self.done and self.state is not None else "running"
+
+
+def start_job(strategy: str, seed: int, population: int, generations: int, label: str | None = None) -> EvolutionJob:
+    """Create a run record and its GA loop (nothing is evaluated yet)."""
+    config = GAConfig(population_size=int(population), generations=int(generations))
+    run = Run.create(new_run_folder(strategy, seed), strategy=strategy, config=config, seed=int(seed),
+                     robot=robot(), checkpoint_every=25, command=["hexlab app"])
+    return EvolutionJob(label=label or f"{strategy} s{seed}", strategy=strategy, seed=int(seed), run=run,
+                        generations=run.generations(), started_at=time.perf_counter())
+
+
+def advance(job: EvolutionJob, budget_s: float) -> None:
+    """Run generations for about ``budget_s`` seconds (at least one)."""
+    start = time.perf_counter()
+    while not job.done:
+        try:
+            state = next(job.generations)
+        except StopIteration:
+            job.done = True
+            break
+        job.state = state
+        job.done = state.stop_reason is not None
+        if time.perf_counter() - start >= budget_s:
+            break
+    job.wall_s += time.perf_counter() - start
+    if job.done and job.finished_at is None:
+        job.finished_at = time.perf_counter()
+
+
+def stop_job(job: EvolutionJob) -> None:
+    """Stop after the last finished generation and save the record (status ``stopped``)."""
+    if job.done:
+        return
+    job.generations.close()
+    job.run.close("stopped")
+    job.done = job.stopped = True
+    job.finished_at = time.perf_counter()
+
+
+def run_to_end(jobs: list[EvolutionJob], on_update) -> None:
+    """Advance unfinished ``jobs`` in turn, calling ``on_update()`` after every slice.
+
+    A click elsewhere interrupts this loop (Streamlit reruns the script); the jobs
+    keep their state in the session and the next run of the page resumes them.
+    """
+    for job in jobs:
+        while not job.done:
+            advance(job, UPDATE_EVERY_S)
+            on_update()
+
+
+def job_gait(job: EvolutionJob) -> hexlab.Gait:
+    return hexlab.Gait(np.asarray(job.state.best_lut), name=f"{job.label} best (gen {job.state.best_generation})")
+
+
+@dataclass(frozen=True)
+class LoadedRun:
+    """A saved run record shown on the Compare page."""
+
+    label: str
+    strategy: str
+    curve: dict
+    gait: hexlab.Gait
+    folder: Path
+
+
+def load_run(folder: Path) -> LoadedRun:
+    manifest = read_manifest(folder)
+    table = read_generations(folder)
+    curve = {k: table[k].to_numpy() for k in ("generation", "best", "mean", "std")}
+    return LoadedRun(label=folder.name, strategy=manifest["strategy"]["name"], curve=curve,
+                     gait=best_gait(folder), folder=folder)
+
+
+def fitness_history(job: EvolutionJob) -> dict[str, np.ndarray]:
+    """``generation``, ``best``, ``mean``, ``std`` columns of the job's generations so far (Figure 6)."""
+    rows = job.state.history if job.state is not None else ()
+    return {k: np.array([getattr(r, k) for r in rows], dtype=float) for k in ("generation", "best", "mean", "std")}

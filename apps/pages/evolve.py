@@ -1,0 +1,114 @@
+"""Evolve page: run the paper's GA under a chosen fitness strategy, live (Figure 6)."""
+
+import numpy as np
+import pandas as pd
+import streamlit as st
+
+import hexlab
+from hexlab.fitness import get_strategy, strategy_names
+from hexlab.viz import fitness_figure, path_figure
+
+import common
+
+ss = st.session_state
+robot = common.robot()
+PATH_CYCLES, BOUNDARY_MM, TARGET_MM = 100, 300.0, 1000.0  # the paper's arena (section 4)
+MAX_GENERATIONS = 500
+
+
+def start() -> None:
+    old = ss.get("evolve_job")
+    if old is not None:
+        common.stop_job(old)
+    ss["evolve_job"] = common.start_job(ss["evo_strategy"], int(ss["evo_seed"]), int(ss["evo_population"]),
+                                        int(ss["evo_generations"]))
+
+
+def stop() -> None:
+    job = ss.get("evolve_job")
+    if job is not None:
+        common.stop_job(job)
+
+
+job = ss.get("evolve_job")
+running = job is not None and not job.done
+names = strategy_names()
+
+st.title("Evolve")
+st.caption("The paper's genetic algorithm (§3.2): a population of random look-up tables; every generation each "
+           "one is crossed with another (two-point crossover), five are mutated in ten genes, and each slot keeps "
+           "the fitter of parent and offspring. Pick a fitness strategy and watch the best and mean fitness climb.")
+
+c = st.columns([1.4, 1, 1, 1])
+c[0].selectbox("Fitness strategy", names, index=names.index("paper") if "paper" in names else 0, key="evo_strategy",
+               help="; ".join(f"{n}: {get_strategy(n).description}" for n in names), disabled=running)
+c[1].number_input("Seed", min_value=0, value=1, step=1, key="evo_seed", disabled=running)
+c[2].number_input("Population", min_value=4, max_value=400, value=100, step=10, key="evo_population",
+                  disabled=running)
+c[3].number_input("Generations", min_value=1, max_value=MAX_GENERATIONS, value=100, step=10,
+                  key="evo_generations", disabled=running)
+b = st.columns([1, 1, 4])
+b[0].button("Start", key="evo_start", type="primary", on_click=start, disabled=running, width="stretch")
+b[1].button("Stop", key="evo_stop", on_click=stop, disabled=not running, width="stretch")
+if st.session_state.get("evo_strategy") and not running:
+    b[2].caption(get_strategy(ss["evo_strategy"]).description)
+
+progress_slot = st.empty()
+chart_slot = st.empty()
+draws = [0]
+
+
+def draw() -> None:
+    if job is None or job.state is None:
+        return
+    draws[0] += 1
+    state = job.state
+    text = (f"generation {state.generation} / {job.budget} · best {state.best_fitness:.2f} "
+            f"(gen {state.best_generation}) · {job.status}")
+    progress_slot.progress(min(1.0, state.generation / max(job.budget, 1)), text=text)
+    fig = fitness_figure({job.label: common.fitness_history(job)},
+                         title=f"Fitness per generation, strategy '{job.strategy}' (Figure 6)")
+    chart_slot.plotly_chart(fig, key=f"evolve_curve_{draws[0]}")
+
+
+if job is None:
+    st.info("Choose the settings and press Start. 100 generations of 100 gaits take a few seconds.")
+    st.stop()
+
+draw()
+if running:
+    common.run_to_end([job], draw)
+    st.rerun()  # redraw the controls (Stop off, Start on) and the results
+
+state = job.state
+if state is None:  # stopped before the first generation finished
+    st.warning("Stopped before the first generation finished; nothing to show.")
+    st.stop()
+
+m = st.columns(5)
+m[0].metric("Generations", f"{state.generation}")
+m[1].metric("Best fitness", f"{state.best_fitness:.2f}")
+m[2].metric("Found in generation", f"{state.best_generation}")
+wall = (job.finished_at or job.started_at) - job.started_at
+m[3].metric("Wall time in the app", f"{wall:.1f} s", help="From Start to the end, including screen updates")
+m[4].metric("Evaluations per second", f"{state.evaluations / max(state.elapsed_s, 1e-9):,.0f}")
+st.caption(f"Status: {job.status}. Run record: `{job.folder}` · reproduce with `{job.run.manifest.get('reproduce', '')}`")
+
+best = common.job_gait(job)
+summary = hexlab.evaluate_gaits(robot, np.asarray(best.states)[None])
+left, right = st.columns([1, 1], gap="medium")
+with left:
+    st.plotly_chart(path_figure({best.name: hexlab.extrapolate_path(summary, PATH_CYCLES)[0]},
+                                boundary_mm=BOUNDARY_MM, target_mm=(0.0, TARGET_MM),
+                                title=f"Best gait over {PATH_CYCLES} cycles"), key="evolve_path")
+with right:
+    st.markdown("**Best gait per cycle**")
+    st.dataframe(pd.DataFrame({
+        "direction of travel (°)": summary.direction_deg, "heading change (°/cycle)": summary.heading_change_deg,
+        "distance ρ (mm/cycle)": summary.rho_mm, "feet lifted α": summary.steps,
+        "height std (mm)": summary.height_std_mm}).T.rename(columns={0: best.name}), width="stretch")
+    if st.button("Open the best gait in the Gait page", key="evo_open", type="primary"):
+        common.set_gait(best, f"Opened the best gait of run {job.folder.name}.")
+        st.switch_page("pages/gait.py")
+    st.download_button("Download the run record (.zip)", key="evo_zip", data=common.zip_folder(job.folder),
+                       file_name=f"{job.folder.name}.zip", mime="application/zip", on_click="ignore")

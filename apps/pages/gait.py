@@ -1,0 +1,174 @@
+"""Gait page: edit the 18 x 9 look-up table, load/save it, and watch it walk (Figures 4, 5, 7, 8)."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import streamlit as st
+
+import hexlab
+from hexlab.fitness import get_strategy, strategy_names
+from hexlab.gait import SERVO_NAMES, gait_to_csv, gait_to_json
+from hexlab.runs import best_gait
+from hexlab.viz import lut_figure, motion_figure, path_figure, support_figure, walk_html
+
+import common
+
+ss = st.session_state
+robot = common.robot()
+COLUMNS = [f"p{i}" for i in range(1, 10)]
+#: The paper's arena (section 4): 100 cycles, boundaries at x = +-30 cm, target 1 m ahead.
+PATH_CYCLES, BOUNDARY_MM, TARGET_MM = 100, 300.0, 1000.0
+VIEW_PX = 460
+
+
+# ------------------------------------------------------------------ callbacks (run before the page)
+
+
+def load_preset() -> None:
+    name = ss["gait_preset"]
+    common.set_gait(hexlab.load_preset(name), f"Loaded preset gait '{name}'.")
+
+
+def load_run_best() -> None:
+    label = ss.get("gait_run")
+    runs = common.saved_runs()
+    if label not in runs:
+        common.notify("error", "That run record is no longer there.")
+        return
+    try:
+        gait = best_gait(runs[label])
+    except hexlab.HexlabError as err:
+        common.notify("error", f"Not loaded: {err}. The current gait is unchanged.")
+        return
+    common.set_gait(gait, f"Loaded the best gait of run {runs[label].name}.")
+
+
+def on_upload() -> None:
+    upload = ss.get("gait_upload")
+    if upload is None:
+        return
+    fmt = Path(upload.name).suffix.lower().lstrip(".")
+    try:
+        gait = hexlab.parse_gait(upload.getvalue(), fmt=fmt, name=Path(upload.name).stem, source=upload.name)
+    except hexlab.GaitFileError as err:
+        common.notify("error", f"Not loaded: {err}. The current gait is unchanged.")
+        return
+    common.set_gait(gait, f"Loaded {upload.name}.")
+
+
+def set_entry() -> None:
+    states = np.array(common.current_gait().states)
+    servo, col = SERVO_NAMES.index(ss["entry_servo"]), int(ss["entry_position"]) - 1
+    states[servo, col] = int(ss["entry_state"])
+    common.set_gait(hexlab.Gait(states, name=common.current_gait().name), None)
+
+
+def mirror() -> None:
+    try:
+        common.set_gait(common.current_gait().mirrored(), "Mirrored left and right.")
+    except hexlab.HexlabError as err:
+        common.notify("error", str(err))
+
+
+def random_gait() -> None:
+    seed = int(ss["random_seed"])
+    common.set_gait(hexlab.Gait.random(np.random.default_rng(seed), name=f"random s{seed}"),
+                    f"Drew a random gait with seed {seed}.")
+
+
+# ------------------------------------------------------------------ page
+
+gait = common.current_gait()
+st.title("Gait")
+st.caption("A gait is a look-up table: 18 servos (rows) × 9 static positions (columns) of servo states; "
+           f"state s is {robot.step_deg:g}° × (s − {robot.zero_state}). One cycle runs positions 1…9 and back to 1; "
+           "between positions every servo moves one state per increment (paper §2.2, §3.1).")
+common.show_notice()
+
+load = st.columns([1, 1.3, 1.4], gap="medium")
+with load[0]:
+    st.selectbox("Preset gait", hexlab.preset_names(), key="gait_preset",
+                 index=hexlab.preset_names().index("tripod") if "tripod" in hexlab.preset_names() else 0)
+    st.button("Load preset", key="gait_load_preset", on_click=load_preset)
+with load[1]:
+    runs = common.saved_runs()
+    st.selectbox("Best gait of a saved run", list(runs), key="gait_run", placeholder="no saved runs yet",
+                 index=0 if runs else None)
+    st.button("Load from run", key="gait_load_run", on_click=load_run_best, disabled=not runs)
+with load[2]:
+    st.file_uploader("Upload a gait (.csv or .json)", type=["csv", "json"], key="gait_upload", on_change=on_upload)
+
+st.subheader(f"Look-up table — {gait.name or 'unnamed'}")
+edit_col, side_col = st.columns([2.2, 1], gap="medium")
+with edit_col:
+    table = pd.DataFrame(np.asarray(gait.states), index=list(SERVO_NAMES), columns=COLUMNS)
+    config = {c: st.column_config.NumberColumn(c, min_value=0, max_value=robot.states - 1, step=1, format="%d",
+                                               required=True) for c in COLUMNS}
+    edited = st.data_editor(table, key=f"lut_editor_{ss.get('gait_version', 0)}", column_config=config,
+                            height=35 * 19 + 3, width="stretch")
+    if not edited.equals(table):
+        try:
+            gait = hexlab.Gait(edited.to_numpy(dtype=float), name=gait.name)
+        except hexlab.HexlabError as err:
+            st.error(f"Edit not applied: {err}. Every cell must be a state 0..{robot.states - 1}.")
+        else:
+            ss["gait"] = gait  # the editor keeps its edits relative to the table it was given
+with side_col:
+    with st.container(border=True):
+        st.markdown("**Set one entry**")
+        st.selectbox("Servo", SERVO_NAMES, key="entry_servo")
+        st.number_input("Position", min_value=1, max_value=9, step=1, key="entry_position")
+        st.slider("State", 0, robot.states - 1, robot.zero_state, key="entry_state")
+        st.button("Set entry", key="entry_set", on_click=set_entry)
+    row = st.columns(2)
+    row[0].button("Mirror L/R", key="gait_mirror", on_click=mirror)
+    row[1].button("Random gait", key="gait_random", on_click=random_gait)
+    st.number_input("Random seed", min_value=0, value=0, step=1, key="random_seed")
+    stem = (gait.name or "gait").replace(" ", "_").replace("/", "_")
+    dl = st.columns(2)
+    dl[0].download_button("Download CSV", key="gait_csv", data=gait_to_csv(gait), file_name=f"{stem}.csv", mime="text/csv",
+                          on_click="ignore")
+    dl[1].download_button("Download JSON", key="gait_json", data=gait_to_json(gait), file_name=f"{stem}.json",
+                          mime="application/json", on_click="ignore")
+
+st.subheader("Simulate")
+cycles = st.number_input("Cycles to animate and plot", key="sim_cycles", min_value=1, max_value=20, value=3, step=1)
+sim = hexlab.simulate(robot, gait, cycles=int(cycles))
+tr, summary = sim.trajectory, sim.summary
+
+m = st.columns(6)
+m[0].metric("Distance per cycle ρ", f"{summary.rho_mm[0]:.1f} mm")
+m[1].metric("Direction of travel", f"{summary.direction_deg[0]:+.1f}°", help="From straight ahead, left +")
+m[2].metric("Heading change per cycle", f"{summary.heading_change_deg[0]:+.2f}°")
+m[3].metric("Feet lifted per cycle α", f"{int(summary.steps[0])}")
+m[4].metric("Height std", f"{summary.height_std_mm[0]:.1f} mm")
+m[5].metric("Unstable poses", f"{100 * summary.unstable_fraction[0]:.0f} %")
+
+walk_col, path_col = st.columns([1, 1], gap="medium")
+with walk_col:
+    st.markdown(f"**Walking {len(tr)} increments** (lead-in + {int(cycles)} cycles; loops; "
+                "Open Controls › Animations to pause or scrub)")
+    st.iframe(walk_html(tr.points, tr.support, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+with path_col:
+    path = hexlab.extrapolate_path(summary, PATH_CYCLES)[0]
+    st.plotly_chart(path_figure({gait.name or "gait": path}, boundary_mm=BOUNDARY_MM, target_mm=(0.0, TARGET_MM),
+                                title=f"Path over {PATH_CYCLES} cycles (Figures 5, 7)"), key="path_fig")
+
+ends = np.r_[tr.cycle_start, tr.cycle_ends()]
+st.plotly_chart(motion_figure(np.arange(len(tr)), tr.x_mm, tr.y_mm, tr.heading_deg, tr.height_mm,
+                              cycle_starts=ends, title="Motion over the increments (Figures 4, 8)"), key="motion_fig")
+
+st.subheader("Score under every fitness strategy")
+rows = []
+for name in strategy_names():
+    strategy = get_strategy(name)
+    result = strategy(summary)
+    rows.append({"strategy": name, "total": float(result.total[0]),
+                 **{k: np.asarray(v)[0].item() for k, v in result.components.items()},
+                 "about": strategy.description})
+st.dataframe(pd.DataFrame(rows).set_index("strategy"), width="stretch", key="scores")
+
+with st.expander("LUT heatmap and gait diagram"):
+    st.plotly_chart(lut_figure(gait.states, title="LUT states"), key="lut_fig")
+    st.plotly_chart(support_figure(tr.support, title="Feet on the ground (dark)"), key="support_fig")
