@@ -127,8 +127,14 @@ def test_ctrl_c_saves_and_prints_resume_hint(tmp_path):
          "--seed", "2", "--quiet", "--out", str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
-    deadline = time.time() + 60
-    while not (out / "checkpoint.json").exists() and time.time() < deadline:
+    def checkpointed_generation() -> int:
+        try:  # checkpoints are written atomically: a file that exists is complete
+            return json.loads((out / "checkpoint.json").read_text())["state"]["generation"]
+        except FileNotFoundError:
+            return -1
+
+    deadline = time.time() + 120
+    while checkpointed_generation() < 5 and time.time() < deadline:
         time.sleep(0.1)
     time.sleep(0.3)
     proc.send_signal(signal.SIGINT)

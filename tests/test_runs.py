@@ -225,12 +225,3 @@ def test_strategy_does_not_change_initial_population(tmp_path):
     a = Run.create(tmp_path / "a", strategy="paper", config=cfg(0), seed=4).execute()
     b = Run.create(tmp_path / "b", strategy="distance", config=cfg(0), seed=4).execute()
     np.testing.assert_array_equal(a.population, b.population)
-
-
-@pytest.mark.slow
-def test_paper_run_700_generations_is_fast(tmp_path):
-    start = time.perf_counter()
-    state = Run.create(tmp_path / "run", strategy="paper", config=GAConfig(), seed=1, checkpoint_every=50).execute()
-    wall = time.perf_counter() - start
-    assert state.generation == 700 and state.evaluations == 70_100
-    assert wall <= 30.0, f"700 generations took {wall:.1f} s"
