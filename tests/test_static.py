@@ -1,6 +1,5 @@
 """The static model (paper §2.1): golden poses, invariants, and the slow reference."""
 
-import itertools
 import math
 
 import numpy as np
