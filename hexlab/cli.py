@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -130,6 +131,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_app)
     _add_evolution_commands(sub)
     _add_robot_commands(sub)
+    _add_study_commands(sub)
     return parser
 
 
@@ -384,6 +386,73 @@ def _add_robot_commands(sub) -> None:
     p.add_argument("--robot", **robot)
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_physics)
+
+
+# ---------------------------------------------------------------- studies (issue 6)
+
+
+def cmd_sweep(args) -> int:
+    from hexlab.study import StudySpec, parse_seeds, parse_setting, progress_line, run_study
+
+    strategies = [s.strip() for s in args.strategies.split(",") if s.strip()]
+    spec = StudySpec.build(strategies, parse_seeds(args.seeds), generations=args.generations,
+                           settings=[parse_setting(s) for s in args.set], checkpoint_every=args.checkpoint_every,
+                           plugins=args.plugin)
+    total = len(spec.runs())
+    workers = args.workers or os.cpu_count() or 1
+    where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{min(workers, total)} local worker process(es)"
+    if not args.quiet:
+        print(f"sweep {args.out}: {total} runs ({len(strategies)} strategies x {len(spec.seeds)} seeds"
+              f"{' x settings' if spec.axes else ''}) on {where}", file=sys.stderr)
+
+    def report(outcome, done, n):
+        if not args.quiet:
+            print(progress_line(outcome, done, n), file=sys.stderr, flush=True)
+
+    try:
+        result = run_study(args.out, spec, workers=args.workers, scheduler=args.scheduler, on_outcome=report)
+    except KeyboardInterrupt:
+        print(f"hexlab: interrupted; finished runs and checkpoints are kept in {args.out}. "
+              f"Run the same command again to continue.", file=sys.stderr)
+        return 130
+    print(f"{args.out}: {total} runs ({result.count('created')} new, {result.count('resumed')} resumed, "
+          f"{result.count('skipped')} already finished) in {result.wall_time_s:.1f} s; "
+          f"tables runs.parquet, generations.parquet")
+    return 0
+
+
+def cmd_report(args) -> int:
+    from hexlab.report import write_report
+
+    out = write_report(args.study_dir, args.out, target=args.target)
+    print(f"wrote {out}")
+    return 0
+
+
+def _add_study_commands(sub) -> None:
+    p = sub.add_parser("sweep", help="run a grid of GA runs (strategies x seeds x settings) into a study folder")
+    p.add_argument("--strategies", default="distance,target,bounded,paper",
+                   help="comma-separated fitness strategies (default: the paper's four)")
+    p.add_argument("--seeds", default="1-10", help="seeds, e.g. 1-10 or 1,3,5-7; the same for every strategy")
+    p.add_argument("--generations", type=_nonnegative_int, help="generation budget of every run (default 700)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=V1[,V2...]",
+                   help="GA setting or strategy parameter, a grid axis if several values: population_size=50, "
+                        "paper.target_weight=0.5,0.75, target_mm=1500 (repeatable)")
+    p.add_argument("--out", required=True, metavar="STUDY_DIR", help="study folder (re-run to resume)")
+    p.add_argument("--workers", type=_positive_int, help="local worker processes (default: all CPUs)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    p.add_argument("--checkpoint-every", type=_positive_int, default=10, help="save runs every N generations")
+    p.add_argument("--plugin", action="append", default=[], metavar="MODULE_OR_FILE",
+                   help="import a module or .py file that registers fitness strategies (repeatable)")
+    p.add_argument("--quiet", action="store_true", help="no per-run progress lines")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("report", help="write a self-contained HTML report of a study")
+    p.add_argument("study_dir", metavar="STUDY_DIR")
+    p.add_argument("--out", metavar="HTML", help="report file (default STUDY_DIR/report.html)")
+    p.add_argument("--target", type=float, default=61.06,
+                   help="fitness target for generations-to-target (default 61.06, the paper's best)")
+    p.set_defaults(func=cmd_report)
 
 
 def main(argv: list[str] | None = None) -> int:

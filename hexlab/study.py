@@ -1,0 +1,654 @@
+"""Studies: a grid of GA runs (strategies x seeds x settings) and its long-format tables.
+
+A study folder::
+
+    studies/x/
+      study.json           the grid: strategies, seeds, settings axes, base GA config
+      runs/<run_id>/       one hexlab run record per grid point (see hexlab.runs)
+      runs.parquet         a row per run: settings, outcome, behaviour of the best gait
+      generations.parquet  a row per run per generation (GenerationStats columns)
+
+The grid is ``strategies x settings axes x seeds``; every strategy gets the
+**same seeds**, so runs can be compared pair by pair. A settings axis is a GA
+field (``population_size=50,100``), a strategy parameter of one strategy
+(``paper.target_weight=0.5,0.75``) or a parameter name shared by several strategies
+(``target_mm=1500``: every selected strategy that has it). A strategy-qualified axis
+multiplies only that strategy's runs.
+
+Running a sweep again skips finished runs, resumes interrupted ones from their
+checkpoint (:meth:`hexlab.runs.Run.open`) and starts the missing ones, so an
+interrupted sweep loses at most the generations since each running run's last
+checkpoint. Runs execute in parallel in worker processes (one numba thread each)
+or on a Dask cluster; results do not depend on where a run executed, only the
+wall-time columns (:data:`WALL_TIME_COLUMNS`) differ.
+
+Typical use::
+
+    spec = StudySpec.build(["distance", "paper"], seeds=range(1, 11), generations=700)
+    result = run_study("studies/x", spec, workers=2)
+    runs, generations = read_study("studies/x")
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import re
+import sys
+import time
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Any, Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from hexlab.errors import InvalidInputError, RunRecordError
+from hexlab.evolution import GAConfig, GenerationStats
+from hexlab.fileio import atomic_write_bytes, atomic_write_json
+
+__all__ = [
+    "RunSpec",
+    "StudySpec",
+    "RunOutcome",
+    "StudyResult",
+    "parse_seeds",
+    "parse_setting",
+    "execute_run",
+    "run_study",
+    "build_tables",
+    "read_study",
+    "behaviour_metrics",
+    "WALL_TIME_COLUMNS",
+]
+
+STUDY_FILE = "study.json"
+RUNS_DIR = "runs"
+RUNS_TABLE = "runs.parquet"
+GENERATIONS_TABLE = "generations.parquet"
+_STUDY_FORMAT = "hexlab-study"
+#: Columns that depend on the machine and the load, not on the run's inputs.
+WALL_TIME_COLUMNS = ("wall_time_s", "elapsed_s", "evaluations_per_s")
+#: Cycles over which the best gait's path is extrapolated for the behaviour metrics.
+BEHAVIOUR_CYCLES = 100
+_GA_FIELDS = tuple(f.name for f in fields(GAConfig))
+
+
+# ------------------------------------------------------------------ the grid
+
+
+def parse_seeds(text: str) -> tuple[int, ...]:
+    """``"1-10"``, ``"1,2,5-7"`` -> sorted distinct non-negative seeds."""
+    seeds: set[int] = set()
+    for part in str(text).split(","):
+        part = part.strip()
+        match = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
+        if not match:
+            raise InvalidInputError(f"seeds: expected e.g. 1-10 or 1,2,5-7, got {text!r}")
+        low, high = int(match[1]), int(match[2] or match[1])
+        if high < low:
+            raise InvalidInputError(f"seeds: range {part!r} runs backwards")
+        seeds.update(range(low, high + 1))
+    return tuple(sorted(seeds))
+
+
+def _value(text: str) -> Any:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def parse_setting(text: str) -> tuple[str, tuple[Any, ...]]:
+    """``"KEY=V1,V2"`` -> ``(KEY, (V1, V2))``; values are parsed as JSON where they can be."""
+    key, sep, values = str(text).partition("=")
+    key = key.strip()
+    if not sep or not key or not values.strip():
+        raise InvalidInputError(f"setting: expected KEY=VALUE[,VALUE...], got {text!r}")
+    return key, tuple(_value(v.strip()) for v in values.split(","))
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One grid point: a run of ``strategy`` with ``seed`` and these settings.
+
+    Attributes:
+        run_id: folder name under ``runs/``, e.g. ``paper-seed003``.
+        strategy: registered fitness strategy.
+        seed: GA seed.
+        config: the full :class:`GAConfig` as a dict.
+        params: strategy parameter overrides (not defaults).
+        axes: grid-axis key -> value for this run (e.g. ``{"population_size": 50}``).
+    """
+
+    run_id: str
+    strategy: str
+    seed: int
+    config: Mapping[str, Any]
+    params: Mapping[str, Any]
+    axes: Mapping[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in asdict(self).items()}
+
+
+def _slug(value: Any) -> str:
+    return re.sub(r"[^A-Za-z0-9_.+-]", "_", str(value))
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """The grid of a study. Build with :meth:`build`; :meth:`runs` expands it.
+
+    Attributes:
+        strategies: strategy names.
+        seeds: the seeds, used for every strategy.
+        config: base GA config (dict) before the axes apply.
+        axes: ``(key, values)`` pairs; keys are GA fields, ``STRATEGY.PARAM`` or a shared ``PARAM``.
+        checkpoint_every: run checkpoint interval in generations.
+        plugins: strategy plugin modules or files.
+    """
+
+    strategies: tuple[str, ...]
+    seeds: tuple[int, ...]
+    config: Mapping[str, Any]
+    axes: tuple[tuple[str, tuple[Any, ...]], ...] = ()
+    checkpoint_every: int = 10
+    plugins: tuple[str, ...] = ()
+
+    @classmethod
+    def build(cls, strategies: Iterable[str], seeds: Iterable[int], *, generations: int | None = None,
+              settings: Iterable[tuple[str, Sequence[Any]]] | Mapping[str, Any] = (), checkpoint_every: int = 10,
+              plugins: Sequence[str] = (), config: GAConfig | None = None) -> "StudySpec":
+        """Validate and build a grid.
+
+        Args:
+            strategies: registered strategy names (at least one, no repeats).
+            seeds: non-negative integers (at least one, no repeats).
+            generations: generation budget of every run (default: ``config``'s, i.e. 700).
+            settings: ``(key, values)`` grid axes, or a mapping key -> value(s).
+            config: base GA config (default: the paper's).
+
+        Raises:
+            InvalidInputError: unknown strategy, setting or invalid value, naming it.
+        """
+        from hexlab.fitness import get_strategy, load_plugins
+
+        load_plugins(list(plugins))
+        strategies = tuple(strategies)
+        if not strategies:
+            raise InvalidInputError("strategies: expected at least one strategy name, got none")
+        if len(set(strategies)) != len(strategies):
+            raise InvalidInputError(f"strategies: each strategy once, got {', '.join(strategies)}")
+        for name in strategies:
+            get_strategy(name)
+        seeds = tuple(seeds)
+        if not seeds or len(set(seeds)) != len(seeds):
+            raise InvalidInputError(f"seeds: expected distinct seeds, got {seeds!r}")
+        for s in seeds:
+            if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0:
+                raise InvalidInputError(f"seeds: expected non-negative integers, got {s!r}")
+        base = (config or GAConfig())
+        if generations is not None:
+            base = base.replace(generations=generations)
+        if isinstance(settings, Mapping):
+            settings = [(k, v if isinstance(v, (list, tuple)) else (v,)) for k, v in settings.items()]
+        axes = []
+        for key, values in settings:
+            values = tuple(values)
+            if not values:
+                raise InvalidInputError(f"setting {key!r}: expected at least one value")
+            if key in dict(axes):
+                raise InvalidInputError(f"setting {key!r} given twice")
+            if key == "generations" and generations is not None:
+                raise InvalidInputError("setting 'generations': use --generations, not --set generations=")
+            axes.append((key, values))
+        spec = cls(strategies, tuple(int(s) for s in seeds), base.to_dict(), tuple(axes), int(checkpoint_every),
+                   tuple(plugins))
+        spec.runs()  # validates every grid point
+        return spec
+
+    def _targets(self, key: str) -> tuple[str, list[str]]:
+        """Where a setting applies: ``("ga", [])`` or ``("param", [strategies])``."""
+        from hexlab.fitness import get_strategy
+
+        if key in _GA_FIELDS:
+            return "ga", []
+        name, dot, param = key.partition(".")
+        if dot:
+            if name not in self.strategies:
+                raise InvalidInputError(f"setting {key!r}: strategy {name!r} is not in this study "
+                                        f"({', '.join(self.strategies)})")
+            if param not in get_strategy(name).defaults:
+                raise InvalidInputError(f"setting {key!r}: strategy {name!r} has no parameter {param!r}; "
+                                        f"valid: {', '.join(get_strategy(name).defaults)}")
+            return "param", [name]
+        having = [s for s in self.strategies if key in get_strategy(s).defaults]
+        if not having:
+            raise InvalidInputError(f"unknown setting {key!r}: not a GA setting ({', '.join(_GA_FIELDS)}) "
+                                    f"nor a parameter of {', '.join(self.strategies)} (use STRATEGY.PARAM)")
+        return "param", having
+
+    def runs(self) -> list[RunSpec]:
+        """Every grid point, in a fixed order: strategy, then axes, then seed."""
+        from hexlab.fitness import get_strategy
+
+        out: list[RunSpec] = []
+        targets = {key: self._targets(key) for key, _ in self.axes}
+        for strategy in self.strategies:
+            mine = [(k, v) for k, v in self.axes if targets[k][0] == "ga" or strategy in targets[k][1]]
+            for combo in itertools.product(*(v for _, v in mine)):
+                axes = dict(zip((k for k, _ in mine), combo))
+                ga = {k: v for k, v in axes.items() if targets[k][0] == "ga"}
+                params = {k.rpartition(".")[2]: v for k, v in axes.items() if targets[k][0] == "param"}
+                config = GAConfig.from_dict({**self.config, **ga}).to_dict()
+                get_strategy(strategy).resolve(params)  # validates types
+                # only axes with several values name the folder; a fixed setting is in the manifest
+                label = "".join(f"-{_slug(k.rpartition('.')[2])}={_slug(v)}" for k, v in axes.items()
+                                if len(dict(self.axes)[k]) > 1)
+                for seed in self.seeds:
+                    out.append(RunSpec(f"{strategy}{label}-seed{seed:03d}", strategy, seed, config, params, axes))
+        ids = [r.run_id for r in out]
+        if len(set(ids)) != len(ids):
+            raise InvalidInputError("settings give two runs the same folder name; use distinct values")
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"strategies": list(self.strategies), "seeds": list(self.seeds), "config": dict(self.config),
+                "axes": [[k, list(v)] for k, v in self.axes], "checkpoint_every": self.checkpoint_every,
+                "plugins": list(self.plugins)}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "StudySpec":
+        try:
+            return cls(tuple(data["strategies"]), tuple(data["seeds"]), dict(data["config"]),
+                       tuple((k, tuple(v)) for k, v in data.get("axes", [])), int(data.get("checkpoint_every", 10)),
+                       tuple(data.get("plugins", [])))
+        except (KeyError, TypeError, ValueError) as err:
+            raise RunRecordError(f"study description is incomplete or invalid: {err!r}") from None
+
+
+# ------------------------------------------------------------------ one run
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """What :func:`execute_run` did: ``action`` is ``skipped``, ``created`` or ``resumed``."""
+
+    run_id: str
+    action: str
+    status: str
+    generation: int
+    best_fitness: float
+    elapsed_s: float
+
+
+def _matches(manifest: Mapping[str, Any], spec: RunSpec) -> str | None:
+    """Why an existing run folder does not hold ``spec`` (``None``: it does)."""
+    from hexlab.fitness import get_strategy
+
+    if manifest.get("strategy", {}).get("name") != spec.strategy:
+        return f"strategy {manifest.get('strategy', {}).get('name')!r} != {spec.strategy!r}"
+    if manifest.get("seed") != spec.seed:
+        return f"seed {manifest.get('seed')!r} != {spec.seed!r}"
+    if manifest.get("strategy", {}).get("params") != get_strategy(spec.strategy).resolve(spec.params):
+        return "strategy parameters differ"
+    recorded = {k: v for k, v in manifest.get("config", {}).items() if k != "generations"}
+    wanted = {k: v for k, v in spec.config.items() if k != "generations"}
+    if recorded != wanted:
+        return "GA settings differ"
+    return None
+
+
+def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any], checkpoint_every: int = 10,
+                plugins: Sequence[str] = ()) -> RunOutcome:
+    """Bring one run of a study to its end: skip it if finished, resume it, or start it.
+
+    This is the unit of work sent to a worker process or a Dask worker; it only
+    needs the study folder to be reachable (a shared file system for a cluster).
+
+    Raises:
+        RunRecordError: the run folder holds a different run (other seed, strategy or settings).
+    """
+    from hexlab.fitness import load_plugins
+    from hexlab.runs import CHECKPOINT, MANIFEST, Run, read_manifest
+
+    load_plugins(list(plugins))
+    if isinstance(spec, Mapping):
+        spec = RunSpec(**spec)
+    out = Path(study_dir) / RUNS_DIR / spec.run_id
+    config = GAConfig.from_dict(spec.config)
+    run = None
+    action = "created"
+    if (out / MANIFEST).is_file():
+        manifest = read_manifest(out)
+        why = _matches(manifest, spec)
+        if why:
+            raise RunRecordError(f"{out} holds a different run ({why}); remove it or use another study folder")
+        done = manifest.get("status") == "finished" and (
+            manifest.get("stop_reason") != "generations" or manifest.get("generation", -1) >= config.generations)
+        if done:
+            return RunOutcome(spec.run_id, "skipped", "finished", int(manifest["generation"]),
+                              float(manifest["best_fitness"]), float(manifest["timings"]["elapsed_s"]))
+        if (out / CHECKPOINT).is_file():
+            run, action = Run.open(out, generations=config.generations), "resumed"
+    if run is None:
+        command = ["hexlab", "sweep", f"(study {Path(study_dir).name}, run {spec.run_id})"]
+        run = Run.create(out, strategy=spec.strategy, strategy_params=dict(spec.params), config=config,
+                         seed=spec.seed, checkpoint_every=checkpoint_every, command=command, overwrite=True,
+                         plugins=list(plugins))
+    state = run.execute()
+    return RunOutcome(spec.run_id, action, "finished", state.generation, state.best_fitness, state.elapsed_s)
+
+
+# ------------------------------------------------------------------ the sweep
+
+
+@dataclass
+class StudyResult:
+    """Outcome of :func:`run_study`: one :class:`RunOutcome` per run done now, and the wall time."""
+
+    study_dir: Path
+    outcomes: list[RunOutcome] = field(default_factory=list)
+    wall_time_s: float = 0.0
+    interrupted: bool = False
+
+    def count(self, action: str) -> int:
+        return sum(o.action == action for o in self.outcomes)
+
+
+@contextmanager
+def _environ(**values: str):
+    old = {k: os.environ.get(k) for k in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for k, v in old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _local(tasks, workers: int):
+    """Yield outcomes of ``tasks`` (argument tuples of execute_run) from ``workers`` processes."""
+    if workers == 1:
+        for task in tasks:
+            yield execute_run(*task)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    # spawn, not fork: numba's OpenMP threads do not survive a fork. Children inherit
+    # this environment, so each worker runs numba on one thread (no oversubscription).
+    with _environ(NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1"):
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        try:
+            futures = [pool.submit(execute_run, *task) for task in tasks]
+            for future in as_completed(futures):
+                yield future.result()
+        except BaseException:
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        pool.shutdown(wait=True)
+
+
+def _dask(tasks, scheduler, timeout_s: float = 10.0):
+    """Yield outcomes from a Dask cluster: ``scheduler`` is an address or a ``distributed.Client``."""
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise InvalidInputError("--scheduler needs dask[distributed]: pip install 'hexlab[studies]'") from None
+    own = not isinstance(scheduler, Client)
+    try:
+        client = Client(scheduler, timeout=timeout_s) if own else scheduler
+    except (OSError, TimeoutError, ValueError) as err:
+        raise InvalidInputError(f"cannot connect to the Dask scheduler {scheduler!r}: {err}") from None
+    try:
+        futures = [client.submit(execute_run, *task, pure=False, key=f"hexlab-run-{task[1]['run_id']}-{os.getpid()}")
+                   for task in tasks]
+        for future in as_completed(futures):
+            yield future.result()
+    finally:
+        if own:
+            client.close()
+
+
+def run_study(study_dir: str | os.PathLike, spec: StudySpec, *, workers: int | None = None, scheduler=None,
+              on_outcome: Callable[[RunOutcome, int, int], None] | None = None,
+              connect_timeout_s: float = 10.0) -> StudyResult:
+    """Run every grid point of ``spec`` in ``study_dir`` that is not finished, then write the tables.
+
+    Args:
+        study_dir: the study folder (created if needed). If it already holds a study,
+            that study's runs are reused where they match (finished ones are skipped).
+        workers: local worker processes (default: the number of CPUs; 1 runs in this process).
+        scheduler: a Dask scheduler address (``tcp://host:port``) or ``distributed.Client``;
+            runs go to the cluster instead of local processes.
+        on_outcome: called as ``on_outcome(outcome, done, total)`` after each run.
+        connect_timeout_s: how long to wait for the Dask scheduler.
+
+    Returns:
+        A :class:`StudyResult`. On Ctrl-C the tables of the runs so far are written,
+        ``interrupted`` is set and :class:`KeyboardInterrupt` propagates.
+    """
+    study_dir = Path(study_dir)
+    if study_dir.exists() and not study_dir.is_dir():
+        raise InvalidInputError(f"study folder must be a folder, got the file {study_dir}")
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InvalidInputError(f"workers must be an integer >= 1, got {workers!r}")
+    runs = spec.runs()
+    doc = {"format": _STUDY_FORMAT, "version": 1, **spec.to_dict(), "runs": [r.run_id for r in runs]}
+    if (study_dir / STUDY_FILE).is_file():  # keep the record of earlier sessions
+        doc["sessions"] = read_spec_doc(study_dir).get("sessions", [])
+    atomic_write_json(study_dir / STUDY_FILE, doc)
+    tasks = [(str(study_dir), r.to_dict(), spec.checkpoint_every, list(spec.plugins)) for r in runs]
+    result = StudyResult(study_dir)
+    start = time.perf_counter()
+    stream = _dask(tasks, scheduler, connect_timeout_s) if scheduler is not None else _local(tasks, min(workers, len(tasks)))
+    try:
+        for outcome in stream:
+            result.outcomes.append(outcome)
+            if on_outcome is not None:
+                on_outcome(outcome, len(result.outcomes), len(tasks))
+    except KeyboardInterrupt:
+        result.interrupted = True
+        raise
+    finally:
+        result.wall_time_s = time.perf_counter() - start
+        _record_session(study_dir, result)
+        build_tables(study_dir)
+    return result
+
+
+def _record_session(study_dir: Path, result: StudyResult) -> None:
+    path = study_dir / STUDY_FILE
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    doc.setdefault("sessions", []).append({
+        "wall_time_s": round(result.wall_time_s, 3), "interrupted": result.interrupted,
+        "created": result.count("created"), "resumed": result.count("resumed"), "skipped": result.count("skipped"),
+    })
+    atomic_write_json(path, doc)
+
+
+# ------------------------------------------------------------------ tables
+
+
+def read_spec(study_dir: str | os.PathLike) -> StudySpec:
+    """The :class:`StudySpec` recorded in a study folder."""
+    return StudySpec.from_dict(read_spec_doc(study_dir))
+
+
+def read_spec_doc(study_dir: str | os.PathLike) -> dict[str, Any]:
+    """``study.json`` as a dict (the grid, its run ids and the sweep sessions)."""
+    path = Path(study_dir) / STUDY_FILE
+    if not path.is_file():
+        raise RunRecordError(f"not a hexlab study (no {STUDY_FILE}): {study_dir}")
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as err:
+        raise RunRecordError(f"cannot read {path}: {err}") from None
+    if doc.get("format") != _STUDY_FORMAT:
+        raise RunRecordError(f"{path} is not a hexlab study description")
+    return doc
+
+
+def behaviour_metrics(summary, cycles: int = BEHAVIOUR_CYCLES) -> dict[str, np.ndarray]:
+    """Behaviour of ``B`` gaits from their :class:`~hexlab.summary.CycleSummary`, as ``(B,)`` arrays.
+
+    ======================  ======  ===================================================
+    key                     unit    meaning
+    ======================  ======  ===================================================
+    direction_deg           deg     direction of travel from straight ahead (left +)
+    heading_change_deg      deg     heading change per cycle (left +)
+    curvature_per_m         1/m     path curvature ``dtheta / ds`` (0: straight line)
+    steps                   1       feet lifted per cycle (the paper's alpha)
+    height_std_mm           mm      body height standard deviation over a cycle
+    rho_mm                  mm      distance moved per cycle
+    end_x_mm, end_y_mm      mm      position after ``cycles`` cycles (eq. 16)
+    lateral_drift_mm        mm      ``end_x_mm`` (right +): sideways error at the end
+    distance_to_target_mm   mm      from the end to the paper's target (0, 1000)
+    unstable_fraction       1       share of poses that would tip
+    ======================  ======  ===================================================
+    """
+    from hexlab.summary import extrapolate_path
+
+    rho = np.asarray(summary.rho_mm, dtype=np.float64)
+    turn = np.deg2rad(np.asarray(summary.heading_change_deg, dtype=np.float64))
+    end = extrapolate_path(summary, cycles)[:, -1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        curvature = np.where(rho > 0, np.abs(turn) / (rho / 1000.0), np.where(turn != 0, np.inf, 0.0))
+    return {
+        "direction_deg": np.asarray(summary.direction_deg, dtype=np.float64),
+        "heading_change_deg": np.asarray(summary.heading_change_deg, dtype=np.float64),
+        "curvature_per_m": curvature,
+        "steps": np.asarray(summary.steps, dtype=np.float64),
+        "height_std_mm": np.asarray(summary.height_std_mm, dtype=np.float64),
+        "rho_mm": rho,
+        "end_x_mm": end[:, 0],
+        "end_y_mm": end[:, 1],
+        "lateral_drift_mm": end[:, 0],
+        "distance_to_target_mm": np.hypot(end[:, 0], end[:, 1] - 1000.0),
+        "unstable_fraction": np.asarray(summary.unstable_fraction, dtype=np.float64),
+    }
+
+
+def _json(value: Any) -> str:
+    return json.dumps(value, sort_keys=True)
+
+
+def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
+    """(Re)write ``runs.parquet`` and ``generations.parquet`` from the run folders; return both.
+
+    Runs of the grid that have no record yet are left out; unfinished runs are
+    included with their ``status``. Row order is the grid's order, so the tables
+    are identical for identical runs wherever they executed (apart from
+    :data:`WALL_TIME_COLUMNS`).
+    """
+    import pandas as pd
+
+    from hexlab.fitness import get_strategy, load_plugins, strategy_names
+    from hexlab.motion import evaluate_gaits
+    from hexlab.robot import default_robot, load_robot
+    from hexlab.runs import MANIFEST, best_gait, read_generations, read_manifest
+
+    study_dir = Path(study_dir)
+    spec = read_spec(study_dir)
+    load_plugins(list(spec.plugins))
+    axis_keys = [k for k, _ in spec.axes]
+    run_rows, gen_frames, lut_rows, robots = [], [], [], {}
+    for r in spec.runs():
+        folder = study_dir / RUNS_DIR / r.run_id
+        if not (folder / MANIFEST).is_file():
+            continue
+        m = read_manifest(folder)
+        try:
+            gens = read_generations(folder)
+            gait = best_gait(folder)
+        except RunRecordError:
+            continue  # started, but not one generation saved yet
+        robot_file = m["robot"]["file"]
+        if robot_file not in robots:
+            robots[robot_file] = load_robot(robot_file) if robot_file else default_robot()
+        lut_rows.append((robot_file, gait.states))
+        base = {"run_id": r.run_id, "strategy": r.strategy, "seed": r.seed, "params": _json(dict(r.params)),
+                **{k: r.axes.get(k) for k in axis_keys}}
+        timings = m.get("timings", {})
+        run_rows.append({
+            **base,
+            "strategy_params": _json(m["strategy"]["params"]),
+            "ga": _json(m["config"]),
+            "population_size": m["config"]["population_size"],
+            "status": m.get("status"),
+            "stop_reason": m.get("stop_reason"),
+            "generation": m.get("generation"),
+            "best_fitness": m.get("best_fitness"),
+            "best_generation": m.get("best_generation"),
+            "evaluations": timings.get("evaluations"),
+            "sessions": len(m.get("sessions", [])),
+            "best_gait": f"{RUNS_DIR}/{r.run_id}/{m.get('best_gait')}",
+            "best_states": _json(np.asarray(gait.states).tolist()),
+            "elapsed_s": timings.get("elapsed_s"),
+            "evaluations_per_s": timings.get("evaluations_per_s"),
+        })
+        frame = gens.copy()
+        for key, value in reversed(list(base.items())):
+            frame.insert(0, key, value)
+        gen_frames.append(frame)
+    columns = ["run_id", "strategy", "seed", "params", *axis_keys]
+    if not run_rows:
+        runs = pd.DataFrame(columns=columns)
+        generations = pd.DataFrame(columns=columns + [f.name for f in fields(GenerationStats)])
+    else:
+        runs = pd.DataFrame(run_rows)
+        # behaviour and cross-scores of each best gait, one batched evaluation per robot
+        extra = [None] * len(lut_rows)
+        for robot_file, robot in robots.items():
+            index = [i for i, (f, _) in enumerate(lut_rows) if f == robot_file]
+            summary = evaluate_gaits(robot, np.stack([lut_rows[i][1] for i in index]))
+            metrics = behaviour_metrics(summary)
+            scores = {f"score_{name}": get_strategy(name)(summary).total for name in strategy_names()}
+            for j, i in enumerate(index):
+                extra[i] = {**{k: float(v[j]) for k, v in metrics.items()}, **{k: float(v[j]) for k, v in scores.items()}}
+        runs = pd.concat([runs, pd.DataFrame(extra)], axis=1)
+        generations = pd.concat(gen_frames, ignore_index=True)
+    _write_parquet(study_dir / RUNS_TABLE, runs)
+    _write_parquet(study_dir / GENERATIONS_TABLE, generations)
+    return runs, generations
+
+
+def _write_parquet(path: Path, frame) -> None:
+    import io
+
+    buffer = io.BytesIO()
+    frame.to_parquet(buffer, index=False)
+    atomic_write_bytes(path, buffer.getvalue())
+
+
+def read_study(study_dir: str | os.PathLike):
+    """``(runs, generations)`` DataFrames of a study folder (see :func:`build_tables`)."""
+    import pandas as pd
+
+    study_dir = Path(study_dir)
+    read_spec(study_dir)
+    tables = []
+    for name in (RUNS_TABLE, GENERATIONS_TABLE):
+        if not (study_dir / name).is_file():
+            raise RunRecordError(f"study table not found: {study_dir / name} (run `hexlab sweep` first)")
+        tables.append(pd.read_parquet(study_dir / name))
+    return tables[0], tables[1]
+
+
+def progress_line(outcome: RunOutcome, done: int, total: int) -> str:
+    """One line per finished run for a console."""
+    what = {"skipped": "already finished", "created": "finished", "resumed": "resumed and finished"}[outcome.action]
+    return (f"[{done}/{total}] {outcome.run_id}: {what}, generation {outcome.generation}, "
+            f"best {outcome.best_fitness:.3f} ({outcome.elapsed_s:.1f} s)")
+
+
+def _print_progress(outcome: RunOutcome, done: int, total: int) -> None:  # pragma: no cover - console
+    print(progress_line(outcome, done, total), file=sys.stderr, flush=True)
