@@ -424,8 +424,8 @@ def cmd_sweep(args) -> int:
 def cmd_report(args) -> int:
     from hexlab.report import write_report
 
-    out = write_report(args.study_dir, args.out, target=args.target)
-    print(f"wrote {out}")
+    out = write_report(args.study_dir, args.out, target=args.target, markdown=args.markdown)
+    print(f"wrote {out}" + (f" and {args.markdown}" if args.markdown else ""))
     return 0
 
 
@@ -452,6 +452,7 @@ def _add_study_commands(sub) -> None:
     p.add_argument("--out", metavar="HTML", help="report file (default STUDY_DIR/report.html)")
     p.add_argument("--target", type=float, default=61.06,
                    help="fitness target for generations-to-target (default 61.06, the paper's best)")
+    p.add_argument("--markdown", metavar="MD", help="also write a markdown summary table here")
     p.set_defaults(func=cmd_report)
 
 

@@ -45,6 +45,7 @@ __all__ = [
     "preset_table",
     "build_report",
     "write_report",
+    "summary_markdown",
     "PAPER_BEST_FITNESS",
 ]
 
@@ -61,7 +62,9 @@ COMPARED = {
 }
 BEHAVIOUR = {
     "direction_deg": "direction of travel (deg, left +)",
+    "abs_direction_deg": "|direction of travel| (deg)",
     "heading_change_deg": "heading change per cycle (deg, left +)",
+    "abs_heading_change_deg": "|heading change| per cycle (deg)",
     "curvature_per_m": "path curvature (1/m)",
     "rho_mm": "distance per cycle (mm)",
     "steps": "steps per cycle",
@@ -190,7 +193,16 @@ def _median_iqr(values) -> str:
     if v.size == 0:
         return "-"
     q1, med, q3 = np.percentile(v, [25, 50, 75])
-    return f"{med:.3g} [{q1:.3g}, {q3:.3g}]"
+    return f"{_num(med)} [{_num(q1)}, {_num(q3)}]"
+
+
+def _num(v: float) -> str:
+    """3 significant digits, whole numbers from 1000 on, and 0 below 5e-4 (no exponents)."""
+    if abs(v) < 5e-4:
+        return "0"
+    if abs(v) >= 1000:
+        return f"{v:.0f}"
+    return f"{v:.3g}" if abs(v) >= 0.01 else f"{v:.4f}"
 
 
 def behaviour_table(runs):
@@ -476,10 +488,42 @@ def render_html(content: Mapping[str, Any], title: str) -> str:
 
 
 def write_report(study_dir: str | os.PathLike, out: str | os.PathLike | None = None,
-                 target: float = PAPER_BEST_FITNESS, title: str | None = None) -> Path:
-    """Write the study's self-contained HTML report (default ``STUDY_DIR/report.html``); returns its path."""
+                 target: float = PAPER_BEST_FITNESS, title: str | None = None,
+                 markdown: str | os.PathLike | None = None) -> Path:
+    """Write the study's self-contained HTML report (default ``STUDY_DIR/report.html``); returns its path.
+
+    ``markdown``: also write :func:`summary_markdown` to this file.
+    """
     study_dir = Path(study_dir)
     content = build_report(study_dir, target)
     out = Path(out) if out is not None else study_dir / "report.html"
     atomic_write_text(out, render_html(content, title or f"hexlab study {study_dir.name}"))
+    if markdown is not None:
+        atomic_write_text(markdown, summary_markdown(content))
     return out
+
+
+def summary_markdown(content: Mapping[str, Any]) -> str:
+    """A markdown table of the study, one row per condition (for a README)."""
+    runs = _with_abs(content["runs"])
+    hits = content["target_summary"].set_index("condition")
+    target = content["target"]
+    head = ["strategy", "runs", "final fitness (own)", "paper score of best gait",
+            f"reached {target:g} % (own)", "abs direction (deg)", "abs heading change (deg/cycle)", "curvature (1/m)",
+            "mm per cycle", "steps per cycle", "height std (mm)", "lateral drift @100 (mm)", "forward @100 (mm)"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for cond, g in runs.groupby("condition", sort=False):
+        h = hits.loc[cond]
+        reached = f"{int(h['reached'])}/{int(h['runs'])}"
+        if h["reached"]:
+            reached += f", median gen {h['median_generation_if_reached']:.0f}"
+        cells = [cond, str(len(g)), _median_iqr(g["best_fitness"]), _median_iqr(g["score_paper"]), reached,
+                 _median_iqr(g["abs_direction_deg"]), _median_iqr(g["abs_heading_change_deg"]),
+                 _median_iqr(g["curvature_per_m"]), _median_iqr(g["rho_mm"]), _median_iqr(g["steps"]),
+                 _median_iqr(g["height_std_mm"]), _median_iqr(g["lateral_drift_mm"]), _median_iqr(g["end_y_mm"])]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines.append("")
+    lines.append("Median [IQR] over seeds of each run's best gait. Direction of travel is measured from straight "
+                 "ahead; drift (x, right +) and forward distance from eq. 16 after 100 cycles. The fitness "
+                 "columns are on each strategy's own scale, except the paper score (the paper's eq. 20 for every gait).")
+    return "\n".join(lines) + "\n"

@@ -113,3 +113,13 @@ def test_report_content(study):
     assert content["target_summary"]["runs"].tolist() == [3, 3]
     with pytest.raises(InvalidInputError, match="target"):
         build_report(study, target=float("nan"))
+
+
+def test_summary_markdown_has_a_row_per_strategy(study):
+    from hexlab.report import summary_markdown
+
+    text = summary_markdown(build_report(study, target=50.0))
+    lines = text.splitlines()
+    assert lines[0].startswith("| strategy | runs | final fitness (own) |")
+    assert [l.split("|")[1].strip() for l in lines[2:4]] == ["distance", "paper"]
+    assert all(l.count("|") == lines[0].count("|") for l in lines[:4])

@@ -218,9 +218,11 @@ def test_cli_sweep_then_report(tmp_path):
     again = hexlab(*args, "--quiet")
     assert again.returncode == 0 and "(0 new, 0 resumed, 4 already finished)" in again.stdout
     assert again.stderr == ""
-    report = hexlab("report", str(out), "--target", "50")
+    report = hexlab("report", str(out), "--target", "50", "--markdown", str(tmp_path / "summary.md"))
     assert report.returncode == 0, report.stderr
     assert (out / "report.html").is_file() and str(out / "report.html") in report.stdout
+    summary = (tmp_path / "summary.md").read_text()
+    assert summary.startswith("| strategy | runs |") and "| paper | 2 |" in summary
 
 
 def test_cli_ctrl_c_then_rerun_loses_no_finished_run(tmp_path):
