@@ -7,13 +7,16 @@ Launch from the repository root (so .streamlit/config.toml applies)::
 
 import streamlit as st
 
-# No page_icon: a Material icon as favicon is fetched from fonts.gstatic.com (the page must stay offline).
+# No page or page_icon icons: Streamlit fetches a Material icon used as favicon from fonts.gstatic.com,
+# and the app must not reach the internet (tests/e2e checks every request).
 st.set_page_config(page_title="hexlab", layout="wide")
 
 pages = [
-    st.Page("pages/pose.py", title="Pose", icon=":material/accessibility_new:", default=True),
-    st.Page("pages/gait.py", title="Gait", icon=":material/directions_walk:"),
-    st.Page("pages/evolve.py", title="Evolve", icon=":material/timeline:"),
-    st.Page("pages/compare.py", title="Compare", icon=":material/compare:"),
+    st.Page("views/pose.py", title="Pose", default=True),
+    st.Page("views/gait.py", title="Gait"),
+    st.Page("views/evolve.py", title="Evolve"),
+    st.Page("views/compare.py", title="Compare"),
 ]
+# The page scripts live in views/, not pages/: a pages/ folder would also be picked up by Streamlit's
+# older folder-based navigation, and opening e.g. /gait in a new tab would skip this script.
 st.navigation(pages).run()

@@ -104,9 +104,8 @@ def draw() -> None:
         chart_slot.plotly_chart(fitness_figure(curves(), title="Fitness per generation"), key=f"cmp_live_{draws[0]}")
 
 
-if jobs:
-    draw()
 if running:
+    draw()
     common.run_to_end(jobs, draw)
     st.rerun()
 

@@ -109,6 +109,6 @@ with right:
         "height std (mm)": summary.height_std_mm}).T.rename(columns={0: best.name}), width="stretch")
     if st.button("Open the best gait in the Gait page", key="evo_open", type="primary"):
         common.set_gait(best, f"Opened the best gait of run {job.folder.name}.")
-        st.switch_page("pages/gait.py")
+        st.switch_page("views/gait.py")
     st.download_button("Download the run record (.zip)", key="evo_zip", data=common.zip_folder(job.folder),
                        file_name=f"{job.folder.name}.zip", mime="application/zip", on_click="ignore")

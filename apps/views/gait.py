@@ -100,13 +100,13 @@ with load[2]:
     st.file_uploader("Upload a gait (.csv or .json)", type=["csv", "json"], key="gait_upload", on_change=on_upload)
 
 st.subheader(f"Look-up table — {gait.name or 'unnamed'}")
-edit_col, side_col = st.columns([2.2, 1], gap="medium")
+edit_col, side_col = st.columns([1.6, 1], gap="medium")
 with edit_col:
     table = pd.DataFrame(np.asarray(gait.states), index=list(SERVO_NAMES), columns=COLUMNS)
     config = {c: st.column_config.NumberColumn(c, min_value=0, max_value=robot.states - 1, step=1, format="%d",
-                                               required=True) for c in COLUMNS}
+                                               required=True, width=52) for c in COLUMNS}
     edited = st.data_editor(table, key=f"lut_editor_{ss.get('gait_version', 0)}", column_config=config,
-                            height=35 * 19 + 3, width="stretch")
+                            height=35 * 19 + 3, width="content")
     if not edited.equals(table):
         try:
             gait = hexlab.Gait(edited.to_numpy(dtype=float), name=gait.name)

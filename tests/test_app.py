@@ -1,0 +1,211 @@
+"""The Streamlit app's page logic, driven in-process by streamlit.testing.v1.AppTest."""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("streamlit")
+from streamlit.testing.v1 import AppTest  # noqa: E402
+
+import hexlab  # noqa: E402
+from hexlab.gait import gait_to_csv, gait_to_json  # noqa: E402
+
+APP = str(Path(__file__).resolve().parents[1] / "apps" / "hexlab_app.py")
+
+
+@pytest.fixture()
+def app(tmp_path, monkeypatch):
+    monkeypatch.setenv("HEXLAB_RUNS_DIR", str(tmp_path / "runs"))
+    at = AppTest.from_file(APP, default_timeout=60)
+    at.run()
+    assert not at.exception
+    return at
+
+
+def metrics(at):
+    return {m.label: m.value for m in at.metric}
+
+
+def goto(at, page):
+    at.switch_page(f"views/{page}.py").run()
+    assert not at.exception, at.exception
+    return at
+
+
+# ------------------------------------------------------------------ Pose
+
+
+def test_pose_slider_updates_readouts(app):
+    assert len(app.slider) == 18
+    assert metrics(app)["Height"] == "110.4 mm" and metrics(app)["Stable"] == "yes"
+    assert app.get("iframe"), "the meshcat view is embedded"
+    app.slider(key="pose_FR_hip").set_value(-27.0).run()
+    m = metrics(app)
+    assert float(m["Tilt φ"].rstrip("°")) == pytest.approx(6.6, abs=0.1)
+    assert float(m["Height"].split()[0]) == pytest.approx(140.5, abs=0.1)
+
+
+def test_pose_reset_preset_and_state_survives_page_switch(app):
+    app.slider(key="pose_MR_knee").set_value(-27.0).run()
+    goto(app, "gait")
+    goto(app, "pose")
+    assert app.slider(key="pose_MR_knee").value == -27.0
+    app.button(key="pose_reset").click().run()
+    assert all(s.value == 0.0 for s in app.slider)
+    app.selectbox(key="pose_preset").set_value("tripod gait, position 2").run()
+    app.button(key="pose_apply").click().run()
+    angles = hexlab.default_robot().states_to_angles(hexlab.load_preset("tripod").states[:, 1]).reshape(6, 3)
+    assert app.slider(key="pose_FR_pelvis").value == angles[0, 0]
+    assert app.slider(key="pose_FR_hip").value == angles[0, 1]
+
+
+# ------------------------------------------------------------------ Gait
+
+
+def test_gait_page_simulates_and_scores_every_registered_strategy(app):
+    from hexlab.fitness import FitnessResult, STRATEGIES, register_strategy
+
+    @register_strategy("app_test_forward")
+    def forward(summary, *, scale_mm=10.0):
+        """Forward progress per cycle (a user strategy registered at run time)."""
+        return FitnessResult(total=summary.dy_mm / scale_mm, components={"dy_mm": summary.dy_mm})
+
+    try:
+        goto(app, "gait")
+        m = metrics(app)
+        assert m["Feet lifted per cycle α"] == "6"
+        scores = [d for d in app.dataframe if "total" in d.value.columns][0].value
+        assert set(STRATEGIES) == set(scores.index)
+        assert scores.loc["app_test_forward", "total"] == pytest.approx(7.875, abs=0.01)
+        assert app.get("plotly_chart"), "path and motion figures"
+        goto(app, "evolve")
+        assert "app_test_forward" in app.selectbox(key="evo_strategy").options
+    finally:
+        hexlab.fitness._REGISTRY.pop("app_test_forward", None)  # keep the registry as other tests expect it
+
+
+def test_gait_upload_good_files_and_reject_bad_ones(app):
+    goto(app, "gait")
+    wave = hexlab.load_preset("wave")
+    app.file_uploader(key="gait_upload").upload("mine.json", gait_to_json(wave).encode(), "application/json").run()
+    assert not app.error and any("Loaded mine.json" in s.value for s in app.success)
+    assert np.array_equal(app.session_state["gait"].states, wave.states)
+
+    bad = "\n".join(gait_to_csv(hexlab.load_preset("tripod")).splitlines()[:-1])  # 17 servo rows
+    app.file_uploader(key="gait_upload").upload("broken.csv", bad.encode(), "text/csv").run()
+    assert any("expected 18 rows" in e.value and "unchanged" in e.value for e in app.error)
+    assert np.array_equal(app.session_state["gait"].states, wave.states)
+
+    out_of_range = "\n".join(line if not line.startswith("FR_hip") else "FR_hip,25,10,10,10,10,10,10,10,10"
+                             for line in gait_to_csv(wave).splitlines())
+    app.file_uploader(key="gait_upload").upload("range.csv", out_of_range.encode(), "text/csv").run()
+    assert any("outside 0..19" in e.value for e in app.error)
+    assert np.array_equal(app.session_state["gait"].states, wave.states)
+
+
+def test_gait_set_entry_mirror_preset_and_download(app):
+    goto(app, "gait")
+    app.selectbox(key="entry_servo").set_value("FR_hip")
+    app.number_input(key="entry_position").set_value(3)
+    app.slider(key="entry_state").set_value(4)
+    app.button(key="entry_set").click().run()
+    states = app.session_state["gait"].states
+    assert states[1, 2] == 4
+    assert hexlab.parse_gait(gait_to_csv(app.session_state["gait"]), fmt="csv") == app.session_state["gait"]
+    app.selectbox(key="gait_preset").set_value("wave").run()
+    app.button(key="gait_load_preset").click().run()
+    assert app.session_state["gait"] == hexlab.load_preset("wave")
+    app.button(key="gait_mirror").click().run()
+    assert app.session_state["gait"] == hexlab.load_preset("wave").mirrored()
+
+
+# ------------------------------------------------------------------ Evolve
+
+
+def test_evolve_tiny_run_saves_a_record_and_opens_in_gait_page(app, tmp_path):
+    goto(app, "evolve")
+    app.selectbox(key="evo_strategy").set_value("bounded")
+    app.number_input(key="evo_seed").set_value(3)
+    app.number_input(key="evo_population").set_value(10)
+    app.number_input(key="evo_generations").set_value(8)
+    app.button(key="evo_start").click().run()
+    assert not app.exception
+    m = metrics(app)
+    assert m["Generations"] == "8"
+    job = app.session_state["evolve_job"]
+    assert job.done and job.status == "generations"
+    manifest = json.loads((job.folder / "manifest.json").read_text())
+    assert manifest["status"] == "finished" and manifest["strategy"]["name"] == "bounded" and manifest["seed"] == 3
+    assert job.folder.parent == tmp_path / "runs"
+    names = zipfile.ZipFile(io.BytesIO(__import__("common").zip_folder(job.folder))).namelist()
+    assert any(n.endswith("manifest.json") for n in names) and any(n.endswith("generations.csv") for n in names)
+
+    app.button(key="evo_open").click().run()
+    assert np.array_equal(app.session_state["gait"].states, job.state.best_lut)
+    assert any("best" in h.value for h in app.subheader)
+    # The run is listed as a saved run on the Gait page.
+    assert any(job.folder.name in label for label in app.selectbox(key="gait_run").options)
+
+
+def test_evolve_stop_keeps_the_finished_generations(app):
+    import common
+
+    goto(app, "evolve")
+    job = common.start_job("paper", 1, 10, 400)
+    common.advance(job, 0.0)
+    common.advance(job, 0.0)
+    common.stop_job(job)  # what the Stop button calls (AppTest cannot click it mid-run)
+    app.session_state["evolve_job"] = job
+    app.run()
+    assert job.stopped and job.done and 0 < job.generation < 400
+    assert json.loads((job.folder / "manifest.json").read_text())["status"] == "stopped"
+    assert any("stopped" in c.value for c in app.caption)
+
+
+def test_sessions_do_not_share_state(app, tmp_path, monkeypatch):
+    goto(app, "evolve")
+    app.number_input(key="evo_population").set_value(6)
+    app.number_input(key="evo_generations").set_value(2)
+    app.button(key="evo_start").click().run()
+    other = AppTest.from_file(APP, default_timeout=60).run()
+    goto(other, "evolve")
+    assert "evolve_job" not in other.session_state and not other.metric
+
+
+# ------------------------------------------------------------------ Compare
+
+
+def test_compare_runs_strategies_side_by_side_and_loads_saved_runs(app):
+    goto(app, "compare")
+    app.multiselect(key="cmp_strategies").set_value(["distance", "paper"])
+    app.text_input(key="cmp_seeds").set_value("1, 2")
+    app.number_input(key="cmp_population").set_value(8)
+    app.number_input(key="cmp_generations").set_value(4)
+    app.button(key="cmp_run").click().run()
+    assert not app.exception
+    table = [d for d in app.dataframe if "strategy" in d.value.columns][0].value
+    assert list(table.index) == ["distance s1", "distance s2", "paper s1", "paper s2"]
+    for column in ("direction of travel vs ahead (°)", "heading change (°/cycle)",
+                   "lateral drift after 100 cycles (mm)", "feet lifted per cycle α", "height std (mm)"):
+        assert np.isfinite(table[column].astype(float)).all()
+    assert len(app.get("plotly_chart")) == 2
+
+    saved = app.multiselect(key="cmp_loaded").options
+    assert len(saved) == 4
+    app.button(key="cmp_clear").click().run()
+    app.multiselect(key="cmp_loaded").set_value(saved[:1]).run()
+    table = [d for d in app.dataframe if "strategy" in d.value.columns][0].value
+    assert len(table) == 1
+
+
+def test_compare_rejects_bad_seeds(app):
+    goto(app, "compare")
+    app.text_input(key="cmp_seeds").set_value("1, x")
+    app.button(key="cmp_run").click().run()
+    assert any("seeds must be" in e.value for e in app.error)
