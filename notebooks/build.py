@@ -294,6 +294,12 @@ NOTEBOOKS["01_static_model.ipynb"] = [
     px.histogram(survey, x="tilt deg", color="stable", nbins=60, barmode="overlay",
                  title="Tilt of random LUT poses").show()
     """),
+    md("""
+    Surprised by the stable share? The static model tilts the body as far as it must to rest on
+    three feet (look at the largest tilts above), and with the feet spread widely around the body
+    some triangle nearly always contains the centre. A real robot would slide, or touch the ground
+    with its body, long before that: a limitation of the paper's static model worth discussing.
+    """),
     md("## Exercises"),
     *exercise("Exercise 1 — lifting a foot", """
     Raise the hip of FR alone in steps of 4.5° from 0°. At which angle does FR stop supporting the
@@ -764,14 +770,17 @@ NOTEBOOKS["03_fitness_strategies.ipynb"] = [
     * `target` gives the arc the same score as the straight walk: only the end point counts.
     * `bounded` stops the arc where it leaves $|x| \le 300$ mm, but still cannot see the inefficient
       or wobbly gait.
-    * `paper` finally ranks the straight, efficient, level gait first.
+    * `paper` finally ranks the straight, efficient, level gait first — though the wobble costs
+      little: eq. 19 takes 8 points per cm of height deviation, and eq. 20 keeps a quarter of that.
 
     ## 5. The loopholes, evolved
 
     Now let the GA find them. One run of `GENERATIONS` generations per strategy, same seed (so the
     same initial population and the same operator draws — only the fitness differs). The table's
-    *diagnosis* column flags a direction of travel beyond 10°, a turn beyond 1° per cycle and more
-    than 12 steps per cycle. Evolution is random: another seed or a shorter run may show a
+    *diagnosis* column flags an **arc** (a turn beyond 1° per cycle), a **diagonal** walk (no such
+    turn, but a direction of travel beyond 10° from ahead) and an **inefficient** gait (more than 12
+    steps per cycle, twice the tripod's six). None of the first three strategies measures steps, so
+    expect all of them to be inefficient — the paper noticed it only once the path was straight. Evolution is random: another seed or a shorter run may show a
     loophole less clearly, or not at all — try it.
     """),
     code("""
@@ -790,8 +799,8 @@ NOTEBOOKS["03_fitness_strategies.ipynb"] = [
 
     def diagnose(row):
         found = []
-        if abs(row["direction deg"]) > 10: found.append("diagonal")
         if abs(row["turn deg/cycle"]) > 1: found.append("arc")
+        elif abs(row["direction deg"]) > 10: found.append("diagonal")   # straight, but not ahead
         if row["steps"] > 12: found.append("inefficient")
         return ", ".join(found) or "-"
 
@@ -1158,7 +1167,7 @@ NOTEBOOKS["05_ablation_study.ipynb"] = [
     """),
     code("""
     SEEDS = 5           # runs per variant (seeds 0 .. SEEDS-1)
-    GENERATIONS = 300   # generations per run
+    GENERATIONS = 200   # generations per run (the paper: 684 for its best gait)
     POPULATION = 100
     """, "parameters"),
     code("""
@@ -1286,9 +1295,9 @@ NOTEBOOKS["05_ablation_study.ipynb"] = [
       small, medium and large.
 
     We compare `paper` against every other variant (five tests per metric), so the p-values are
-    Holm-corrected. With 5 seeds the smallest two-sided Wilcoxon p-value possible is
-    $2/2^5 = 0.0625$: **a paired test cannot reach 0.05 with fewer than 6 seeds** (Exercise 2) —
-    look at the effect sizes, not only at the stars.
+    Holm-corrected. With $n$ seeds the smallest two-sided Wilcoxon p-value possible is $2/2^n$ —
+    0.0625 for 5 seeds: **a paired test cannot reach 0.05 with fewer than 6 seeds**, and after the
+    Holm correction it needs more (Exercise 2). Look at the effect sizes, not only at the p-values.
     """),
     code("""
     def a12(x, y):
@@ -1379,7 +1388,7 @@ NOTEBOOKS["05_ablation_study.ipynb"] = [
     rows = []
     for n in range(2, 11):
         w = stats.wilcoxon(np.arange(1, n + 1)).pvalue
-        u = stats.mannwhitneyu(np.arange(n) + n, np.arange(n), alternative="two-sided").pvalue
+        u = stats.mannwhitneyu(np.arange(n) + n, np.arange(n), alternative="two-sided", method="exact").pvalue
         rows.append({"seeds": n, "Wilcoxon p": w, "Mann-Whitney p": u, "Wilcoxon x5 (Holm worst case)": min(1, 5 * w)})
     pd.DataFrame(rows).set_index("seeds").round(4)
     """),
