@@ -1324,10 +1324,12 @@ NOTEBOOKS["05_ablation_study.ipynb"] = [
             return 1.0                  # no differences at all: nothing to test
         return float(stats.wilcoxon(diff).pvalue)
 
-    def compare(metric, reference="paper"):
-        wide = results.pivot(index="seed", columns="variant", values=metric)
+    def compare(metric, data=None, group="variant", reference="paper"):
+        \"\"\"`reference` against every other group on `metric`, paired by seed.\"\"\"
+        data = results if data is None else data
+        wide = data.pivot(index="seed", columns=group, values=metric)
         rows = []
-        for other in [v for v in VARIANTS if v != reference]:
+        for other in [v for v in wide.columns if v != reference]:
             a, b = wide[reference], wide[other]
             rows.append({"comparison": f"{reference} vs {other}", "median A": a.median(), "median B": b.median(),
                          "A12": a12(a, b), "effect": magnitude(a12(a, b)),
@@ -1336,7 +1338,7 @@ NOTEBOOKS["05_ablation_study.ipynb"] = [
         out = pd.DataFrame(rows).set_index("comparison")
         out["Wilcoxon p (Holm)"] = holm(out["Wilcoxon p (paired)"])
         out["Mann-Whitney p (Holm)"] = holm(out["Mann-Whitney p"])
-        return out.round(3)
+        return out.round(4)
 
     compare("paper score")
     """),
@@ -1366,6 +1368,34 @@ NOTEBOOKS["05_ablation_study.ipynb"] = [
     best_lut = best_luts[best_row["variant"], best_row["seed"]]
     walk = hexlab.simulate(robot, hexlab.Gait(best_lut), cycles=3).trajectory
     viz.display_html(viz.walk_html(walk.points, walk.support, fps=20))
+    """),
+    md(r"""
+    ## 6. A bigger sample: the study committed with hexlab
+
+    The repository ships a study run with `hexlab sweep` (module `hexlab.study`): the four
+    strategies × 10 seeds × 700 generations, the paper's budget. `read_study` loads its tables; each
+    row is one run, with the behaviour of its best gait and its score under every strategy. With 10
+    paired seeds the Wilcoxon test can reach small p-values. (docs/study.md discusses these results.)
+    """),
+    code("""
+    from pathlib import Path
+    from hexlab.study import read_study
+
+    STUDY_DIR = Path("..") / "docs" / "study"       # relative to notebooks/
+    if (STUDY_DIR / "runs.parquet").is_file():
+        big, _ = read_study(STUDY_DIR)
+        big["abs turn (deg/cycle)"] = big["heading_change_deg"].abs()
+        big["abs drift (mm)"] = big["lateral_drift_mm"].abs()
+        BIG = ["score_paper", "steps", "abs turn (deg/cycle)", "abs drift (mm)", "height_std_mm"]
+        print(f"{len(big)} runs: {big.groupby('strategy').size().to_dict()}, "
+              f"{int(big['generation'].median())} generations each")
+        display(big.groupby("strategy", sort=False)[BIG].median().round(2))
+        px.box(big, x="strategy", y="score_paper", points="all", hover_data=["seed"],
+               title="Committed study: paper score of each run's best gait").show()
+        display(compare("score_paper", data=big, group="strategy"))
+        display(compare("steps", data=big, group="strategy"))
+    else:
+        print(f"no committed study at {STUDY_DIR.resolve()} (run this notebook from notebooks/)")
     """),
     md("## Exercises"),
     *exercise("Exercise 1 — A12 and U", """

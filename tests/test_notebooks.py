@@ -40,7 +40,7 @@ SHRINK = {
 CELL_TIMEOUT_S = 90
 SOLUTION = re.compile(r"<details>.*?```python\n(.*?)\n```.*?</details>", re.S)
 #: hexlab modules a notebook may import (their public names only).
-PUBLIC_MODULES = {"hexlab", "hexlab.viz", "hexlab.fitness", "hexlab.evolution", "hexlab.runs"}
+PUBLIC_MODULES = {"hexlab", "hexlab.viz", "hexlab.fitness", "hexlab.evolution", "hexlab.runs", "hexlab.study"}
 
 
 def _read(name: str) -> nbformat.NotebookNode:
