@@ -35,6 +35,7 @@ import itertools
 import json
 import os
 import re
+import signal
 import sys
 import time
 from contextlib import contextmanager
@@ -372,6 +373,31 @@ def _environ(**values: str):
                 os.environ[k] = v
 
 
+_WORKER_INTERRUPTED = False
+
+
+def _worker_sigint(signum, frame):
+    """SIGINT in a worker: stop the current run (it saves itself) and refuse queued ones.
+
+    A second SIGINT (the terminal's and the parent's forward) is ignored, so the
+    interrupted run's save is not itself interrupted.
+    """
+    global _WORKER_INTERRUPTED
+    if not _WORKER_INTERRUPTED:
+        _WORKER_INTERRUPTED = True
+        raise KeyboardInterrupt
+
+
+def _worker_init() -> None:
+    signal.signal(signal.SIGINT, _worker_sigint)
+
+
+def _worker_execute(*task) -> RunOutcome:
+    if _WORKER_INTERRUPTED:
+        raise KeyboardInterrupt
+    return execute_run(*task)
+
+
 def _local(tasks, workers: int):
     """Yield outcomes of ``tasks`` (argument tuples of execute_run) from ``workers`` processes."""
     if workers == 1:
@@ -384,12 +410,17 @@ def _local(tasks, workers: int):
     # spawn, not fork: numba's OpenMP threads do not survive a fork. Children inherit
     # this environment, so each worker runs numba on one thread (no oversubscription).
     with _environ(NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1"):
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_worker_init)
         try:
-            futures = [pool.submit(execute_run, *task) for task in tasks]
+            futures = [pool.submit(_worker_execute, *task) for task in tasks]
             for future in as_completed(futures):
                 yield future.result()
-        except BaseException:
+        except BaseException as err:
+            if isinstance(err, KeyboardInterrupt):  # e.g. `kill -INT` of this process only: tell the workers
+                for process in list(getattr(pool, "_processes", {}).values()):
+                    if process.is_alive():
+                        os.kill(process.pid, signal.SIGINT)
             pool.shutdown(wait=True, cancel_futures=True)
             raise
         pool.shutdown(wait=True)

@@ -225,19 +225,21 @@ def test_cli_sweep_then_report(tmp_path):
     assert summary.startswith("| strategy | runs |") and "| paper | 2 |" in summary
 
 
-def test_cli_ctrl_c_then_rerun_loses_no_finished_run(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_cli_ctrl_c_then_rerun_loses_no_finished_run(tmp_path, workers):
     out = tmp_path / "study"
-    args = ["sweep", "--strategies", "distance,paper", "--seeds", "1-2", "--generations", "40",
-            "--set", "population_size=20", "--workers", "1", "--checkpoint-every", "2", "--out", str(out)]
+    args = ["sweep", "--strategies", "distance,paper", "--seeds", "1-2", "--generations", str(40 * workers),
+            "--set", "population_size=20", "--workers", str(workers), "--checkpoint-every", "2", "--out", str(out)]
+    # its own process group, which gets the SIGINT, as a terminal's Ctrl-C does (workers included)
     proc = subprocess.Popen([sys.executable, "-m", "hexlab", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.monotonic() + 60
     first = out / "runs" / "distance-seed001" / "manifest.json"
     while time.monotonic() < deadline and proc.poll() is None:
         if first.is_file() and read_manifest(first.parent).get("status") == "finished":
             break
         time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     if proc.returncode == 0:
         pytest.skip("the sweep finished before it could be interrupted")
@@ -249,7 +251,7 @@ def test_cli_ctrl_c_then_rerun_loses_no_finished_run(tmp_path):
     assert again.returncode == 0, again.stderr
     assert f"{len(done)} already finished" in again.stdout
     assert {d: (out / "runs" / d / "manifest.json").stat().st_mtime_ns for d in done} == mtimes
-    assert len(pd.read_parquet(out / GENERATIONS_TABLE)) == 4 * 41
+    assert len(pd.read_parquet(out / GENERATIONS_TABLE)) == 4 * (40 * workers + 1)
 
 
 @pytest.mark.parametrize("args, message", [
