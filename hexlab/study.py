@@ -36,7 +36,6 @@ import json
 import os
 import re
 import signal
-import sys
 import time
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field, fields
@@ -679,7 +678,3 @@ def progress_line(outcome: RunOutcome, done: int, total: int) -> str:
     what = {"skipped": "already finished", "created": "finished", "resumed": "resumed and finished"}[outcome.action]
     return (f"[{done}/{total}] {outcome.run_id}: {what}, generation {outcome.generation}, "
             f"best {outcome.best_fitness:.3f} ({outcome.elapsed_s:.1f} s)")
-
-
-def _print_progress(outcome: RunOutcome, done: int, total: int) -> None:  # pragma: no cover - console
-    print(progress_line(outcome, done, total), file=sys.stderr, flush=True)
