@@ -126,3 +126,13 @@ def test_save_is_atomic_and_leaves_no_temporary_files(tmp_path, monkeypatch):
         hexlab.save_gait(hexlab.load_preset("tripod"), path)
     assert path.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["g.csv"]
+
+
+def test_saved_files_get_the_usual_permissions(tmp_path):
+    import os
+    import stat
+
+    path = hexlab.save_gait(hexlab.load_preset("wave"), tmp_path / "g.json")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask
