@@ -23,9 +23,10 @@ from __future__ import annotations
 import datetime as _dt
 import io
 import os
+import threading
 import time
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
 
@@ -139,6 +140,10 @@ class EvolutionJob:
     wall_s: float = 0.0  # time spent inside advance() (GA plus record saving)
     started_at: float = 0.0  # perf_counter at creation; finished_at when done
     finished_at: float | None = None
+    stop_requested: bool = False
+    # A click reruns the page in a new thread while the old run may still be inside a generation:
+    # whoever touches the GA loop holds this lock (one per job, so sessions never wait on each other).
+    lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     @property
     def budget(self) -> int:
@@ -169,27 +174,39 @@ def start_job(strategy: str, seed: int, population: int, generations: int, label
 
 
 def advance(job: EvolutionJob, budget_s: float) -> None:
-    """Run generations for about ``budget_s`` seconds (at least one)."""
+    """Run generations for about ``budget_s`` seconds (at least one), unless a stop was requested."""
     start = time.perf_counter()
-    while not job.done:
-        try:
-            state = next(job.generations)
-        except StopIteration:
-            job.done = True
-            break
-        job.state = state
-        job.done = state.stop_reason is not None
-        if time.perf_counter() - start >= budget_s:
-            break
-    job.wall_s += time.perf_counter() - start
-    if job.done and job.finished_at is None:
-        job.finished_at = time.perf_counter()
+    with job.lock:
+        while not job.done:
+            if job.stop_requested:
+                _stop_locked(job)
+                break
+            try:
+                state = next(job.generations)
+            except StopIteration:
+                job.done = True
+                break
+            job.state = state
+            job.done = state.stop_reason is not None
+            if time.perf_counter() - start >= budget_s:
+                break
+        job.wall_s += time.perf_counter() - start
+        if job.done and job.finished_at is None:
+            job.finished_at = time.perf_counter()
 
 
 def stop_job(job: EvolutionJob) -> None:
-    """Stop after the last finished generation and save the record (status ``stopped``)."""
-    if job.done:
-        return
+    """Stop after the last finished generation and save the record (status ``stopped``).
+
+    Safe to call from a button callback while another script run is advancing the job.
+    """
+    job.stop_requested = True
+    with job.lock:
+        if not job.done:
+            _stop_locked(job)
+
+
+def _stop_locked(job: EvolutionJob) -> None:
     job.generations.close()
     job.run.close("stopped")
     job.done = job.stopped = True

@@ -93,18 +93,18 @@ def test_gait_page_simulates_and_scores_every_registered_strategy(app):
 def test_gait_upload_good_files_and_reject_bad_ones(app):
     goto(app, "gait")
     wave = hexlab.load_preset("wave")
-    app.file_uploader(key="gait_upload").upload("mine.json", gait_to_json(wave).encode(), "application/json").run()
+    app.file_uploader[0].upload("mine.json", gait_to_json(wave).encode(), "application/json").run()
     assert not app.error and any("Loaded mine.json" in s.value for s in app.success)
     assert np.array_equal(app.session_state["gait"].states, wave.states)
 
     bad = "\n".join(gait_to_csv(hexlab.load_preset("tripod")).splitlines()[:-1])  # 17 servo rows
-    app.file_uploader(key="gait_upload").upload("broken.csv", bad.encode(), "text/csv").run()
+    app.file_uploader[0].upload("broken.csv", bad.encode(), "text/csv").run()
     assert any("expected 18 rows" in e.value and "unchanged" in e.value for e in app.error)
     assert np.array_equal(app.session_state["gait"].states, wave.states)
 
     out_of_range = "\n".join(line if not line.startswith("FR_hip") else "FR_hip,25,10,10,10,10,10,10,10,10"
                              for line in gait_to_csv(wave).splitlines())
-    app.file_uploader(key="gait_upload").upload("range.csv", out_of_range.encode(), "text/csv").run()
+    app.file_uploader[0].upload("range.csv", out_of_range.encode(), "text/csv").run()
     assert any("outside 0..19" in e.value for e in app.error)
     assert np.array_equal(app.session_state["gait"].states, wave.states)
 

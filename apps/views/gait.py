@@ -44,10 +44,13 @@ def load_run_best() -> None:
     common.set_gait(gait, f"Loaded the best gait of run {runs[label].name}.")
 
 
-def on_upload() -> None:
-    upload = ss.get("gait_upload")
+def on_upload(key: str) -> None:
+    upload = ss.get(key)
     if upload is None:
         return
+    # A fresh uploader next time: the file shown would otherwise outlive the gait it loaded,
+    # and a second file dropped on a used uploader is not always reported.
+    ss["upload_version"] = ss.get("upload_version", 0) + 1
     fmt = Path(upload.name).suffix.lower().lstrip(".")
     try:
         gait = hexlab.parse_gait(upload.getvalue(), fmt=fmt, name=Path(upload.name).stem, source=upload.name)
@@ -97,7 +100,9 @@ with load[1]:
                  index=0 if runs else None)
     st.button("Load from run", key="gait_load_run", on_click=load_run_best, disabled=not runs)
 with load[2]:
-    st.file_uploader("Upload a gait (.csv or .json)", type=["csv", "json"], key="gait_upload", on_change=on_upload)
+    upload_key = f"gait_upload_{ss.get('upload_version', 0)}"
+    st.file_uploader("Upload a gait (.csv or .json)", type=["csv", "json"], key=upload_key, on_change=on_upload,
+                     args=(upload_key,))
 
 st.subheader(f"Look-up table — {gait.name or 'unnamed'}")
 edit_col, side_col = st.columns([1.6, 1], gap="medium")

@@ -1,0 +1,278 @@
+"""End-to-end: the served app in real headless Chromium.
+
+Every page is opened, driven like a student would (slider, grid edit, uploads,
+a short evolution, a comparison), checked for real rendering -- plotly traces in
+the DOM, and the meshcat WebGL canvas's pixels (magenta support feet, many
+colours) -- and screenshotted into docs/images/ for the README. Every request
+the page makes must go to the app's own server.
+"""
+
+from __future__ import annotations
+
+import io
+import statistics
+import time
+from urllib.parse import urlparse
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import hexlab
+from hexlab.gait import gait_to_csv
+
+pytestmark = pytest.mark.browser
+
+IDLE = '[data-testid="stApp"][data-test-script-state="notRunning"]'
+SCREENSHOT_LIMIT_BYTES = 300_000
+
+
+# ------------------------------------------------------------------ helpers
+
+
+def wait_idle(page, timeout_ms=30_000):
+    """Wait until the script run that the last action started has finished."""
+    page.wait_for_timeout(150)  # let the rerun request reach the server
+    page.wait_for_selector(IDLE, timeout=timeout_ms)
+    page.wait_for_selector('[data-testid="stStatusWidget"] >> text=Running', state="detached", timeout=timeout_ms)
+
+
+def open_page(page, path=""):
+    page.goto(f"{page.app_url}/{path}")
+    page.wait_for_selector("h1", timeout=30_000)
+    wait_idle(page)
+
+
+def assert_offline(page):
+    host = urlparse(page.app_url).netloc
+    external = [u for u in page.requests_seen
+                if not (u.startswith(("data:", "blob:", "about:")) or urlparse(u).netloc == host)]
+    assert not external, f"the page reached outside the app's server: {external[:5]}"
+
+
+def canvas_stats(page, index=0):
+    """Pixel statistics of the WebGL canvas inside the ``index``-th meshcat iframe."""
+    frame = page.locator('[data-testid="stIFrame"]').nth(index).content_frame
+    canvas = frame.locator("canvas").first
+    canvas.wait_for(state="visible", timeout=20_000)
+    page.wait_for_timeout(500)  # a few animation frames
+    img = np.asarray(Image.open(io.BytesIO(canvas.screenshot())).convert("RGB")).astype(int)
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    magenta = int(((r > 110) & (b > 110) & (r - g > 70) & (b - g > 70)).sum())  # lit magenta spheres
+    colours = len(np.unique(img.reshape(-1, 3) // 8, axis=0))
+    return {"shape": img.shape, "magenta_px": magenta, "colours": colours, "std": float(img.std())}
+
+
+def assert_canvas_rendered(page, index=0, feet=True):
+    stats = canvas_stats(page, index)
+    assert stats["shape"][0] > 200 and stats["shape"][1] > 200, stats
+    assert stats["std"] > 10 and stats["colours"] > 30, f"meshcat canvas looks blank: {stats}"
+    if feet:
+        assert stats["magenta_px"] > 20, f"no magenta support feet drawn: {stats}"
+    return stats
+
+
+def plotly_traces(page):
+    """Number of drawn traces in each plotly chart on the page (0 means the chart did not render)."""
+    return page.evaluate("""() => Array.from(document.querySelectorAll('.js-plotly-plot')).map(
+        el => el.querySelectorAll('.scatterlayer .trace path.js-line, .scatterlayer .trace .point, .heatmaplayer image').length)""")
+
+
+def metric(page, label):
+    box = page.locator('[data-testid="stMetric"]', has_text=label).first
+    return box.locator('[data-testid="stMetricValue"]').inner_text().strip()
+
+
+def screenshot(page, path, height=1500):
+    """A tall viewport screenshot, palette-compressed to stay under ~300 KB."""
+    page.set_viewport_size({"width": 1400, "height": height})
+    page.wait_for_timeout(1200)  # layout, plotly resize, WebGL redraw
+    img = Image.open(io.BytesIO(page.screenshot())).convert("RGB")
+    for colours in (256, 128, 64):
+        buf = io.BytesIO()
+        img.quantize(colours, method=Image.Quantize.MEDIANCUT).save(buf, "PNG", optimize=True)
+        if buf.tell() <= SCREENSHOT_LIMIT_BYTES:
+            break
+    path.write_bytes(buf.getvalue())
+    page.set_viewport_size({"width": 1400, "height": 900})
+    return buf.tell()
+
+
+def set_number(page, label, value):
+    box = page.locator('[data-testid="stNumberInput"]', has_text=label).first.locator("input")
+    box.fill(str(value))
+    box.press("Enter")
+    wait_idle(page)
+
+
+# ------------------------------------------------------------------ pages
+
+
+def test_pose_page_slider_updates_view_and_readouts(page, images_dir, record_property):
+    open_page(page)
+    assert_canvas_rendered(page)
+    assert metric(page, "Height") == "110.4 mm"
+
+    thumb = page.locator('[data-testid="stSlider"]', has_text="MR hip").locator('input[type="range"]')
+    latencies_readout, latencies_view = [], []
+    for _ in range(5):
+        before_height = metric(page, "Height")
+        page.evaluate("""() => { document.querySelector('[data-testid="stIFrame"]').contentDocument.hexlabOld = true; }""")
+        thumb.focus()
+        start = time.perf_counter()
+        thumb.press("ArrowLeft")  # -4.5 deg
+        page.wait_for_function(
+            """(old) => Array.from(document.querySelectorAll('[data-testid="stMetric"]')).some(
+                  m => m.innerText.includes('Height') && !m.innerText.includes(old))""",
+            arg=before_height, timeout=10_000, polling=10)
+        latencies_readout.append(time.perf_counter() - start)
+        page.wait_for_function(
+            """() => { const f = document.querySelector('[data-testid="stIFrame"]');
+                const d = f && f.contentDocument; return !!(d && !d.hexlabOld && d.querySelector('canvas')); }""",
+            timeout=10_000, polling=10)
+        latencies_view.append(time.perf_counter() - start)
+        wait_idle(page)
+    assert thumb.get_attribute("value") == "-22.5"
+    assert metric(page, "Height") != "110.4 mm"
+    stats = assert_canvas_rendered(page)
+    readout, view = statistics.median(latencies_readout), statistics.median(latencies_view)
+    record_property("slider_readout_s", readout)
+    record_property("slider_view_s", view)
+    print(f"\nPose slider -> readouts updated: median {readout * 1000:.0f} ms "
+          f"(max {max(latencies_readout) * 1000:.0f}); 3-D view replaced: median {view * 1000:.0f} ms "
+          f"(max {max(latencies_view) * 1000:.0f}); canvas {stats}")
+    assert readout < 1.0, "readouts must follow a slider in well under a second"
+    # The 3-D view is a fresh iframe page (meshcat's 0.9 MB bundle re-parsed); under software WebGL
+    # (SwiftShader) that takes about a second. Guard against regressions only; see docs/app.md.
+    assert view < 3.0
+
+    page.get_by_role("button", name="Reset to neutral").click()
+    wait_idle(page)
+    assert metric(page, "Height") == "110.4 mm"
+    page.locator('[data-testid="stSlider"]', has_text="FR hip").locator('input[type="range"]').press("ArrowRight")
+    wait_idle(page)
+    for _ in range(4):
+        thumb.press("ArrowLeft")
+    wait_idle(page)
+    page.wait_for_timeout(500)
+    size = screenshot(page, images_dir / "app_pose.png", height=1250)
+    assert size <= SCREENSHOT_LIMIT_BYTES
+    assert_offline(page)
+
+
+def test_gait_page_edit_upload_and_simulate(page, images_dir, tmp_path):
+    open_page(page, "gait")
+    page.wait_for_timeout(5000)  # the grid editor and the walk view settle after the first render
+
+    # Edit one entry (FR_hip, p1: tripod has 10, set 7) with the "Set one entry" widgets; checked
+    # through the CSV download. (Typing into the canvas-drawn grid is not reliable under headless
+    # Playwright: keys are dropped. The grid path is covered by tests/test_app.py's table logic.)
+    page.locator('[data-testid="stSelectbox"]', has_text="Servo").locator("input").click()
+    page.keyboard.type("FR_hip")
+    page.keyboard.press("Enter")
+    wait_idle(page)
+    state = page.locator('[data-testid="stSlider"]', has_text="State").locator('input[type="range"]')
+    for _ in range(3):
+        state.press("ArrowLeft")
+    page.wait_for_timeout(500)
+    wait_idle(page)
+    assert state.get_attribute("value") == "7"
+    page.get_by_role("button", name="Set entry").click()
+    wait_idle(page)
+    with page.expect_download() as info:
+        page.get_by_role("button", name="Download CSV").click()
+    edited = hexlab.parse_gait(open(info.value.path(), encoding="utf-8").read(), fmt="csv")
+    changed = np.argwhere(edited.states != hexlab.load_preset("tripod").states)
+    assert changed.tolist() == [[1, 0]] and edited.states[1, 0] == 7, edited.states
+
+    assert_canvas_rendered(page)  # the walking animation
+    traces = plotly_traces(page)
+    assert len(traces) >= 2 and all(t > 0 for t in traces[:2]), f"plotly charts not drawn: {traces}"
+    assert page.locator('[data-testid="stDataFrame"]').count() >= 2  # the LUT editor and the score table
+
+    # A bad upload shows the error and leaves the (edited) gait alone; a good one replaces it.
+    uploader = page.locator('[data-testid="stFileUploaderDropzoneInput"]')
+    bad = tmp_path / "broken.csv"
+    bad.write_text("\n".join(gait_to_csv(hexlab.load_preset("wave")).splitlines()[:-1]))  # 17 servo rows
+    uploader.set_input_files(str(bad))
+    alert = page.locator('[data-testid="stAlertContainer"]', has_text="expected 18 rows")
+    alert.wait_for(timeout=15_000)
+    assert "current gait is unchanged" in alert.inner_text()
+    wait_idle(page)
+    assert page.locator("h3", has_text="tripod").count() == 1
+    good = tmp_path / "wave_upload.csv"
+    good.write_text(gait_to_csv(hexlab.load_preset("wave")))
+    uploader.set_input_files(str(good))
+    page.get_by_text("Loaded wave_upload.csv").wait_for(timeout=15_000)
+    wait_idle(page)
+    assert page.locator("h3", has_text="wave_upload").count() == 1
+    assert_canvas_rendered(page)
+
+    page.get_by_role("button", name="Load preset").click()  # back to tripod for the screenshot
+    wait_idle(page)
+    size = screenshot(page, images_dir / "app_gait.png", height=2300)
+    assert size <= SCREENSHOT_LIMIT_BYTES
+    assert_offline(page)
+
+
+def test_evolve_page_runs_live_stops_and_opens_best(page, images_dir, browser, app_url, record_property):
+    open_page(page, "evolve")
+    page.get_by_role("button", name="Start").click()  # defaults: paper strategy, 100 gaits, 100 generations
+    page.locator('[data-testid="stProgress"]').first.wait_for(timeout=15_000)
+    live = page.locator('[data-testid="stProgress"]').first.inner_text()
+    page.locator('[data-testid="stMetric"]', has_text="Wall time in the app").wait_for(timeout=90_000)
+    wait_idle(page)
+    wall = float(metric(page, "Wall time in the app").split()[0])
+    record_property("evolve_100_generations_s", wall)
+    print(f"\n100 generations x 100 gaits in the app: {wall:.1f} s (live text seen: {live!r})")
+    assert metric(page, "Generations") == "100"
+    assert "generation" in live
+    traces = plotly_traces(page)
+    assert traces and all(t > 0 for t in traces), f"plotly charts not drawn: {traces}"
+
+    # Another browser session does not see this session's run.
+    other = browser.new_context(viewport={"width": 1200, "height": 800}).new_page()
+    other.goto(f"{app_url}/evolve")
+    other.get_by_text("press Start").wait_for(timeout=20_000)
+    assert other.locator('[data-testid="stMetric"]').count() == 0
+    other.context.close()
+
+    size = screenshot(page, images_dir / "app_evolve.png", height=1300)
+    assert size <= SCREENSHOT_LIMIT_BYTES
+
+    # The best gait opens in the Gait page.
+    page.get_by_role("button", name="Open the best gait in the Gait page").click()
+    page.locator("h3", has_text="best").wait_for(timeout=20_000)
+    wait_idle(page)
+    assert_canvas_rendered(page, feet=False)
+
+    # A long run can be stopped.
+    open_page(page, "evolve")
+    set_number(page, "Generations", 500)
+    page.get_by_role("button", name="Start").click()
+    page.locator('[data-testid="stProgress"]').first.wait_for(timeout=15_000)
+    page.wait_for_timeout(1000)
+    page.get_by_role("button", name="Stop").click()
+    try:
+        page.locator('[data-testid="stCaptionContainer"]', has_text="Status: stopped").wait_for(timeout=20_000)
+    finally:
+        (images_dir.parents[1] / "tests" / "artifacts").mkdir(exist_ok=True)
+        page.screenshot(path=str(images_dir.parents[1] / "tests" / "artifacts" / "evolve_stop.png"))
+    assert int(metric(page, "Generations")) < 500
+    assert_offline(page)
+
+
+def test_compare_page_side_by_side(page, images_dir):
+    open_page(page, "compare")
+    set_number(page, "Population", 30)
+    set_number(page, "Generations", 40)
+    page.get_by_role("button", name="Run comparison").click()
+    page.locator('[data-testid="stDataFrame"]').first.wait_for(timeout=60_000)
+    wait_idle(page, timeout_ms=60_000)
+    traces = plotly_traces(page)
+    assert len(traces) == 2 and all(t > 0 for t in traces), f"plotly charts not drawn: {traces}"
+    table = page.locator('[data-testid="stDataFrame"]').first
+    table.wait_for()
+    size = screenshot(page, images_dir / "app_compare.png", height=1350)
+    assert size <= SCREENSHOT_LIMIT_BYTES
+    assert_offline(page)
