@@ -64,7 +64,8 @@ st.title("Compare")
 st.caption("Evolve under several fitness strategies (and seeds) and put the winners side by side. The paper's "
            "story (§4): scoring distance alone gave diagonal walkers; scoring the end point gave arcs; adding the "
            "±30 cm boundaries kept gaits in the corridor but wasteful; adding efficiency and stability (the "
-           "'paper' strategy) gave the straight, level walker.")
+           "'paper' strategy) gave an approximately straight walker. Check each claim here: in hexlab's "
+           "10-seed study the first three hold and the 'paper' gaits still walk shallow arcs (docs/study.md).")
 
 c = st.columns([2.4, 1, 1, 1])
 c[0].multiselect("Strategies", names, default=names, key="cmp_strategies", disabled=running)
