@@ -21,11 +21,9 @@ key                value
 from __future__ import annotations
 
 import datetime as _dt
-import io
 import os
 import threading
 import time
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
@@ -35,7 +33,7 @@ import streamlit as st
 
 import hexlab
 from hexlab.evolution import GAConfig, GAState
-from hexlab.runs import Run, best_gait, read_generations, read_manifest
+from hexlab.runs import Run, archive_run, best_gait, list_runs, read_generations, read_manifest
 
 #: Folder for run records written by the app (override with HEXLAB_RUNS_DIR).
 RUNS_ENV = "HEXLAB_RUNS_DIR"
@@ -87,30 +85,22 @@ def runs_dir() -> Path:
 
 
 def saved_runs() -> dict[str, Path]:
-    """Run records under :func:`runs_dir`, newest first: label -> folder."""
-    root = runs_dir()
-    if not root.is_dir():
-        return {}
-    found = []
-    for manifest in root.glob("*/manifest.json"):
+    """Run records under :func:`runs_dir` (:func:`hexlab.runs.list_runs`), newest first: label -> folder."""
+    found = {}
+    for folder in list_runs(runs_dir()):
         try:
-            doc = read_manifest(manifest.parent)
+            doc = read_manifest(folder)
         except hexlab.HexlabError:
-            continue  # a folder being written or not a hexlab run: not listed
-        label = (f"{manifest.parent.name} ({doc['strategy']['name']}, gen {doc.get('generation', '?')}, "
+            continue  # replaced between the listing and this read
+        label = (f"{folder.name} ({doc['strategy']['name']}, gen {doc.get('generation', '?')}, "
                  f"best {doc.get('best_fitness', float('nan')):.2f})")
-        found.append((manifest.stat().st_mtime, label, manifest.parent))
-    return {label: path for _, label, path in sorted(found, reverse=True)}
+        found[label] = folder
+    return found
 
 
 def zip_folder(folder: Path) -> bytes:
-    """A run record folder as zip bytes (for a download button)."""
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
-        for path in sorted(folder.rglob("*")):
-            if path.is_file():
-                zf.write(path, Path(folder.name) / path.relative_to(folder))
-    return buf.getvalue()
+    """A run record folder as zip bytes (for a download button): :func:`hexlab.runs.archive_run`."""
+    return archive_run(folder)
 
 
 def new_run_folder(strategy: str, seed: int) -> Path:

@@ -56,6 +56,8 @@ __all__ = [
     "read_manifest",
     "read_generations",
     "best_gait",
+    "list_runs",
+    "archive_run",
     "reproduce_command",
     "summarize_run",
     "score_report",
@@ -202,6 +204,48 @@ def best_gait(run_dir: str | Path):
     if not files:
         raise RunRecordError(f"no best gait recorded in {Path(run_dir) / BEST_DIR}")
     return load_gait(files[-1])
+
+
+def list_runs(root: str | Path) -> list[Path]:
+    """Run folders directly under ``root``, newest first (by the manifest's modification time).
+
+    A folder is listed only when its manifest reads as a hexlab run and at least one
+    generation has been saved (so it has a best gait to load). Folders being created,
+    half-written manifests and other folders are skipped, not errors; a missing
+    ``root`` gives ``[]``.
+    """
+    root = Path(root)
+    if not root.is_dir():
+        return []
+    found = []
+    for path in root.glob(f"*/{MANIFEST}"):
+        try:
+            doc = read_manifest(path.parent)
+            mtime = path.stat().st_mtime
+        except (RunRecordError, OSError):  # vanished or being written meanwhile
+            continue
+        if doc.get("generation") is None:
+            continue  # created, nothing saved yet
+        found.append((mtime, path.parent.name, path.parent))
+    return [folder for _, _, folder in sorted(found, reverse=True)]
+
+
+def archive_run(run_dir: str | Path) -> bytes:
+    """The run record as zip bytes, every file under ``<folder name>/`` (for a download).
+
+    Atomic-write temporaries (``.name.*.tmp``) are left out. Raises
+    :class:`RunRecordError` if ``run_dir`` is not a run folder.
+    """
+    import zipfile
+
+    run_dir = Path(run_dir)
+    read_manifest(run_dir)
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+        for path in sorted(run_dir.rglob("*")):
+            if path.is_file() and not (path.name.startswith(".") and path.name.endswith(".tmp")):
+                zf.write(path, (Path(run_dir.name) / path.relative_to(run_dir)).as_posix())
+    return buf.getvalue()
 
 
 def _generations_csv(history: Sequence[GenerationStats]) -> str:

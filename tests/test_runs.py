@@ -224,3 +224,47 @@ def test_strategy_does_not_change_initial_population(tmp_path):
     a = Run.create(tmp_path / "a", strategy="paper", config=cfg(0), seed=4).execute()
     b = Run.create(tmp_path / "b", strategy="distance", config=cfg(0), seed=4).execute()
     np.testing.assert_array_equal(a.population, b.population)
+
+
+# ------------------------------------------------------------------ listing and archiving
+
+
+def test_list_runs_newest_first_skipping_incomplete_folders(tmp_path):
+    import os
+
+    from hexlab.runs import MANIFEST, list_runs
+
+    root = tmp_path / "runs"
+    assert list_runs(root) == []  # no folder yet: nothing, not an error
+    older, newer = root / "a-older", root / "b-newer"
+    for folder in (older, newer):
+        Run.create(folder, config=cfg(2), seed=1).execute()
+    os.utime(older / MANIFEST, (1_000_000, 1_000_000))
+    Run.create(root / "c-created", config=cfg(2), seed=1)  # manifest written, no generation saved yet
+    (root / "d-half").mkdir()
+    (root / "d-half" / MANIFEST).write_text('{"format": "hexlab-ru')  # being written
+    (root / "e-other").mkdir()
+    (root / "e-other" / MANIFEST).write_text('{"format": "something else"}')
+    (root / "f-empty").mkdir()
+    (root / "loose.txt").write_text("not a folder")
+    assert list_runs(root) == [newer, older]
+    assert list_runs(str(root)) == [newer, older]
+
+
+def test_archive_run_holds_the_record_under_its_folder_name(tmp_path):
+    import io
+    import zipfile
+
+    from hexlab.runs import archive_run
+
+    out = tmp_path / "run"
+    Run.create(out, config=cfg(3), seed=2).execute()
+    (out / ".manifest.json.x1y2.tmp").write_text("{")  # an interrupted atomic write
+    with zipfile.ZipFile(io.BytesIO(archive_run(out))) as zf:
+        names = set(zf.namelist())
+        assert {"run/manifest.json", "run/generations.csv", "run/checkpoint.json", "run/population.json"} <= names
+        assert any(n.startswith("run/best/gen_") for n in names)
+        assert not any(n.endswith(".tmp") for n in names)
+        assert json.loads(zf.read("run/manifest.json")) == read_manifest(out)
+    with pytest.raises(RunRecordError, match="run folder not found"):
+        archive_run(tmp_path / "missing")
