@@ -275,3 +275,57 @@ def test_support_figure_is_a_gait_diagram():
 def test_figures_reject_bad_shapes_naming_the_argument(call, name):
     with pytest.raises(InvalidInputError, match="^" + re.escape(name) + ": expected"):
         call()
+
+
+from hexlab.viz import physics_figure  # noqa: E402  (added with the physics cross-check)
+
+
+def _physics_paths(n=30):
+    inc = np.arange(n, dtype=float)
+    return pd.DataFrame({"increment": inc, "target_position": np.arange(n) % 9,
+                         "model_x_mm": np.zeros(n), "model_y_mm": inc * 3.0, "model_heading_deg": np.zeros(n),
+                         "model_height_mm": np.full(n, 110.4), "physics_x_mm": inc * 0.1, "physics_y_mm": inc * 2.2,
+                         "physics_heading_deg": -inc * 0.05, "physics_height_mm": np.full(n, 106.0),
+                         "physics_tilt_deg": np.zeros(n)})
+
+
+def test_physics_figure_overlays_model_and_physics():
+    paths = _physics_paths()
+    fig = physics_figure(paths, cycle_starts=[0, 10, 20], title="tripod")
+    shown = [t for t in fig.data if t.showlegend is not False]
+    assert [t.name for t in shown] == ["kinematic model", "MuJoCo"]
+    model, physics = shown
+    np.testing.assert_array_equal(model.y, paths["model_y_mm"])
+    np.testing.assert_array_equal(physics.x, paths["physics_x_mm"])
+    assert model.line.color != physics.line.color
+    by_name = {t.name: t for t in fig.data}
+    np.testing.assert_array_equal(by_name["MuJoCo heading"].y, paths["physics_heading_deg"])
+    np.testing.assert_array_equal(by_name["kinematic model height"].x, paths["increment"])
+    assert by_name["MuJoCo height"].line.color == physics.line.color  # one colour per source
+    np.testing.assert_array_equal(by_name["MuJoCo start/end"].y, paths["physics_y_mm"].to_numpy()[[0, -1]])
+    assert fig.layout.yaxis.scaleanchor == "x" and fig.layout.title.text == "tripod"
+    assert len([s for s in fig.layout.shapes if s.x0 == s.x1]) == 3 * 2  # cycle lines on heading and height
+    # A plain mapping of arrays works too, and without ``increment`` the x axis counts from 0.
+    plain = {k: v.to_numpy() for k, v in paths.items() if k != "increment"}
+    assert list(physics_figure(plain).data[2].x) == list(range(30))
+
+
+def test_physics_figure_names_what_is_wrong():
+    with pytest.raises(InvalidInputError, match="^paths: expected columns .*missing physics_y_mm"):
+        physics_figure(_physics_paths().drop(columns="physics_y_mm"))
+    bad = {k: v.to_numpy() for k, v in _physics_paths().items()}
+    bad["physics_height_mm"] = bad["physics_height_mm"][:-1]
+    with pytest.raises(InvalidInputError, match=r"^paths\['physics_height_mm'\]: expected shape \(30,\)"):
+        physics_figure(bad)
+    with pytest.raises(InvalidInputError, match="^paths: expected a DataFrame"):
+        physics_figure(np.zeros((30, 8)))
+
+
+def test_physics_figure_draws_compare_physics_output():
+    pytest.importorskip("mujoco")
+    import hexlab
+    from hexlab.physics import compare_physics
+
+    result = compare_physics(hexlab.default_robot(), hexlab.load_preset("tripod"), cycles=1)
+    fig = physics_figure(result["paths"])
+    assert len(fig.data[0].x) == result["increments"]

@@ -4,7 +4,7 @@ Works on plain arrays (mm, degrees, the leg order FR, MR, RR, FL, ML, RL), so it
 depends on no model module. meshcat is imported only when a scene is built.
 """
 
-from hexlab.viz.figures import fitness_figure, lut_figure, motion_figure, path_figure, support_figure
+from hexlab.viz.figures import fitness_figure, lut_figure, motion_figure, path_figure, physics_figure, support_figure
 from hexlab.viz.scene import display_html, iframe_html, pose_html, walk_html
 
 __all__ = [
@@ -14,6 +14,7 @@ __all__ = [
     "lut_figure",
     "motion_figure",
     "path_figure",
+    "physics_figure",
     "pose_html",
     "support_figure",
     "walk_html",

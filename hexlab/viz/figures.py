@@ -180,3 +180,62 @@ def support_figure(support_t, *, increments=None, title=None) -> go.Figure:
     fig.update_yaxes(autorange="reversed")
     fig.update_layout(title=title, height=260, plot_bgcolor="white")
     return fig
+
+
+#: Columns :func:`physics_figure` reads, as ``hexlab.physics.compare_physics(...)["paths"]`` names them.
+PHYSICS_COLUMNS = tuple(f"{src}_{q}" for src in ("model", "physics")
+                        for q in ("x_mm", "y_mm", "heading_deg", "height_mm"))
+_PHYSICS_SOURCES = (("model", "kinematic model", _COLOURS[0]), ("physics", "MuJoCo", _COLOURS[1]))
+
+
+def physics_figure(paths, *, cycle_starts=None, title=None) -> go.Figure:
+    """The kinematic model and a physics engine on the same servo increments, overlaid.
+
+    Args:
+        paths: a DataFrame or mapping with ``(N,)`` columns ``model_x_mm, model_y_mm,
+            model_heading_deg, model_height_mm`` and the same with ``physics_``
+            (mm, deg; x right, y ahead, heading CCW +), and optionally ``increment``
+            (default ``0..N-1``) -- the ``paths`` table of
+            ``hexlab.physics.compare_physics``.
+        cycle_starts: optional ``(C,)`` increments where a LUT cycle starts (dotted lines).
+        title: figure title.
+
+    Returns:
+        A figure: the top-down path (left, equal scale; circles mark the start, squares the
+        end) and heading and height over the increments (right), one colour per source.
+    """
+    if not isinstance(paths, Mapping) and not hasattr(paths, "columns"):
+        raise InvalidInputError(f"paths: expected a DataFrame or mapping of columns, got {type(paths).__name__}")
+    missing = [c for c in PHYSICS_COLUMNS if c not in paths]
+    if missing:
+        raise InvalidInputError(f"paths: expected columns {', '.join(PHYSICS_COLUMNS)}; missing {', '.join(missing)}")
+    n = (check_array("paths['model_x_mm']", paths["model_x_mm"], (None,)).shape[0],)
+    col = {c: check_array(f"paths[{c!r}]", paths[c], n) for c in PHYSICS_COLUMNS}
+    inc = check_array("paths['increment']", paths["increment"], n) if "increment" in paths else np.arange(n[0])
+    fig = make_subplots(rows=2, cols=2, column_widths=[0.45, 0.55], horizontal_spacing=0.1, vertical_spacing=0.1,
+                        specs=[[{"rowspan": 2}, {}], [None, {}]],
+                        subplot_titles=("Path (top view)", "Heading", "Height"))
+    for src, label, colour in _PHYSICS_SOURCES:
+        x, y = col[f"{src}_x_mm"], col[f"{src}_y_mm"]
+        line = dict(color=colour)
+        fig.add_trace(go.Scatter(x=x, y=y, name=label, legendgroup=src, mode="lines", line=line,
+                                 customdata=inc, hovertemplate="increment %{customdata}: (%{x:.1f}, %{y:.1f}) mm"),
+                      row=1, col=1)
+        fig.add_trace(go.Scatter(x=x[[0, -1]], y=y[[0, -1]], legendgroup=src, showlegend=False, mode="markers",
+                                 marker=dict(color=colour, symbol=["circle", "square"], size=9),
+                                 name=f"{label} start/end", hoverinfo="skip"), row=1, col=1)
+        fig.add_trace(go.Scatter(x=inc, y=col[f"{src}_heading_deg"], name=f"{label} heading", legendgroup=src,
+                                 showlegend=False, mode="lines", line=line), row=1, col=2)
+        fig.add_trace(go.Scatter(x=inc, y=col[f"{src}_height_mm"], name=f"{label} height", legendgroup=src,
+                                 showlegend=False, mode="lines", line=line), row=2, col=2)
+    if cycle_starts is not None:
+        for c in check_array("cycle_starts", cycle_starts, (None,)):
+            for row in (1, 2):
+                fig.add_vline(x=float(c), line_dash="dot", line_color="lightgrey", line_width=1, row=row, col=2)
+    fig.update_xaxes(title_text="x (mm, right)", row=1, col=1)
+    fig.update_yaxes(title_text="y (mm, ahead)", scaleanchor="x", scaleratio=1, row=1, col=1)
+    fig.update_yaxes(title_text="deg", row=1, col=2)
+    fig.update_yaxes(title_text="mm", row=2, col=2)
+    fig.update_xaxes(title_text="increment", row=2, col=2)
+    fig.update_layout(title=title, height=520, legend=dict(orientation="h", y=-0.12))
+    return fig
