@@ -13,6 +13,8 @@ key                value
 ``gait``           the :class:`hexlab.Gait` open on the Gait page
 ``gait_version``   int, bumped whenever ``gait`` is replaced (resets the editor)
 ``gait_notice``    ``(kind, message)`` shown once on the Gait page, or absent
+``physics_result`` ``{"key", "result", "wall_s"}``: the Gait page's last MuJoCo cross-check
+                   (``key`` is the gait's states and cycles it was run for)
 ``evolve_job``     the Evolve page's :class:`EvolutionJob`, or absent
 ``compare_jobs``   list of the Compare page's :class:`EvolutionJob`
 =================  ===========================================================

@@ -209,3 +209,89 @@ def test_compare_rejects_bad_seeds(app):
     app.text_input(key="cmp_seeds").set_value("1, x")
     app.button(key="cmp_run").click().run()
     assert any("seeds must be" in e.value for e in app.error)
+
+
+# ------------------------------------------------------------------ Gait: to the robot and to physics
+
+
+@pytest.fixture()
+def downloads(monkeypatch):
+    """url -> data of every file the app hands to Streamlit's media manager (download buttons)."""
+    from streamlit.runtime.media_file_manager import MediaFileManager
+
+    files = {}
+    add = MediaFileManager.add
+
+    def recording_add(self, path_or_data, mimetype, coordinates, file_name=None, is_for_static_download=False):
+        url = add(self, path_or_data, mimetype, coordinates, file_name, is_for_static_download)
+        files[url] = path_or_data
+        return url
+
+    monkeypatch.setattr(MediaFileManager, "add", recording_add)
+    return files
+
+
+def download_text(at, files, key):
+    (button,) = [b for b in at.get("download_button") if b.proto.id.endswith(f"-{key}")]
+    data = files[button.proto.url]
+    return data.decode("ascii") if isinstance(data, bytes) else data
+
+
+def test_gait_ssc32_download_parses_back_to_the_gait(app, downloads):
+    from hexlab.ssc32 import commands_to_states, parse_ssc32
+
+    robot = hexlab.default_robot()
+    goto(app, "gait")
+    tripod = hexlab.load_preset("tripod")
+    text = download_text(app, downloads, "gait_ssc32")
+    moves = parse_ssc32(text)
+    assert len(moves) == 2 + 9 and {t for _, t in moves} == {500}  # neutral, position 1, one cycle
+    assert all(set(pulses) == set(robot.ssc32.channels) for pulses, _ in moves)
+    states = commands_to_states(robot, text)
+    assert (states[0] == robot.zero_state).all()
+    np.testing.assert_array_equal(states[1:10].T, tripod.states)
+    np.testing.assert_array_equal(states[10], tripod.states[:, 0])
+
+    app.radio(key="ssc_per").set_value("increment").run()
+    app.number_input(key="ssc_ms_increment").set_value(80)
+    app.number_input(key="ssc_cycles").set_value(2).run()
+    text = download_text(app, downloads, "gait_ssc32")
+    assert {t for _, t in parse_ssc32(text)} == {80}
+    np.testing.assert_array_equal(commands_to_states(robot, text),
+                                  hexlab.simulate(robot, tripod, cycles=2).trajectory.states)
+
+    app.selectbox(key="gait_preset").set_value("wave").run()
+    app.button(key="gait_load_preset").click().run()
+    app.radio(key="ssc_per").set_value("static position").run()
+    np.testing.assert_array_equal(commands_to_states(robot, download_text(app, downloads, "gait_ssc32"))[1:10].T,
+                                  hexlab.load_preset("wave").states)
+
+
+def test_gait_physics_cross_check_overlays_model_and_mujoco(app):
+    pytest.importorskip("mujoco")
+    goto(app, "gait")
+    assert not [c for c in app.get("plotly_chart") if c.proto.id.endswith("-physics_fig")]
+    app.number_input(key="phys_cycles").set_value(1)
+    app.button(key="phys_run").click().run()
+    assert not app.exception
+    (chart,) = [c for c in app.get("plotly_chart") if c.proto.id.endswith("-physics_fig")]
+    spec = json.loads(chart.proto.spec)
+    assert {t.get("name") for t in spec["data"]} >= {"kinematic model", "MuJoCo"}
+    m = metrics(app)
+    assert m["Fell in MuJoCo"] == "no" and 0.5 < float(m["MuJoCo / model forward"]) < 1.0
+    numbers = [d for d in app.dataframe if "MuJoCo" in d.value.columns][0].value
+    assert numbers.loc["forward dy (mm)", "kinematic model"] == pytest.approx(236.3 / 3, abs=0.2)
+    # Another gait: the old cross-check is no longer shown as if it were this gait's.
+    app.selectbox(key="gait_preset").set_value("wave").run()
+    app.button(key="gait_load_preset").click().run()
+    assert not [c for c in app.get("plotly_chart") if c.proto.id.endswith("-physics_fig")]
+
+
+def test_gait_physics_without_mujoco_says_how_to_install(app, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # `import mujoco` now fails
+    goto(app, "gait")
+    assert not app.error
+    assert any('pip install -e ".[physics]"' in i.value for i in app.info)
+    assert not [b for b in app.button if b.key == "phys_run"]

@@ -1,5 +1,7 @@
 """Gait page: edit the 18 x 9 look-up table, load/save it, and watch it walk (Figures 4, 5, 7, 8)."""
 
+import importlib.util
+import time
 from pathlib import Path
 
 import numpy as np
@@ -9,8 +11,10 @@ import streamlit as st
 import hexlab
 from hexlab.fitness import get_strategy, strategy_names
 from hexlab.gait import SERVO_NAMES, gait_to_csv, gait_to_json
+from hexlab.physics import compare_physics
 from hexlab.runs import best_gait
-from hexlab.viz import lut_figure, motion_figure, path_figure, support_figure, walk_html
+from hexlab.ssc32 import commands_text, export_ssc32
+from hexlab.viz import lut_figure, motion_figure, path_figure, physics_figure, support_figure, walk_html
 
 import common
 
@@ -20,6 +24,7 @@ COLUMNS = [f"p{i}" for i in range(1, 10)]
 #: The paper's arena (section 4): 100 cycles, boundaries at x = +-30 cm, target 1 m ahead.
 PATH_CYCLES, BOUNDARY_MM, TARGET_MM = 100, 300.0, 1000.0
 VIEW_PX = 460
+SSC32_MODES = {"static position": "position", "increment": "increment"}
 
 
 # ------------------------------------------------------------------ callbacks (run before the page)
@@ -78,6 +83,22 @@ def random_gait() -> None:
     seed = int(ss["random_seed"])
     common.set_gait(hexlab.Gait.random(np.random.default_rng(seed), name=f"random s{seed}"),
                     f"Drew a random gait with seed {seed}.")
+
+
+def mujoco_missing() -> bool:
+    """True if the optional extra ``hexlab[physics]`` is not installed (checked without importing it)."""
+    try:
+        return importlib.util.find_spec("mujoco") is None
+    except ValueError:  # sys.modules["mujoco"] is None: the import is blocked
+        return True
+
+
+def physics_table(result: dict) -> pd.DataFrame:
+    rows = {"forward dy (mm)": "dy_mm", "sideways dx (mm, right +)": "dx_mm", "distance (mm)": "distance_mm",
+            "heading change (°, left +)": "heading_change_deg", "mean height (mm)": "height_mean_mm",
+            "height range (mm)": "height_range_mm", "supporting feet slid (mm)": "foot_slip_mm"}
+    return pd.DataFrame({"kinematic model": [result["model"][k] for k in rows.values()],
+                         "MuJoCo": [result["physics"][k] for k in rows.values()]}, index=list(rows)).round(1)
 
 
 # ------------------------------------------------------------------ page
@@ -177,3 +198,75 @@ st.dataframe(pd.DataFrame(rows).set_index("strategy"), width="stretch", key="sco
 with st.expander("LUT heatmap and gait diagram"):
     st.plotly_chart(lut_figure(gait.states, title="LUT states"), key="lut_fig")
     st.plotly_chart(support_figure(tr.support, title="Feet on the ground (dark)"), key="support_fig")
+
+st.subheader("To the robot, and a physics cross-check")
+st.caption("The model is kinematic (docs/robot.md): export the gait for a Lynxmotion SSC-32 servo controller, "
+           "or play the same servo increments in the MuJoCo physics engine and compare.")
+ssc_col, ssc_note = st.columns([1, 1.4], gap="medium")
+with ssc_col:
+    per = st.radio("One SSC-32 group move per", list(SSC32_MODES), key="ssc_per", horizontal=True,
+                   help="Per increment reproduces the model's exact servo sequence; a group move per position "
+                        "moves all servos so that they arrive together.")
+    if SSC32_MODES[per] == "position":
+        ms = st.number_input("ms per position", key="ssc_ms_position", min_value=1, max_value=65535, value=500, step=50)
+    else:
+        ms = st.number_input("ms per increment", key="ssc_ms_increment", min_value=1, max_value=65535, value=100,
+                             step=10)
+    ssc_cycles = st.number_input("Cycles to export", key="ssc_cycles", min_value=1, max_value=1000, value=1, step=1)
+with ssc_note:
+    try:
+        commands = export_ssc32(robot, gait, time_ms=int(ms), cycles=int(ssc_cycles), per=SSC32_MODES[per])
+    except hexlab.HexlabError as err:
+        st.info(f"No SSC-32 export: {err}")
+    else:
+        text = commands_text(commands)
+        st.download_button("Download SSC-32 commands", key="gait_ssc32", data=text, file_name=f"{stem}_ssc32.txt",
+                           mime="text/plain", on_click="ignore")
+        st.caption(f"{len(commands)} group moves ({len(text.encode('ascii'))} bytes): neutral first, then position 1 "
+                   f"and {int(ssc_cycles)} cycle(s). Send with `hexlab export ssc32 GAIT --port PORT --send`; "
+                   "channels, directions and trims come from the robot file's `[ssc32]` table.")
+        st.code(text.splitlines()[1][:120] + " …", language=None)
+
+with st.expander("Cross-check in MuJoCo"):
+    if mujoco_missing():
+        st.info('The physics cross-check needs MuJoCo, an optional extra: `pip install -e ".[physics]"` '
+                "in the repository, then reload this page.")
+    else:
+        phys_cycles = st.number_input("Cycles", key="phys_cycles", min_value=1, max_value=10, value=3, step=1,
+                                      help="Evolved gaits take about 1 s per cycle, presets about 0.1-0.2 s.")
+        wanted = (np.asarray(gait.states).tobytes(), int(phys_cycles))
+        if st.button("Run the cross-check", key="phys_run"):
+            start = time.perf_counter()
+            with st.spinner("Simulating in MuJoCo…"):
+                try:
+                    result = compare_physics(robot, gait, cycles=int(phys_cycles))
+                except hexlab.HexlabError as err:
+                    st.info(f"No cross-check: {err}")
+                    result = None
+            if result is not None:
+                ss["physics_result"] = {"key": wanted, "result": result, "wall_s": time.perf_counter() - start}
+        done = ss.get("physics_result")
+        if done and done["key"] == wanted:
+            result = done["result"]
+            model, phys = result["model"], result["physics"]
+            ratio = phys["dy_mm"] / model["dy_mm"] if abs(model["dy_mm"]) > 1.0 else None
+            k = st.columns(4)
+            k[0].metric("MuJoCo / model forward", "–" if ratio is None else f"{ratio:.2f}")
+            k[1].metric("Heading change, model / MuJoCo",
+                        f"{model['heading_change_deg']:+.1f}° / {phys['heading_change_deg']:+.1f}°")
+            k[2].metric("Mean height, model / MuJoCo", f"{model['height_mean_mm']:.0f} / {phys['height_mean_mm']:.0f} mm")
+            k[3].metric("Fell in MuJoCo", "yes" if phys["fell"] else "no")
+            fig_col, table_col = st.columns([1.7, 1], gap="medium")
+            with fig_col:
+                played = hexlab.simulate(robot, gait, cycles=result["cycles"]).trajectory  # ms: for the cycle lines
+                starts = np.r_[played.cycle_start, played.cycle_ends()[:-1]]
+                st.plotly_chart(physics_figure(result["paths"], cycle_starts=starts, title=f"{result['gait']}: model and MuJoCo, "
+                                                            f"{result['cycles']} cycle(s)"), key="physics_fig")
+            with table_col:
+                st.dataframe(physics_table(result), width="stretch", key="physics_numbers")
+                st.caption(f"Over the cycles, from the first pose at position 1. MuJoCo took {result['wall_time_s']:.2f} s "
+                           f"({done['wall_s']:.2f} s with the model run). Friction μ {result['options']['friction']:g}; "
+                           "docs/robot.md explains where the two disagree.")
+        else:
+            st.caption("Plays this gait's servo increments through position-controlled joints with foot friction "
+                       "and compares the body's path with the model's.")
