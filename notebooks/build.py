@@ -567,6 +567,43 @@ NOTEBOOKS["02_dynamic_model.ipynb"] = [
     display(widgets.VBox([widgets.HBox([gait_w, k_w]),
                           widgets.interactive_output(show_increment, dict(gait=gait_w, k=k_w))]))
     """),
+    md(r"""
+    ## 11. Does the kinematic model hold? A physics cross-check
+
+    The model assumes that supporting feet stay put and that the body moves by the *mean* of their
+    displacements. A physics engine makes no such assumption: `physics.compare_physics` plays the same
+    servo increments through position-controlled joints with foot friction in MuJoCo and returns both
+    paths, increment by increment. (MuJoCo is an optional extra: `pip install -e ".[physics]"`.)
+    """),
+    code("""
+    from hexlab import physics
+
+    try:
+        checks = {"tripod": physics.compare_physics(robot, tripod, cycles=CYCLES),
+                  "evolved": physics.compare_physics(robot, evolved, cycles=CYCLES)}
+    except hexlab.InvalidInputError as err:   # MuJoCo is not installed
+        print(err)
+        checks = {}
+    for name, check in checks.items():
+        viz.physics_figure(check["paths"], title=f"{name}: kinematic model and MuJoCo, {CYCLES} cycles").show()
+    pd.DataFrame({name: {"model dy (mm)": c["model"]["dy_mm"], "MuJoCo dy (mm)": c["physics"]["dy_mm"],
+                         "model heading change (deg)": c["model"]["heading_change_deg"],
+                         "MuJoCo heading change (deg)": c["physics"]["heading_change_deg"],
+                         "model mean height (mm)": c["model"]["height_mean_mm"],
+                         "MuJoCo mean height (mm)": c["physics"]["height_mean_mm"],
+                         "feet slid, model / MuJoCo (mm)": f'{c["model"]["foot_slip_mm"]:.0f} / {c["physics"]["foot_slip_mm"]:.0f}',
+                         "fell in MuJoCo": c["physics"]["fell"], "MuJoCo time (s)": c["wall_time_s"]}
+                  for name, c in checks.items()}).round(2)
+    """),
+    md(r"""
+    For the tripod, MuJoCo walks the same way but only about three quarters as far (0.74× over three
+    cycles at friction μ = 1, docs/robot.md). The pelvis servos swing each stance foot along its own arc,
+    the arcs of three feet fit no single rigid motion of the body, so even the model's own feet slide
+    under its mean rule, and in MuJoCo the distance depends on friction and servo compliance. Evolved
+    gaits exploit the model's rules (a single slipping foot, narrow support triangles, poses near
+    tipping), so MuJoCo may disagree with them in distance, direction and heading, or fall: read the
+    model's distance as an upper bound, and check an evolved gait in physics before it goes on a robot.
+    """),
     md("## Exercises"),
     *exercise("Exercise 1 — check eq. 16 against the increments", """
     Simulate the ripple gait for 5 cycles. From the trajectory, take the body position at the end of
