@@ -202,32 +202,42 @@ with st.expander("LUT heatmap and gait diagram"):
 st.subheader("To the robot, and a physics cross-check")
 st.caption("The model is kinematic (docs/robot.md): export the gait for a Lynxmotion SSC-32 servo controller, "
            "or play the same servo increments in the MuJoCo physics engine and compare.")
-ssc_col, ssc_note = st.columns([1, 1.4], gap="medium")
-with ssc_col:
-    per = st.radio("One SSC-32 group move per", list(SSC32_MODES), key="ssc_per", horizontal=True,
-                   help="Per increment reproduces the model's exact servo sequence; a group move per position "
-                        "moves all servos so that they arrive together.")
-    if SSC32_MODES[per] == "position":
-        ms = st.number_input("ms per position", key="ssc_ms_position", min_value=1, max_value=65535, value=500, step=50)
-    else:
-        ms = st.number_input("ms per increment", key="ssc_ms_increment", min_value=1, max_value=65535, value=100,
-                             step=10)
-    ssc_cycles = st.number_input("Cycles to export", key="ssc_cycles", min_value=1, max_value=1000, value=1, step=1)
-with ssc_note:
-    try:
-        commands = export_ssc32(robot, gait, time_ms=int(ms), cycles=int(ssc_cycles), per=SSC32_MODES[per])
-    except hexlab.HexlabError as err:
-        st.info(f"No SSC-32 export: {err}")
-    else:
-        text = commands_text(commands)
-        st.download_button("Download SSC-32 commands", key="gait_ssc32", data=text, file_name=f"{stem}_ssc32.txt",
-                           mime="text/plain", on_click="ignore")
-        st.caption(f"{len(commands)} group moves ({len(text.encode('ascii'))} bytes): neutral first, then position 1 "
-                   f"and {int(ssc_cycles)} cycle(s). Send with `hexlab export ssc32 GAIT --port PORT --send`; "
-                   "channels, directions and trims come from the robot file's `[ssc32]` table.")
-        st.code(text.splitlines()[1][:120] + " …", language=None)
 
-with st.expander("Cross-check in MuJoCo"):
+
+# Fragments: changing these widgets or running MuJoCo reruns only the panel, not the walk view and plots.
+@st.fragment
+def ssc32_panel(gait: hexlab.Gait, stem: str) -> None:
+    ssc_col, ssc_note = st.columns([1, 1.4], gap="medium")
+    with ssc_col:
+        per = st.radio("One SSC-32 group move per", list(SSC32_MODES), key="ssc_per", horizontal=True,
+                       help="Per increment reproduces the model's exact servo sequence; a group move per position "
+                            "moves all servos so that they arrive together.")
+        if SSC32_MODES[per] == "position":
+            ms = st.number_input("ms per position", key="ssc_ms_position", min_value=1, max_value=65535, value=500,
+                                 step=50)
+        else:
+            ms = st.number_input("ms per increment", key="ssc_ms_increment", min_value=1, max_value=65535, value=100,
+                                 step=10)
+        ssc_cycles = st.number_input("Cycles to export", key="ssc_cycles", min_value=1, max_value=1000, value=1,
+                                     step=1)
+    with ssc_note:
+        try:
+            commands = export_ssc32(robot, gait, time_ms=int(ms), cycles=int(ssc_cycles), per=SSC32_MODES[per])
+        except hexlab.HexlabError as err:
+            st.info(f"No SSC-32 export: {err}")
+        else:
+            text = commands_text(commands)
+            st.download_button("Download SSC-32 commands", key="gait_ssc32", data=text,
+                               file_name=f"{stem}_ssc32.txt", mime="text/plain", on_click="ignore")
+            st.caption(f"{len(commands)} group moves ({len(text.encode('ascii'))} bytes): neutral first, then "
+                       f"position 1 and {int(ssc_cycles)} cycle(s). Send with "
+                       "`hexlab export ssc32 GAIT --port PORT --send`; "
+                       "channels, directions and trims come from the robot file's `[ssc32]` table.")
+            st.code(text.splitlines()[1][:120] + " …", language=None)
+
+
+@st.fragment
+def physics_panel(gait: hexlab.Gait) -> None:
     if mujoco_missing():
         st.info('The physics cross-check needs MuJoCo, an optional extra: `pip install -e ".[physics]"` '
                 "in the repository, then reload this page.")
@@ -254,19 +264,26 @@ with st.expander("Cross-check in MuJoCo"):
             k[0].metric("MuJoCo / model forward", "–" if ratio is None else f"{ratio:.2f}")
             k[1].metric("Heading change, model / MuJoCo",
                         f"{model['heading_change_deg']:+.1f}° / {phys['heading_change_deg']:+.1f}°")
-            k[2].metric("Mean height, model / MuJoCo", f"{model['height_mean_mm']:.0f} / {phys['height_mean_mm']:.0f} mm")
+            k[2].metric("Mean height, model / MuJoCo",
+                        f"{model['height_mean_mm']:.0f} / {phys['height_mean_mm']:.0f} mm")
             k[3].metric("Fell in MuJoCo", "yes" if phys["fell"] else "no")
             fig_col, table_col = st.columns([1.7, 1], gap="medium")
             with fig_col:
                 played = hexlab.simulate(robot, gait, cycles=result["cycles"]).trajectory  # ms: for the cycle lines
                 starts = np.r_[played.cycle_start, played.cycle_ends()[:-1]]
-                st.plotly_chart(physics_figure(result["paths"], cycle_starts=starts, title=f"{result['gait']}: model and MuJoCo, "
-                                                            f"{result['cycles']} cycle(s)"), key="physics_fig")
+                title = f"{result['gait']}: model and MuJoCo, {result['cycles']} cycle(s)"
+                st.plotly_chart(physics_figure(result["paths"], cycle_starts=starts, title=title), key="physics_fig")
             with table_col:
                 st.dataframe(physics_table(result), width="stretch", key="physics_numbers")
-                st.caption(f"Over the cycles, from the first pose at position 1. MuJoCo took {result['wall_time_s']:.2f} s "
-                           f"({done['wall_s']:.2f} s with the model run). Friction μ {result['options']['friction']:g}; "
+                st.caption(f"Over the cycles, from the first pose at position 1. MuJoCo took "
+                           f"{result['wall_time_s']:.2f} s ({done['wall_s']:.2f} s with the model run). "
+                           f"Friction μ {result['options']['friction']:g}; "
                            "docs/robot.md explains where the two disagree.")
         else:
             st.caption("Plays this gait's servo increments through position-controlled joints with foot friction "
                        "and compares the body's path with the model's.")
+
+
+ssc32_panel(gait, stem)
+with st.expander("Cross-check in MuJoCo"):
+    physics_panel(gait)
