@@ -41,11 +41,22 @@ def goto(at, page):
 # ------------------------------------------------------------------ Pose
 
 
+def viewer_args(at):
+    """The Pose page's persistent 3-D viewer (apps/viewer_component.py): its JSON args."""
+    (element,) = at.get("component_instance")
+    assert element.proto.component_name.endswith("hexlab_viewer")
+    return json.loads(element.proto.json_args)
+
+
 def test_pose_slider_updates_readouts(app):
     assert len(app.slider) == 18
     assert metrics(app)["Height"] == "110.4 mm" and metrics(app)["Stable"] == "yes"
-    assert app.get("iframe"), "the meshcat view is embedded"
+    view = viewer_args(app)
+    assert view["scene"]["commands"] and view["pose"]["scene"] == view["scene"]["id"], "the 3-D viewer is embedded"
     app.slider(key="pose_FR_hip").set_value(-27.0).run()
+    moved = viewer_args(app)
+    assert moved["scene"]["id"] == view["scene"]["id"], "the viewer keeps its scene; only the pose changes"
+    assert moved["pose"]["matrices"] != view["pose"]["matrices"]
     m = metrics(app)
     assert float(m["Tilt φ"].rstrip("°")) == pytest.approx(6.6, abs=0.1)
     assert float(m["Height"].split()[0]) == pytest.approx(140.5, abs=0.1)

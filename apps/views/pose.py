@@ -4,9 +4,10 @@ import numpy as np
 import streamlit as st
 
 import hexlab
-from hexlab.viz import pose_html
+from hexlab.viz import pose_update, viewer_scene
 
 import common
+from viewer_component import pose_viewer
 
 ss = st.session_state
 robot = common.robot()
@@ -18,6 +19,13 @@ VIEW_PX = 480
 
 def slider_key(leg: int, joint: int) -> str:
     return f"pose_{hexlab.LEG_NAMES[leg]}_{hexlab.JOINT_NAMES[joint]}"
+
+
+@st.cache_data(show_spinner=False)
+def neutral_scene() -> dict:
+    """The 3-D viewer's scene, built once from the neutral pose (grid, camera, link cylinders)."""
+    neutral = hexlab.static_pose(robot, np.zeros((6, 3)))
+    return viewer_scene(neutral.points, neutral.support)
 
 
 def pose_presets() -> dict[str, np.ndarray]:
@@ -83,7 +91,8 @@ with right:
     m[1].metric("Tilt direction θ", f"{float(pose.tilt_direction_deg):.1f}°")
     m[2].metric("Height", f"{float(pose.height_mm):.1f} mm")
     m[3].metric("Stable", "yes" if bool(pose.stable) else "no — tips over")
-    st.iframe(pose_html(pose.points, pose.support, height_px=VIEW_PX), height=VIEW_PX + 10)
+    scene = neutral_scene()  # the browser keeps the viewer loaded and gets only the pose's transforms
+    pose_viewer(scene, pose_update(pose.points, pose.support, scene=scene), height_px=VIEW_PX, key="pose_view")
     feet = [hexlab.LEG_NAMES[i] for i in np.flatnonzero(pose.support)]
     tri = [hexlab.LEG_NAMES[i] for i in np.asarray(pose.triangle)]
     st.caption(f"Feet on the ground: {', '.join(feet) or 'none'} · support triangle: {', '.join(tri)} · "

@@ -6,6 +6,7 @@ depends on no model module. meshcat is imported only when a scene is built.
 
 from hexlab.viz.figures import fitness_figure, lut_figure, motion_figure, path_figure, physics_figure, support_figure
 from hexlab.viz.scene import display_html, iframe_html, pose_html, walk_html
+from hexlab.viz.viewer import pose_update, pose_updates, viewer_bundle_path, viewer_scene
 
 __all__ = [
     "display_html",
@@ -16,6 +17,10 @@ __all__ = [
     "path_figure",
     "physics_figure",
     "pose_html",
+    "pose_update",
+    "pose_updates",
     "support_figure",
+    "viewer_bundle_path",
+    "viewer_scene",
     "walk_html",
 ]

@@ -24,6 +24,9 @@ from hexlab.gait import gait_to_csv
 pytestmark = pytest.mark.browser
 
 IDLE = '[data-testid="stApp"][data-test-script-state="notRunning"]'
+MESHCAT_IFRAME = '[data-testid="stIFrame"]'  # a pose_html / walk_html page in st.iframe
+VIEWER = '[data-testid="stCustomComponentV1"]'  # the Pose page's persistent viewer (apps/viewer_component.py)
+VIEWER_FRAMES = (VIEWER, "iframe#viewer")  # its meshcat canvas is in a nested iframe (viewer.html)
 SCREENSHOT_LIMIT_BYTES = 300_000
 
 
@@ -50,9 +53,11 @@ def assert_offline(page):
     assert not external, f"the page reached outside the app's server: {external[:5]}"
 
 
-def canvas_stats(page, index=0):
-    """Pixel statistics of the WebGL canvas inside the ``index``-th meshcat iframe."""
-    frame = page.locator('[data-testid="stIFrame"]').nth(index).content_frame
+def canvas_stats(page, index=0, frames=(MESHCAT_IFRAME,)):
+    """Pixel statistics of the WebGL canvas inside the ``index``-th meshcat iframe (``frames``: nested iframes)."""
+    frame = page.locator(frames[0]).nth(index).content_frame
+    for inner in frames[1:]:
+        frame = frame.locator(inner).first.content_frame
     canvas = frame.locator("canvas").first
     canvas.wait_for(state="visible", timeout=20_000)
     page.wait_for_timeout(500)  # a few animation frames
@@ -63,8 +68,8 @@ def canvas_stats(page, index=0):
     return {"shape": img.shape, "magenta_px": magenta, "colours": colours, "std": float(img.std())}
 
 
-def assert_canvas_rendered(page, index=0, feet=True):
-    stats = canvas_stats(page, index)
+def assert_canvas_rendered(page, index=0, feet=True, frames=(MESHCAT_IFRAME,)):
+    stats = canvas_stats(page, index, frames)
     assert stats["shape"][0] > 200 and stats["shape"][1] > 200, stats
     assert stats["std"] > 10 and stats["colours"] > 30, f"meshcat canvas looks blank: {stats}"
     if feet:
@@ -109,42 +114,70 @@ def set_number(page, label, value):
 
 
 def test_pose_page_slider_updates_view_and_readouts(page, images_dir, record_property):
+    from hexlab.viz import pose_update, viewer_scene
+
     open_page(page)
-    assert_canvas_rendered(page)
+    assert_canvas_rendered(page, frames=VIEWER_FRAMES)
     assert metric(page, "Height") == "110.4 mm"
+    frame = page.locator(VIEWER).first.element_handle().content_frame()
+    frame.wait_for_function("() => window.hexlabViewer && window.hexlabViewer.applied > 0", timeout=20_000)
+    frame.evaluate("() => { window.hexlabLoadedOnce = window.hexlabViewer.marked = true; }")  # gone on a reload
+
+    # The user orbits the camera (drag on the canvas); pose changes must leave it there.
+    camera = "() => window.hexlabViewer.viewer.camera.position.toArray()"
+    box = page.locator(VIEWER).first.bounding_box()
+    page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    page.mouse.down()
+    page.mouse.move(box["x"] + box["width"] / 2 + 120, box["y"] + box["height"] / 2 + 40, steps=8)
+    page.mouse.up()
+    orbited = frame.evaluate(camera)
 
     thumb = page.locator('[data-testid="stSlider"]', has_text="MR hip").locator('input[type="range"]')
+    moves = ["ArrowLeft"] * 6 + ["ArrowRight"] * 4 + ["ArrowLeft"] * 2  # 4.5 deg each: ends at -18 deg
     latencies_readout, latencies_view = [], []
-    for _ in range(5):
+    for key in moves:
         before_height = metric(page, "Height")
-        page.evaluate("""() => { document.querySelector('[data-testid="stIFrame"]').contentDocument.hexlabOld = true; }""")
+        applied = frame.evaluate("() => window.hexlabViewer.applied")
         thumb.focus()
         start = time.perf_counter()
-        thumb.press("ArrowLeft")  # -4.5 deg
+        thumb.press(key)
         page.wait_for_function(
             """(old) => Array.from(document.querySelectorAll('[data-testid="stMetric"]')).some(
                   m => m.innerText.includes('Height') && !m.innerText.includes(old))""",
             arg=before_height, timeout=10_000, polling=10)
         latencies_readout.append(time.perf_counter() - start)
-        page.wait_for_function(
-            """() => { const f = document.querySelector('[data-testid="stIFrame"]');
-                const d = f && f.contentDocument; return !!(d && !d.hexlabOld && d.querySelector('canvas')); }""",
-            timeout=10_000, polling=10)
-        latencies_view.append(time.perf_counter() - start)
+        frame.wait_for_function("(n) => window.hexlabViewer.applied > n", arg=applied, timeout=10_000, polling=10)
+        latencies_view.append(time.perf_counter() - start)  # transforms applied and the frame drawn
         wait_idle(page)
-    assert thumb.get_attribute("value") == "-22.5"
+    assert float(thumb.get_attribute("value")) == -18.0
     assert metric(page, "Height") != "110.4 mm"
-    stats = assert_canvas_rendered(page)
+    state = frame.evaluate("() => ({builds: window.hexlabViewer.builds, error: window.hexlabViewer.error, "
+                           "once: window.hexlabLoadedOnce === true && window.hexlabViewer.marked === true, "
+                           "pose: window.hexlabViewer.pose})")
+    assert state["error"] is None, state["error"]
+    assert state["once"] and state["builds"] == 1, "the viewer must stay loaded and build its scene once"
+    assert np.allclose(frame.evaluate(camera), orbited, atol=1e-9), "a pose change moved the user's camera"
+
+    # The browser shows exactly the library's update for the final pose.
+    robot = hexlab.default_robot()
+    angles = np.zeros((6, 3))
+    angles[1, 1] = -18.0  # MR hip
+    final, neutral = hexlab.static_pose(robot, angles), hexlab.static_pose(robot, np.zeros((6, 3)))
+    scene = viewer_scene(neutral.points, neutral.support)
+    expected = pose_update(final.points, final.support, scene=scene)
+    assert state["pose"]["scene"] == scene["id"]
+    assert state["pose"]["support"] == expected["support"]
+    np.testing.assert_allclose(state["pose"]["matrices"], expected["matrices"], atol=1e-6)
+
+    stats = assert_canvas_rendered(page, frames=VIEWER_FRAMES)  # WebGL pixels, magenta support feet
     readout, view = statistics.median(latencies_readout), statistics.median(latencies_view)
     record_property("slider_readout_s", readout)
     record_property("slider_view_s", view)
-    print(f"\nPose slider -> readouts updated: median {readout * 1000:.0f} ms "
-          f"(max {max(latencies_readout) * 1000:.0f}); 3-D view replaced: median {view * 1000:.0f} ms "
+    print(f"\nPose slider ({len(moves)} moves) -> readouts updated: median {readout * 1000:.0f} ms "
+          f"(max {max(latencies_readout) * 1000:.0f}); 3-D view updated: median {view * 1000:.0f} ms "
           f"(max {max(latencies_view) * 1000:.0f}); canvas {stats}")
     assert readout < 1.0, "readouts must follow a slider in well under a second"
-    # The 3-D view is a fresh iframe page (meshcat's 0.9 MB bundle re-parsed); under software WebGL
-    # (SwiftShader) that takes about a second. Guard against regressions only; see docs/app.md.
-    assert view < 3.0
+    assert view < 1.0, "the 3-D view must follow a slider in well under a second"
 
     page.get_by_role("button", name="Reset to neutral").click()
     wait_idle(page)
