@@ -78,7 +78,7 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_app(args) -> int:
-    import subprocess
+    import os
 
     root = Path(__file__).resolve().parent.parent
     entry = root / "apps" / "hexlab_app.py"
@@ -89,11 +89,10 @@ def cmd_app(args) -> int:
         "--server.address", "127.0.0.1", "--server.port", str(args.port),
         "--server.headless", "true", "--browser.gatherUsageStats", "false",
     ]
-    print(f"hexlab app: http://127.0.0.1:{args.port}  (Ctrl-C stops it)", file=sys.stderr)
-    try:
-        return subprocess.call(command, cwd=root)
-    except KeyboardInterrupt:
-        return 0
+    print(f"hexlab app: http://127.0.0.1:{args.port}  (Ctrl-C stops it)", file=sys.stderr, flush=True)
+    os.chdir(root)  # Streamlit reads .streamlit/config.toml from the working folder
+    os.execv(sys.executable, command)  # become the server: signals reach it directly
+    return 0  # not reached
 
 
 def _int_at_least(minimum: int, what: str):

@@ -41,5 +41,19 @@ def test_hexlab_app_serves_locally_and_stops():
         if listening:  # `ss` is there: every socket on the port is bound to loopback only
             assert all("127.0.0.1" in line or "[::1]" in line for line in listening.splitlines()), listening
     finally:
-        os.killpg(proc.pid, signal.SIGTERM)
-        proc.wait(timeout=20)
+        stop_group(proc)
+
+
+def stop_group(proc: subprocess.Popen) -> None:
+    """Stop `hexlab app` and the Streamlit server it started (same process group)."""
+    os.killpg(proc.pid, signal.SIGTERM)
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline:
+        proc.poll()
+        try:
+            os.killpg(proc.pid, 0)  # anyone left in the group?
+        except ProcessLookupError:
+            return
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=10)
