@@ -184,3 +184,14 @@ def test_simulate_rejects_bad_arguments():
         hexlab.evaluate_gaits(ROBOT, np.zeros((3, 9, 18), dtype=int))
     with pytest.raises(hexlab.InvalidInputError, match="0..19"):
         hexlab.evaluate_gaits(ROBOT, np.full((2, 18, 9), 25))
+
+
+def test_a_gait_that_holds_one_pose_stands_in_it_after_the_lead_in():
+    states = np.full((18, 9), 12)  # every servo at +9 deg in every position
+    sim = hexlab.simulate(ROBOT, hexlab.Gait(states), cycles=3)
+    s, t = sim.summary, sim.trajectory
+    assert (t.cycle_start, t.increments_per_cycle, len(t)) == (2, 0, 3)
+    np.testing.assert_array_equal(t.cycle_ends(), [2, 2, 2])
+    assert (s.rho_mm[0], s.steps[0], s.increments[0], s.height_std_mm[0]) == (0.0, 0, 0, 0.0)
+    held = hexlab.static_pose(ROBOT, ROBOT.states_to_angles(states[:, 0]))
+    assert s.height_mean_mm[0] == pytest.approx(float(held.height_mm))
