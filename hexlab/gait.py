@@ -94,15 +94,18 @@ class Gait:
         """``(18, 9)`` servo angles in degrees."""
         return step_deg * (self.states - zero_state).astype(np.float64)
 
-    def mirrored(self) -> "Gait":
+    def mirrored(self, zero_state: int = ZERO_STATE) -> "Gait":
         """The gait mirrored across the forward axis: left and right legs swap, pelvis angles negate.
+
+        Args:
+            zero_state: the robot's 0 deg state (``Robot.zero_state``).
 
         Raises:
             InvalidInputError: a pelvis state has no mirror image on the state grid
-                (state 0 would need state 20).
+                (with zero state 10, state 0 would need state 20).
         """
         legs = self.states.reshape(6, 3, N_POSITIONS)[list(MIRROR_LEG)].copy()
-        legs[:, 0, :] = 2 * ZERO_STATE - legs[:, 0, :]
+        legs[:, 0, :] = 2 * zero_state - legs[:, 0, :]
         if legs.min() < 0 or legs.max() >= N_STATES:
             raise InvalidInputError("gait cannot be mirrored: a pelvis state 0 has no mirror (20)")
         return Gait(legs.reshape(N_SERVOS, N_POSITIONS), name=f"{self.name} (mirrored)".strip())

@@ -242,8 +242,8 @@ def _validate(robot: Robot) -> None:
         value = getattr(robot, field)
         if isinstance(value, bool) or not isinstance(value, int):
             raise RobotFileError(f"{field} must be an integer, got {value!r}")
-    if not 2 <= robot.states <= 127:
-        raise RobotFileError(f"states must be in 2..127, got {robot.states}")
+    if not 2 <= robot.states <= 20:  # hexlab.gait's LUT holds states 0..19
+        raise RobotFileError(f"states must be in 2..20 (the LUT holds states 0..19), got {robot.states}")
     if not 0 <= robot.zero_state < robot.states:
         raise RobotFileError(f"zero_state must be in 0..{robot.states - 1}, got {robot.zero_state}")
     if robot.ssc32 is not None and not isinstance(robot.ssc32, Ssc32Config):

@@ -51,6 +51,7 @@ def test_a_users_own_robot_loads_and_changes_the_model(tmp_path):
         ("radius_mm = 138.0", "radius_mm = inf", "radius_mm must be finite"),
         ("leg_mount_deg = [-30.0, -90.0, -150.0, 30.0, 90.0, 150.0]", "leg_mount_deg = [-30.0, 30.0]", "must list 6 legs"),
         ("zero_state = 10", "zero_state = 20", "zero_state must be in 0..19"),
+        ("states = 20", "states = 30", r"states must be in 2..20 \(the LUT holds states 0..19\)"),
         ("states = 20", "states = 2.5", "states must be an integer"),
         ("step_deg = 4.5", "step_deg = 4.5\nstep_rad = 0.1", "unknown key 'step_rad' in [servo]"),
         ("base_height_mm = 51.0", "", "missing key 'base_height_mm' in [body]"),
