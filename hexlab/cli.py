@@ -14,8 +14,6 @@ import os
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from hexlab.errors import HexlabError
 
 
@@ -43,11 +41,7 @@ def cmd_simulate(args) -> int:
     sim = simulate(robot, gait, cycles=args.cycles)
     s = sim.summary
     traj = sim.trajectory
-    ends = traj.cycle_ends()
-    x0, y0, h0 = traj.x_mm[traj.cycle_start], traj.y_mm[traj.cycle_start], np.deg2rad(traj.heading_deg[traj.cycle_start])
-    c, si = np.cos(h0), np.sin(h0)
-    ex, ey = traj.x_mm[ends] - x0, traj.y_mm[ends] - y0
-    explicit = np.stack([c * ex + si * ey, -si * ex + c * ey], axis=-1)
+    explicit = traj.cycle_positions()
     predicted = extrapolate_path(s, args.cycles)[0]
     row = {k: v[0] for k, v in s.to_dict().items()}
     report = {
@@ -78,8 +72,6 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_app(args) -> int:
-    import os
-
     root = Path(__file__).resolve().parent.parent
     entry = root / "apps" / "hexlab_app.py"
     if not entry.is_file():

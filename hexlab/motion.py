@@ -327,6 +327,17 @@ class Trajectory:
         """Indices of the poses that end each cycle (back at position 1)."""
         return self.cycle_start + self.increments_per_cycle * np.arange(1, self.cycles + 1)
 
+    def cycle_positions(self) -> np.ndarray:
+        """``(cycles, 2)`` mm: the body at the end of each cycle, in the first cycle's frame.
+
+        The frame eq. 16 uses (:func:`hexlab.extrapolate_path`): origin at the
+        body's position at LUT position 1, ``+y`` along its heading there.
+        """
+        c0, ends = self.cycle_start, self.cycle_ends()
+        h = np.deg2rad(self.heading_deg[c0])
+        ex, ey = self.x_mm[ends] - self.x_mm[c0], self.y_mm[ends] - self.y_mm[c0]
+        return np.stack([np.cos(h) * ex + np.sin(h) * ey, -np.sin(h) * ex + np.cos(h) * ey], axis=-1)
+
 
 @dataclass(frozen=True)
 class Simulation:
