@@ -32,14 +32,28 @@ POINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee", "foot")
 
 @njit(cache=True)
 def leg_points_kernel(angles_rad, geom, out):
-    """Fill ``out (6, 4, 3)`` with body-frame points for ``angles_rad (18,)``; ``geom`` see Robot.kernel_params."""
-    radius, coxa, femur, tibia = geom[0], geom[1], geom[2], geom[3]
+    """Fill ``out (6, 4, 3)`` with body-frame points for ``angles_rad (18,)``.
+
+    ``geom`` is ``Robot.kernel_params`` (13 values), or 43 for a damaged robot
+    (:mod:`hexlab.damage`): 6 femur scales, 6 tibia scales and 18 stuck servo
+    angles in rad (NaN: the servo follows its command) appended.
+    """
+    radius, coxa = geom[0], geom[1]
     pelvis0, hip0, knee0 = geom[4], geom[5], geom[6]
+    damaged = geom.shape[0] > 13  # hexlab.damage: per-leg length scales, stuck servos
     for leg in range(6):
         d = geom[7 + leg]
-        a = d + pelvis0 + angles_rad[3 * leg]
-        e1 = hip0 + angles_rad[3 * leg + 1]
-        e2 = e1 + knee0 + angles_rad[3 * leg + 2]
+        femur, tibia = geom[2], geom[3]
+        g, h, k = angles_rad[3 * leg], angles_rad[3 * leg + 1], angles_rad[3 * leg + 2]
+        if damaged:
+            femur *= geom[13 + leg]
+            tibia *= geom[19 + leg]
+            g = g if math.isnan(geom[25 + 3 * leg]) else geom[25 + 3 * leg]
+            h = h if math.isnan(geom[26 + 3 * leg]) else geom[26 + 3 * leg]
+            k = k if math.isnan(geom[27 + 3 * leg]) else geom[27 + 3 * leg]
+        a = d + pelvis0 + g
+        e1 = hip0 + h
+        e2 = e1 + knee0 + k
         ca, sa = math.cos(a), math.sin(a)
         c1, s1 = math.cos(e1), math.sin(e1)
         c2, s2 = math.cos(e2), math.sin(e2)
