@@ -16,6 +16,8 @@ from hexlab.evolution import GAConfig, GAState, GeneticAlgorithm
 from hexlab.fitness import STRATEGIES, FitnessResult, get_strategy, register_strategy, strategy_names
 from hexlab.gait import Gait, load_gait, load_preset, parse_gait, preset_names, save_gait
 from hexlab.kinematics import leg_points
+from hexlab.ik import IKSolution, inverse_kinematics, snap_to_grid
+from hexlab.designer import GaitDesign, design_gait
 from hexlab.motion import Simulation, Trajectory, evaluate_gaits, simulate
 from hexlab.robot import JOINT_NAMES, LEG_NAMES, Robot, default_robot, load_robot
 from hexlab.static import StaticPose, static_pose
@@ -49,6 +51,11 @@ __all__ = [
     "evaluate_gaits",
     "extrapolate_path",
     "leg_points",
+    "IKSolution",
+    "inverse_kinematics",
+    "snap_to_grid",
+    "GaitDesign",
+    "design_gait",
     "load_gait",
     "load_preset",
     "load_robot",
