@@ -207,20 +207,22 @@ def cmd_evolve(args) -> int:
 def cmd_resume(args) -> int:
     from hexlab.runs import Run
 
-    run = Run.open(args.run_dir, generations=args.generations, wall_time_s=args.wall_time)
+    run = Run.open(args.run_dir, generations=args.generations, wall_time_s=args.wall_time, plugins=args.plugin)
     return _drive(run, args.quiet)
 
 
 def cmd_show(args) -> int:
-    from hexlab.fitness import load_plugins
+    from hexlab.fitness import load_plugins, strategy_names
     from hexlab.gait import SERVO_NAMES
-    from hexlab.runs import best_gait, read_manifest, score_report, summarize_run
+    from hexlab.runs import best_gait, score_report, summarize_run
 
+    load_plugins(args.plugin)  # only what the user names: the record's plugin list is never imported
     info = summarize_run(args.run_dir)
     gait = best_gait(args.run_dir)
-    load_plugins(read_manifest(args.run_dir).get("plugins", []))
-    info["best_components"] = score_report(_robot(args), gait.states, [info["strategy"]],
-                                           {info["strategy"]: info["strategy_params"]})[info["strategy"]]["components"]
+    info["best_components"] = None
+    if info["strategy"] in strategy_names():
+        info["best_components"] = score_report(_robot(args), gait.states, [info["strategy"]],
+                                               {info["strategy"]: info["strategy_params"]})[info["strategy"]]["components"]
     if args.json:
         print(json.dumps({**info, "best_states": gait.states.tolist()}, indent=2))
         return 0
@@ -229,7 +231,10 @@ def cmd_show(args) -> int:
     print(f"  strategy {info['strategy']}, robot {info['robot']}, {info['evaluations']} evaluations "
           f"in {info['elapsed_s'] or 0:.1f} s")
     print(f"  best fitness {info['best_fitness']:.4f} (generation {info['best_generation']}): {info['best_gait']}")
-    print("  components: " + ", ".join(f"{k} {v:.4g}" for k, v in info["best_components"].items()))
+    if info["best_components"] is None:
+        print(f"  components: strategy {info['strategy']!r} is not registered (name its plugin with --plugin FILE)")
+    else:
+        print("  components: " + ", ".join(f"{k} {v:.4g}" for k, v in info["best_components"].items()))
     print(f"  reproduce: {info['reproduce']}")
     print("  best gait (states; 4.5 deg * (s - 10)):")
     for label, row in zip(SERVO_NAMES, gait.states.tolist()):
@@ -282,11 +287,13 @@ def _add_evolution_commands(sub) -> None:
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("--generations", type=_nonnegative_int, help="new generation budget (default: the recorded one)")
     p.add_argument("--wall-time", type=float, metavar="SECONDS", help="new wall-time budget")
+    p.add_argument("--plugin", **plugin)
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.set_defaults(func=cmd_resume)
 
     p = sub.add_parser("show", help="summarise a recorded run and print its best gait")
     p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument("--plugin", **plugin)
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_show)
 

@@ -220,8 +220,9 @@ def strategy_names() -> tuple[str, ...]:
 def load_plugins(specs: "list[str] | tuple[str, ...]") -> None:
     """Import modules that register strategies: a dotted module name or a ``.py`` file path each.
 
-    This is how a user's own strategy reaches the CLI (``--plugin my_fitness.py``);
-    run records store the specs so ``hexlab resume`` re-imports them.
+    This is how a user's own strategy reaches the CLI (``--plugin my_fitness.py``).
+    Only call it with specs the user named explicitly: run and study records list
+    the plugins a run used, as data, and nothing read from a record is imported.
     """
     import importlib
     import importlib.util

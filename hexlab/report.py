@@ -380,12 +380,10 @@ def paths_figure(runs, order: Sequence[str], robot=None, cycles: int = 100, boun
 
 def build_report(study_dir: str | os.PathLike, target: float = PAPER_BEST_FITNESS) -> dict[str, Any]:
     """Tables and figures of a study (the content of :func:`write_report`), as a dict."""
-    from hexlab.fitness import load_plugins
     from hexlab.study import read_spec, read_study
 
     study_dir = Path(study_dir)
-    spec = read_spec(study_dir)
-    load_plugins(list(spec.plugins))
+    spec = read_spec(study_dir)  # its plugins are data: the report needs only the tables
     runs, generations = read_study(study_dir)
     if runs.empty:
         raise InvalidInputError(f"study {study_dir} has no runs yet (run `hexlab sweep` first)")

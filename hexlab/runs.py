@@ -340,7 +340,8 @@ class Run:
             checkpoint_every: save the record every this many generations (>= 1).
             command: the command line that started the run (recorded).
             summarize: ``(robot, (B, 18, 9)) -> CycleSummary``; default :func:`hexlab.motion.evaluate_gaits`.
-            plugins: modules or ``.py`` files registering strategies (recorded; re-imported on resume).
+            plugins: modules or ``.py`` files registering strategies, named by the caller (imported
+                now; recorded as data, never imported from the record).
         """
         from hexlab.fitness import load_plugins
 
@@ -395,6 +396,7 @@ class Run:
         wall_time_s: float | None = None,
         summarize: Summarize | None = None,
         robot=None,
+        plugins: Sequence[str] = (),
     ) -> "Run":
         """Reopen a run from its last checkpoint to continue it.
 
@@ -402,13 +404,17 @@ class Run:
             generations: new generation budget (default: the recorded one).
             wall_time_s: new wall-time budget (default: the recorded one).
             robot: override the robot (must have the recorded geometry).
+            plugins: modules or ``.py`` files the caller names to register a plug-in
+                strategy. The plugins listed in the manifest are never imported (a
+                record is data): a run of a plug-in strategy needs them named here.
         """
         from hexlab.fitness import load_plugins
 
         run_dir = Path(run_dir)
         manifest = read_manifest(run_dir)
         state, _ = load_checkpoint(run_dir / CHECKPOINT)
-        load_plugins(manifest.get("plugins", []))
+        load_plugins(list(plugins))
+        require_strategy(manifest, run_dir)
         try:
             config = GAConfig.from_dict(manifest["config"])
             strategy = manifest["strategy"]["name"]
@@ -539,6 +545,20 @@ class Run:
 
     def resume_hint(self) -> str:
         return f"hexlab resume {shlex.quote(str(self.run_dir))}"
+
+
+def require_strategy(manifest: Mapping[str, Any], run_dir: str | Path, command: str = "resume") -> str:
+    """The run's strategy name; a :class:`RunRecordError` saying which plugin to name if it is not registered."""
+    from hexlab.fitness import strategy_names
+
+    name = manifest.get("strategy", {}).get("name")
+    if name not in strategy_names():
+        recorded = [p for p in manifest.get("plugins", []) if isinstance(p, str)]
+        hint = f" (the run recorded: {', '.join(recorded)})" if recorded else ""
+        raise RunRecordError(
+            f"{Path(run_dir) / MANIFEST}: the run uses the fitness strategy {name!r}, which is not registered; "
+            f"name the plugin that registers it: hexlab {command} {shlex.quote(str(run_dir))} --plugin FILE{hint}")
+    return name
 
 
 def summarize_run(run_dir: str | Path) -> dict[str, Any]:

@@ -581,14 +581,13 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
     """
     import pandas as pd
 
-    from hexlab.fitness import get_strategy, load_plugins, strategy_names
+    from hexlab.fitness import get_strategy, strategy_names
     from hexlab.motion import evaluate_gaits
     from hexlab.robot import default_robot, load_robot
     from hexlab.runs import MANIFEST, best_gait, read_generations, read_manifest
 
     study_dir = Path(study_dir)
-    spec = read_spec(study_dir)
-    load_plugins(list(spec.plugins))
+    spec = read_spec(study_dir)  # plug-in strategies must already be loaded by the caller (never from the record)
     axis_keys = [k for k, _ in spec.axes]
     run_rows, gen_frames, lut_rows, robots = [], [], [], {}
     for r in spec.runs():

@@ -92,7 +92,35 @@ def test_plugin_strategy_in_score_and_evolve(tmp_path):
            "--generations", "2", *SMALL, "--out", out)
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["strategy"] == {"name": "forward", "params": {"scale_mm": 2.0}}
-    hexlab("resume", out, "--generations", "4", "--quiet")  # re-imports the recorded plugin
+    # the record lists the plugin as data: resume needs it named, show works without it
+    line = one_line_error(hexlab("resume", out, "--generations", "4", "--quiet", check=False))
+    assert "'forward'" in line and "--plugin" in line and str(plugin) in line
+    assert "not registered" in hexlab("show", out).stdout
+    hexlab("resume", out, "--generations", "4", "--quiet", "--plugin", plugin)
+    shown = json.loads(hexlab("show", out, "--json", "--plugin", plugin).stdout)
+    assert shown["generation"] == 4 and "dy_mm" in shown["best_components"]
+
+
+def test_records_never_execute_plugins(tmp_path):
+    """A plugin planted in a run's manifest or a study's study.json is never imported."""
+    marker = tmp_path / "executed"
+    evil = tmp_path / "evil.py"
+    evil.write_text(f"open({str(marker)!r}, 'w').write('ran')\n")
+    out = tmp_path / "run"
+    hexlab("evolve", "--generations", "2", *SMALL, "--out", out)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["plugins"] = [str(evil)]
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    hexlab("show", out, check=False)
+    hexlab("resume", out, "--generations", "3", "--quiet", check=False)
+    study = tmp_path / "study"
+    hexlab("sweep", "--strategies", "paper", "--seeds", "1", "--generations", "1", "--set", "population_size=8",
+           "--workers", "1", "--quiet", "--out", study)
+    doc = json.loads((study / "study.json").read_text())
+    doc["plugins"] = [str(evil)]
+    (study / "study.json").write_text(json.dumps(doc))
+    hexlab("report", study, "--out", tmp_path / "r.html", check=False)
+    assert not marker.exists()
 
 
 @pytest.mark.parametrize(
