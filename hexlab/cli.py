@@ -132,6 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_evolution_commands(sub)
     _add_robot_commands(sub)
     _add_study_commands(sub)
+    _add_illumination_commands(sub)
     return parser
 
 
@@ -217,6 +218,10 @@ def cmd_show(args) -> int:
     from hexlab.runs import best_gait, score_report, summarize_run
 
     load_plugins(args.plugin)  # only what the user names: the record's plugin list is never imported
+    from hexlab.illumination_record import is_illumination
+
+    if is_illumination(args.run_dir):
+        return cmd_show_illumination(args)
     info = summarize_run(args.run_dir)
     gait = best_gait(args.run_dir)
     info["best_components"] = None
@@ -451,6 +456,155 @@ def _add_study_commands(sub) -> None:
                    help="fitness target for generations-to-target (default 61.06, the paper's best)")
     p.add_argument("--markdown", metavar="MD", help="also write a markdown summary table here")
     p.set_defaults(func=cmd_report)
+
+
+# ---------------------------------------------------------------- illumination and damage recovery (issue 13)
+
+
+def _illumination_config(args):
+    from hexlab.illumination import IlluminationConfig
+
+    changes = {"descriptor": args.descriptor, "quality": args.quality, "quality_params": dict(args.param),
+               "evaluations": args.evaluations, "batch_size": args.batch_size,
+               "genes_per_child": args.genes_per_child, "cvt_cells": args.cvt_cells}
+    return IlluminationConfig(**{k: v for k, v in changes.items() if v is not None})
+
+
+def cmd_illuminate(args) -> int:
+    from tqdm import tqdm
+
+    from hexlab.illumination_record import IlluminationRun
+
+    if args.resume:
+        run = IlluminationRun.open(args.resume, evaluations=args.evaluations)
+    else:
+        if not args.out:
+            raise HexlabError("illuminate: give --out MAP_DIR for a new map, or --resume MAP_DIR")
+        run = IlluminationRun.create(args.out, _illumination_config(args), seed=args.seed, robot_file=args.robot,
+                                     damage=args.damage, checkpoint_every=args.checkpoint_every,
+                                     command=["hexlab", *sys.argv[1:]], overwrite=args.force)
+    ill = run.illumination
+    if not args.quiet:
+        print(f"map {run.run_dir}: {ill.descriptor.name} ({ill.cells} cells), quality {ill.config.quality}, "
+              f"seed {ill.seed}", file=sys.stderr)
+    bar = tqdm(total=ill.config.evaluations, initial=ill.evaluations, unit="eval", file=sys.stderr,
+               disable=args.quiet, dynamic_ncols=True, desc="illuminate")
+
+    def update(stats):
+        bar.n = stats.evaluations
+        bar.set_postfix_str(f"coverage {100 * stats.coverage:.1f}% | best {stats.best:.2f}", refresh=False)
+        bar.refresh()
+
+    try:
+        stats = run.execute(update)
+    except KeyboardInterrupt:
+        bar.close()
+        print(f"hexlab: interrupted; {ill.evaluations} evaluations are saved in {run.run_dir}. "
+              f"Resume with: {run.resume_hint()}", file=sys.stderr)
+        return 130
+    bar.close()
+    print(f"{run.run_dir}: {stats.evaluations} evaluations, {stats.filled} of {ill.cells} cells filled "
+          f"({100 * stats.coverage:.1f}%), QD-score {stats.qd_score:.1f}, best {stats.best:.4f}; "
+          f"{stats.elapsed_s:.1f} s, {stats.evaluations / max(stats.elapsed_s, 1e-9):,.0f} evaluations/s")
+    return 0
+
+
+def cmd_show_illumination(args) -> int:
+    from hexlab.gait import SERVO_NAMES
+    from hexlab.illumination_record import summarize_illumination
+
+    info = summarize_illumination(args.run_dir)
+    if args.json:
+        print(json.dumps(info, indent=2))
+        return 0
+    d, c = info["descriptor"], info["config"]
+    print(f"map {args.run_dir}: {info['status']}, {info['evaluations']} of {c['evaluations']} evaluations, "
+          f"seed {info['seed']}")
+    print(f"  descriptor {d['name']} ({', '.join(d['labels'])}), {d['cells']} cells; quality {c['quality']}; "
+          f"robot {info['robot']}" + (f", damage {info['damage']}" if info["damage"] else ""))
+    print(f"  filled {info['filled']} cells ({100 * info['coverage']:.1f}%), QD-score {info['qd_score']:.1f}, "
+          f"{info['elapsed_s'] or 0:.1f} s")
+    print(f"  reproduce: {info['reproduce']}")
+    best = info.get("best_elite")
+    if best:
+        measures = ", ".join(f"{k} {v:.3g}" for k, v in zip(d["labels"], best["measures"]))
+        print(f"  best elite: quality {best['objective']:.4f} in cell {best['cell']} ({measures})")
+        for label, row in zip(SERVO_NAMES, best["states"]):
+            print(f"    {label:<12} " + " ".join(f"{v:2d}" for v in row))
+    return 0
+
+
+def cmd_adapt(args) -> int:
+    from hexlab.adapt import AdaptConfig, adapt_steps
+    from hexlab.damage import damaged
+    from hexlab.gait import Gait, save_gait
+    from hexlab.illumination_record import read_elites, read_illumination
+
+    manifest = read_illumination(args.map_dir)
+    if manifest["robot"].get("damage"):
+        raise HexlabError(f"{args.map_dir} was illuminated on a damaged robot ({manifest['robot']['damage']}); "
+                          "adapt starts from a map of the intact robot")
+    robot = damaged(_robot(args), args.damage)
+    if robot.to_dict().get("damage") is None:
+        raise HexlabError("adapt: --damage names no damage; give e.g. --damage leg_removed:FR")
+    elites = read_elites(args.map_dir)
+    config = AdaptConfig(kappa=args.kappa, rho=args.rho, alpha=args.alpha, max_trials=args.max_trials)
+    quality, params = manifest["config"]["quality"], manifest["config"]["quality_params"]
+    trials = []
+    for trial in adapt_steps(elites, manifest["descriptor"]["ranges"], robot, quality, params, config):
+        trials.append(trial)
+        if not args.json:
+            print(f"trial {trial.trial:2d}: cell {trial.cell:5d}  map {trial.prior:8.3f}  predicted "
+                  f"{trial.predicted:8.3f}  observed {trial.observed:8.3f}  best {trial.best:8.3f}  "
+                  f"(stop at {args.alpha:.2f} x {trial.max_predicted:.3f})")
+    best = max(trials, key=lambda t: (t.observed, -t.trial))
+    report = {"map": str(args.map_dir), "damage": args.damage, "quality": quality, "trials": [vars(t) for t in trials],
+              "first_observed": trials[0].observed, "best_observed": best.observed, "best_trial": best.trial,
+              "best_states": elites.states[best.row].tolist()}
+    if args.out:
+        save_gait(Gait(elites.states[best.row], name=f"adapted to {args.damage} (trial {best.trial})"), args.out)
+        report["gait_file"] = str(args.out)
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return 0
+    print(f"{args.damage}: {len(trials)} trial(s); the intact best gait scores {trials[0].observed:.3f} on the "
+          f"damaged robot, the recovered gait (trial {best.trial}) {best.observed:.3f}"
+          + (f"; saved to {args.out}" if args.out else ""))
+    return 0
+
+
+def _add_illumination_commands(sub) -> None:
+    p = sub.add_parser("illuminate", help="MAP-Elites: the best gait for every kind of behaviour (a map)")
+    p.add_argument("--descriptor", help="behaviour space: travel (direction x heading change) or duty (default travel)")
+    p.add_argument("--quality", help="a fitness strategy, or rho (mm per cycle) (default paper)")
+    p.add_argument("--param", type=_param, action="append", default=[], metavar="KEY=VALUE",
+                   help="quality strategy parameter (repeatable)")
+    p.add_argument("--evaluations", type=_positive_int, help="evaluation budget (default 20000)")
+    p.add_argument("--batch-size", type=_positive_int, help="gaits per iteration (default 100)")
+    p.add_argument("--genes-per-child", type=_positive_int, help="genes each mutation changes (default 10)")
+    p.add_argument("--cvt-cells", type=_positive_int, help="cells of the duty CVT archive (default 1000)")
+    p.add_argument("--seed", type=_nonnegative_int, help="run seed (default: drawn and recorded)")
+    p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
+    p.add_argument("--damage", metavar="SPEC", help="illuminate a damaged robot, e.g. leg_removed:FR")
+    p.add_argument("--checkpoint-every", type=_positive_int, default=10, help="save every N iterations (default 10)")
+    p.add_argument("--out", metavar="MAP_DIR", help="record folder to create")
+    p.add_argument("--resume", metavar="MAP_DIR", help="continue a recorded map (optionally with --evaluations)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing record folder")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    p.set_defaults(func=cmd_illuminate)
+
+    p = sub.add_parser("adapt", help="recover from damage: Intelligent Trial and Error over a map")
+    p.add_argument("map_dir", metavar="MAP_DIR", help="a map recorded by `hexlab illuminate`")
+    p.add_argument("--damage", required=True, metavar="SPEC",
+                   help="leg_removed:LEG, short_tibia:LEG:FRACTION or stuck:LEG_JOINT:STATE (join with +)")
+    p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
+    p.add_argument("--kappa", type=float, default=0.05, help="UCB exploration weight (default 0.05)")
+    p.add_argument("--rho", type=float, default=0.4, help="GP length scale, range-scaled units (default 0.4)")
+    p.add_argument("--alpha", type=float, default=0.9, help="stop at this share of the best prediction (default 0.9)")
+    p.add_argument("--max-trials", type=_positive_int, default=20, help="trials at most (default 20)")
+    p.add_argument("--out", metavar="GAIT_FILE", help="save the recovered gait (.json or .csv)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.set_defaults(func=cmd_adapt)
 
 
 def main(argv: list[str] | None = None) -> int:

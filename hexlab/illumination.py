@@ -338,6 +338,13 @@ def qd_score(objective: np.ndarray) -> float:
 # ------------------------------------------------------------------ emitter and loop
 
 
+def _require_ribs() -> None:
+    try:
+        import ribs  # noqa: F401
+    except ImportError:
+        raise InvalidInputError("illumination needs pyribs: pip install 'hexlab[illumination]' (or: pip install ribs)") from None
+
+
 def _make_emitter(archive, batch_size: int, genes: int, n_states: int, rng: np.random.Generator,
                   init_rng: np.random.Generator):
     from ribs.emitters import EmitterBase
@@ -395,6 +402,8 @@ class Illumination:
                  centroids: np.ndarray | None = None) -> None:
         from hexlab.evolution import new_seed
         from hexlab.robot import default_robot
+
+        _require_ribs()
         from ribs.schedulers import Scheduler
 
         self.config = config or IlluminationConfig()
@@ -452,7 +461,8 @@ class Illumination:
         return stats
 
     def stats(self) -> IterationStats:
-        objective = self.archive.data("objective")
+        data = self.archive.data(["index", "objective"])  # by cell: the sum's order, hence its bits, is fixed
+        objective = data["objective"][np.argsort(data["index"], kind="stable")]
         return IterationStats(
             iteration=self.iteration,
             evaluations=self.evaluations,
