@@ -132,6 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_evolution_commands(sub)
     _add_robot_commands(sub)
     _add_study_commands(sub)
+    _add_design_command(sub)
     return parser
 
 
@@ -385,6 +386,78 @@ def _add_robot_commands(sub) -> None:
     p.set_defaults(func=cmd_physics)
 
 
+# ---------------------------------------------------------------- gait designer (issue 15)
+
+
+def _pattern_arg(text: str):
+    """A pattern name (tripod, ripple, wave) or six comma-separated lift transitions 0..8."""
+    if "," not in text:
+        return text
+    try:
+        return tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a pattern name or six integers 0..8 like 0,4,0,4,0,4, got {text!r}")
+
+
+def cmd_design(args) -> int:
+    from hexlab.designer import GaitDesign, design_gait, intended_motion
+    from hexlab.gait import gait_to_csv, save_gait
+    from hexlab.motion import simulate
+
+    robot = _robot(args)
+    design = GaitDesign(pattern=args.pattern, duty_factor=args.duty, stride_mm=args.stride, lift_mm=args.lift,
+                        direction_deg=args.direction, turn_deg=args.turn, stance_mm=args.stance,
+                        height_mm=args.height)
+    made = design_gait(robot, design, name=args.name or "", snap=args.snap)
+    want = intended_motion(design)
+    got = {k: float(v[0]) for k, v in simulate(robot, made.gait).summary.to_dict().items()}
+    report = {"design": design.to_dict(), "robot": robot.name, "snap": args.snap, "intended": want,
+              "model": {k: got[k] for k in ("rho_mm", "direction_deg", "heading_change_deg", "steps",
+                                             "height_mean_mm", "unstable_fraction")},
+              "grid_foot_error_mm": {"max": made.max_foot_error_mm, "mean": made.mean_foot_error_mm},
+              "out": args.out, "states": made.gait.states.tolist()}
+    if args.out:
+        save_gait(made.gait, args.out)
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return 0
+    if not args.out:
+        sys.stdout.write(gait_to_csv(made.gait))
+        return 0
+    print(f"wrote {args.out}: {made.gait.name} on robot {robot.name}")
+    print(f"  {'per cycle':<22} {'asked':>9} {'model':>9}")
+    print(f"  {'distance (mm)':<22} {want['rho_mm']:>9.1f} {got['rho_mm']:>9.1f}")
+    print(f"  {'direction (deg, left +)':<22} {want['direction_deg']:>+9.1f} {got['direction_deg']:>+9.1f}")
+    print(f"  {'turn (deg, left +)':<22} {want['heading_change_deg']:>+9.1f} {got['heading_change_deg']:>+9.2f}")
+    print(f"  steps per cycle {int(got['steps'])}; the 4.5 deg grid moves a foot by up to "
+          f"{made.max_foot_error_mm:.1f} mm (mean {made.mean_foot_error_mm:.1f} mm, snap {args.snap})")
+    return 0
+
+
+def _add_design_command(sub) -> None:
+    from hexlab.designer import DESIGN_DUTY
+
+    p = sub.add_parser("design", help="design a gait from a few parameters (inverse kinematics, 4.5 deg grid)")
+    p.add_argument("--pattern", type=_pattern_arg, default="tripod",
+                   help="tripod, ripple, wave, or six lift transitions 0..8 for FR,MR,RR,FL,ML,RL (default tripod)")
+    p.add_argument("--duty", type=float, default=DESIGN_DUTY,
+                   help="share of the 9 transitions a foot is on the ground (default 4/9)")
+    p.add_argument("--stride", type=float, default=60.0, metavar="MM", help="foot stroke on the ground (default 60)")
+    p.add_argument("--lift", type=float, default=20.0, metavar="MM", help="foot lift in the air (default 20)")
+    p.add_argument("--direction", type=float, default=0.0, metavar="DEG",
+                   help="direction of travel from straight ahead, left + (default 0)")
+    p.add_argument("--turn", type=float, default=0.0, metavar="DEG", help="heading change per cycle, left + (default 0)")
+    p.add_argument("--stance", type=float, metavar="MM", help="foot distance from the body centre (default: neutral)")
+    p.add_argument("--height", type=float, metavar="MM", help="body height, eq. 12 (default: neutral)")
+    p.add_argument("--snap", choices=("nearest", "round"), default="nearest",
+                   help="grid snapping: nearest foot (default) or each servo rounded")
+    p.add_argument("--name", help="gait name (default from the parameters)")
+    p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
+    p.add_argument("--out", metavar="GAIT_FILE", help="write the gait here (.csv or .json); default: print CSV")
+    p.add_argument("--json", action="store_true", help="print a JSON report instead of text")
+    p.set_defaults(func=cmd_design)
+
+
 # ---------------------------------------------------------------- studies (issue 6)
 
 
@@ -394,7 +467,7 @@ def cmd_sweep(args) -> int:
     strategies = [s.strip() for s in args.strategies.split(",") if s.strip()]
     spec = StudySpec.build(strategies, parse_seeds(args.seeds), generations=args.generations,
                            settings=[parse_setting(s) for s in args.set], checkpoint_every=args.checkpoint_every,
-                           plugins=args.plugin)
+                           plugins=args.plugin, robot_file=args.robot)
     total = len(spec.runs())
     workers = args.workers or os.cpu_count() or 1
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{min(workers, total)} local worker process(es)"
@@ -441,6 +514,7 @@ def _add_study_commands(sub) -> None:
     p.add_argument("--checkpoint-every", type=_positive_int, default=10, help="save runs every N generations")
     p.add_argument("--plugin", action="append", default=[], metavar="MODULE_OR_FILE",
                    help="import a module or .py file that registers fitness strategies (repeatable)")
+    p.add_argument("--robot", metavar="TOML", help="robot geometry file for every run (default: the CH3-R stand-in)")
     p.add_argument("--quiet", action="store_true", help="no per-run progress lines")
     p.set_defaults(func=cmd_sweep)
 

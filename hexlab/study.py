@@ -156,11 +156,13 @@ class StudySpec:
     axes: tuple[tuple[str, tuple[Any, ...]], ...] = ()
     checkpoint_every: int = 10
     plugins: tuple[str, ...] = ()
+    robot_file: str | None = None  # every run's robot geometry file; None: the default robot
 
     @classmethod
     def build(cls, strategies: Iterable[str], seeds: Iterable[int], *, generations: int | None = None,
               settings: Iterable[tuple[str, Sequence[Any]]] | Mapping[str, Any] = (), checkpoint_every: int = 10,
-              plugins: Sequence[str] = (), config: GAConfig | None = None) -> "StudySpec":
+              plugins: Sequence[str] = (), config: GAConfig | None = None,
+              robot_file: str | os.PathLike | None = None) -> "StudySpec":
         """Validate and build a grid.
 
         Args:
@@ -169,6 +171,7 @@ class StudySpec:
             generations: generation budget of every run (default: ``config``'s, i.e. 700).
             settings: ``(key, values)`` grid axes, or a mapping key -> value(s).
             config: base GA config (default: the paper's).
+            robot_file: a robot TOML file every run uses (validated now; default robot if None).
 
         Raises:
             InvalidInputError: unknown strategy, setting or invalid value, naming it.
@@ -204,8 +207,12 @@ class StudySpec:
             if key == "generations" and generations is not None:
                 raise InvalidInputError("setting 'generations': use --generations, not --set generations=")
             axes.append((key, values))
+        if robot_file is not None:
+            from hexlab.robot import load_robot
+
+            load_robot(robot_file)  # a bad file fails here, naming the field, before any run starts
         spec = cls(strategies, tuple(int(s) for s in seeds), base.to_dict(), tuple(axes), int(checkpoint_every),
-                   tuple(plugins))
+                   tuple(plugins), str(robot_file) if robot_file is not None else None)
         spec.runs()  # validates every grid point
         return spec
 
@@ -257,14 +264,14 @@ class StudySpec:
     def to_dict(self) -> dict[str, Any]:
         return {"strategies": list(self.strategies), "seeds": list(self.seeds), "config": dict(self.config),
                 "axes": [[k, list(v)] for k, v in self.axes], "checkpoint_every": self.checkpoint_every,
-                "plugins": list(self.plugins)}
+                "plugins": list(self.plugins), **({"robot_file": self.robot_file} if self.robot_file else {})}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "StudySpec":
         try:
             return cls(tuple(data["strategies"]), tuple(data["seeds"]), dict(data["config"]),
                        tuple((k, tuple(v)) for k, v in data.get("axes", [])), int(data.get("checkpoint_every", 10)),
-                       tuple(data.get("plugins", [])))
+                       tuple(data.get("plugins", [])), data.get("robot_file"))
         except (KeyError, TypeError, ValueError) as err:
             raise RunRecordError(f"study description is incomplete or invalid: {err!r}") from None
 
@@ -302,7 +309,7 @@ def _matches(manifest: Mapping[str, Any], spec: RunSpec) -> str | None:
 
 
 def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any], checkpoint_every: int = 10,
-                plugins: Sequence[str] = ()) -> RunOutcome:
+                plugins: Sequence[str] = (), robot_file: str | None = None) -> RunOutcome:
     """Bring one run of a study to its end: skip it if finished, resume it, or start it.
 
     This is the unit of work sent to a worker process or a Dask worker; it only
@@ -324,6 +331,9 @@ def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any],
     if (out / MANIFEST).is_file():
         manifest = read_manifest(out)
         why = _matches(manifest, spec)
+        recorded_robot = manifest.get("robot", {}).get("file")
+        if not why and recorded_robot != robot_file:
+            why = f"robot file {recorded_robot!r} != {robot_file!r}"
         if why:
             raise RunRecordError(f"{out} holds a different run ({why}); remove it or use another study folder")
         done = manifest.get("status") == "finished" and (
@@ -337,7 +347,7 @@ def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any],
         command = ["hexlab", "sweep", f"(study {Path(study_dir).name}, run {spec.run_id})"]
         run = Run.create(out, strategy=spec.strategy, strategy_params=dict(spec.params), config=config,
                          seed=spec.seed, checkpoint_every=checkpoint_every, command=command, overwrite=True,
-                         plugins=list(plugins))
+                         plugins=list(plugins), robot_file=robot_file)
     state = run.execute()
     return RunOutcome(spec.run_id, action, "finished", state.generation, state.best_fitness, state.elapsed_s)
 
@@ -476,7 +486,7 @@ def run_study(study_dir: str | os.PathLike, spec: StudySpec, *, workers: int | N
     if (study_dir / STUDY_FILE).is_file():  # keep the record of earlier sessions
         doc["sessions"] = read_spec_doc(study_dir).get("sessions", [])
     atomic_write_json(study_dir / STUDY_FILE, doc)
-    tasks = [(str(study_dir), r.to_dict(), spec.checkpoint_every, list(spec.plugins)) for r in runs]
+    tasks = [(str(study_dir), r.to_dict(), spec.checkpoint_every, list(spec.plugins), spec.robot_file) for r in runs]
     result = StudyResult(study_dir)
     start = time.perf_counter()
     stream = _dask(tasks, scheduler, connect_timeout_s) if scheduler is not None else _local(tasks, min(workers, len(tasks)))
