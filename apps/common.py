@@ -35,7 +35,8 @@ import streamlit as st
 
 import hexlab
 from hexlab.evolution import GAConfig, GAState
-from hexlab.runs import Run, archive_run, best_gait, list_runs, read_generations, read_manifest
+from hexlab.fileio import printable
+from hexlab.runs import Run, archive_run, list_runs, read_record
 
 #: Folder for run records written by the app (override with HEXLAB_RUNS_DIR).
 RUNS_ENV = "HEXLAB_RUNS_DIR"
@@ -87,17 +88,32 @@ def runs_dir() -> Path:
 
 
 def saved_runs() -> dict[str, Path]:
-    """Run records under :func:`runs_dir` (:func:`hexlab.runs.list_runs`), newest first: label -> folder."""
-    found = {}
-    for folder in list_runs(runs_dir()):
+    """Run records under :func:`runs_dir` (:func:`hexlab.runs.list_runs`), newest first: label -> folder.
+
+    Unreadable records are skipped; :func:`skipped_runs` says which and why.
+    """
+    found, problems = {}, []
+    for folder in list_runs(runs_dir(), problems):
         try:
-            doc = read_manifest(folder)
-        except hexlab.HexlabError:
-            continue  # replaced between the listing and this read
-        label = (f"{folder.name} ({doc['strategy']['name']}, gen {doc.get('generation', '?')}, "
-                 f"best {doc.get('best_fitness', float('nan')):.2f})")
+            doc = read_record(folder)
+        except hexlab.HexlabError as err:  # replaced between the listing and this read
+            problems.append((folder, str(err)))
+            continue
+        label = (f"{folder.name} ({doc['strategy']['name']}, gen {doc['generation']}, "
+                 f"best {doc['best_fitness']:.2f})")
         found[label] = folder
+    st.session_state["skipped_runs"] = problems
     return found
+
+
+def skipped_runs_notice() -> None:
+    """One line about the records :func:`saved_runs` skipped (a corrupt neighbour breaks nothing)."""
+    problems = st.session_state.get("skipped_runs") or []
+    if problems:
+        names = ", ".join(printable(folder.name, 40) for folder, _ in problems[:3])
+        more = f" and {len(problems) - 3} more" if len(problems) > 3 else ""
+        st.caption(f"Skipped {len(problems)} unreadable run record(s) in {runs_dir()}: {names}{more}.",
+                   help="\n\n".join(printable(msg, 300) for _, msg in problems[:10]))
 
 
 def zip_folder(folder: Path) -> bytes:
@@ -233,11 +249,13 @@ class LoadedRun:
 
 
 def load_run(folder: Path) -> LoadedRun:
-    manifest = read_manifest(folder)
-    table = read_generations(folder)
-    curve = {k: table[k].to_numpy() for k in ("generation", "best", "mean", "std")}
-    return LoadedRun(label=folder.name, strategy=manifest["strategy"]["name"], curve=curve,
-                     gait=best_gait(folder), folder=folder)
+    record = read_record(folder)  # one consistent snapshot: curve and best gait from one checkpoint
+    if record["best_states"] is None:
+        raise hexlab.HexlabError(f"{folder.name}: no generation saved yet")
+    rows = record["history"]
+    curve = {k: np.array([getattr(r, k) for r in rows], dtype=float) for k in ("generation", "best", "mean", "std")}
+    return LoadedRun(label=folder.name, strategy=record["strategy"]["name"], curve=curve,
+                     gait=hexlab.Gait(record["best_states"], name=f"{folder.name} best"), folder=folder)
 
 
 def fitness_history(job: EvolutionJob) -> dict[str, np.ndarray]:

@@ -179,11 +179,11 @@ def _drive(run, quiet: bool) -> int:
         state = run.execute(update)
     except KeyboardInterrupt:
         bar.close()
-        if run.state is None:
-            print(f"hexlab: interrupted before generation 0 finished; nothing to resume in {run.run_dir}",
+        if run.saved_generation < 0:
+            print(f"hexlab: interrupted before generation 0 was saved; restart it with: {run.resume_hint()}",
                   file=sys.stderr)
         else:
-            print(f"hexlab: interrupted; generations 0..{run.state.generation} are saved in {run.run_dir}. "
+            print(f"hexlab: interrupted; generations 0..{run.saved_generation} are saved in {run.run_dir}. "
                   f"Resume with: {run.resume_hint()}", file=sys.stderr)
         return 130
     bar.close()
@@ -213,12 +213,14 @@ def cmd_resume(args) -> int:
 
 def cmd_show(args) -> int:
     from hexlab.fitness import load_plugins, strategy_names
-    from hexlab.gait import SERVO_NAMES
-    from hexlab.runs import best_gait, score_report, summarize_run
+    from hexlab.gait import SERVO_NAMES, Gait
+    from hexlab.runs import score_report, summarize_run
 
     load_plugins(args.plugin)  # only what the user names: the record's plugin list is never imported
-    info = summarize_run(args.run_dir)
-    gait = best_gait(args.run_dir)
+    info = summarize_run(args.run_dir)  # one snapshot: summary and best gait from the same checkpoint
+    if info["best_states"] is None:
+        raise HexlabError(f"{args.run_dir}: no generation saved yet; continue it with: hexlab resume {args.run_dir}")
+    gait = Gait(info.pop("best_states"))
     info["best_components"] = None
     if info["strategy"] in strategy_names():
         info["best_components"] = score_report(_robot(args), gait.states, [info["strategy"]],

@@ -27,3 +27,11 @@ class GaitFileError(InvalidInputError):
 
 class RunRecordError(HexlabError):
     """A run record folder is missing, incomplete or inconsistent."""
+
+
+class FolderLockedError(RunRecordError):
+    """A run or study folder is being written by another live process."""
+
+
+class FileWriteError(HexlabError, OSError):
+    """A file could not be written (read-only folder, full disk, ...); the old file is unchanged."""

@@ -1,21 +1,36 @@
 """Run records: a folder per GA run, checkpoints, and exact resume.
 
-A run folder::
+A run folder (record version 2)::
 
     runs/x/
-      manifest.json      what was run and how to reproduce it (see :func:`manifest`)
-      generations.csv    one row per generation (GenerationStats columns)
+      manifest.json      what was run and how to reproduce it; its ``run_sha256`` is a
+                         content hash of everything that defines the run
+      generations.jsonl  append-only log: one compact JSON object per generation
+      checkpoint.json    the GA state at the last save (population, fitness, RNG states,
+                         best gait, status), bound to the manifest and to the log
       best/gen_0000.json the best gait of each generation in which it improved
-      population.json    the population and its fitness at the last save
-      checkpoint.json    the full GA state: resumes the run exactly
+      .lock              the one-writer lock (see :func:`hexlab.fileio.folder_lock`)
 
-Everything is JSON or CSV (no pickle) and written with :mod:`hexlab.fileio`'s
-atomic writes. The files are saved together every ``checkpoint_every``
-generations, at the end, and when the run is interrupted; the checkpoint is
-written after the files it vouches for, so a crash at any moment leaves the last
-good checkpoint loadable. ``generations.csv`` is rebuilt from the checkpoint's
-history, so a resumed run's table is byte-identical to an uninterrupted one's
-except the ``wall_time_s`` column.
+**Cost.** A generation appends one ~200-byte line to the log (buffered); a save
+writes the new best gaits and a compact checkpoint (the population as one string
+per LUT), so a save costs the same at generation 10 and at generation 100,000.
+The files are synced to the disk (``fsync``) only at *sync points*: when a session
+ends (finished, interrupted, stopped, failed) and at most every
+:data:`SYNC_EVERY_S` seconds in between.
+
+**Consistency.** The checkpoint is the one source of progress: it names the run it
+belongs to (``run_sha256``), how many log rows and bytes it vouches for and their
+SHA-256, and carries a hash of itself. Every save writes the best gaits, then the
+log rows, then the checkpoint (one atomic rename), so a process killed at any write
+leaves the previous checkpoint, which still matches the log prefix it names; rows
+after it are ignored by readers and dropped on resume. Readers (``hexlab show``, the
+app, studies) take everything from one checkpoint and the log prefix it names.
+
+**Trust.** Records are data: nothing in them is imported or executed (a run of a
+plug-in strategy needs the plugin named by the user). A manifest or checkpoint that
+was edited, mixed with another run's, or holds impossible values (a generation that
+does not match the log, fitness that its population does not score, states out of
+range) is refused with a one-line :class:`RunRecordError` naming the file.
 
 Typical use (the caller owns the loop)::
 
@@ -31,11 +46,18 @@ from __future__ import annotations
 
 import csv
 import datetime as _dt
+import hashlib
 import io
 import json
+import math
+import os
 import platform
 import shlex
+import signal
 import sys
+import threading
+import time
+from contextlib import contextmanager
 from dataclasses import fields
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
@@ -43,34 +65,61 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 import numpy as np
 
 import hexlab
-from hexlab.errors import InvalidInputError, RunRecordError
-from hexlab.evolution import STREAMS, GAConfig, GAState, GenerationStats, GeneticAlgorithm
-from hexlab.fileio import atomic_write_json, atomic_write_text
+from hexlab.errors import FileWriteError, HexlabError, InvalidInputError, RunRecordError
+from hexlab.evolution import STOP_REASONS, STREAMS, GAConfig, GAState, GenerationStats, GeneticAlgorithm
+from hexlab.fileio import (acquire_lock, atomic_write_bytes, atomic_write_json, compact_json, decode_text,
+                           fsync_folder, read_limited, release_lock, strict_json)
 from hexlab.fitness import get_strategy
 
 __all__ = [
     "Run",
     "make_evaluator",
-    "load_checkpoint",
-    "save_checkpoint",
     "read_manifest",
+    "read_record",
+    "read_state",
     "read_generations",
     "best_gait",
     "list_runs",
     "archive_run",
     "reproduce_command",
+    "require_strategy",
+    "run_sha256",
     "summarize_run",
     "score_report",
+    "SYNC_EVERY_S",
 ]
 
 MANIFEST = "manifest.json"
-GENERATIONS = "generations.csv"
+LOG = "generations.jsonl"
 CHECKPOINT = "checkpoint.json"
-POPULATION = "population.json"
 BEST_DIR = "best"
+#: Files of version-1 records (read, and migrated on resume).
+LEGACY_GENERATIONS = "generations.csv"
+LEGACY_POPULATION = "population.json"
+LEGACY_BEST = "best_gait.json"  # the trimmed records committed with a study
+VERSION = 2
+#: Longest time between two syncs of a running record to the disk (s).
+SYNC_EVERY_S = 10.0
+#: Status values a checkpoint can hold.
+STATUSES = ("running", "finished", "interrupted", "stopped", "failed")
 _CHECKPOINT_FORMAT = "hexlab-checkpoint"
 _RUN_FORMAT = "hexlab-run"
 _COLUMNS = tuple(f.name for f in fields(GenerationStats))
+_MAX_MANIFEST_BYTES = 1 << 20
+_MAX_CHECKPOINT_BYTES = 64 << 20
+#: Manifest keys that describe a session or the record's progress, not the run: left out of ``run_sha256``.
+_VOLATILE = frozenset({
+    "run_sha256", "version", "status", "stop_reason", "generation", "best_fitness", "best_generation", "best_gait",
+    "timings", "sessions", "command", "reproduce", "hexlab_version", "python_version", "numpy_version", "platform",
+})
+#: Progress keys of version-1 manifests (version 2 keeps progress in the checkpoint only).
+_PROGRESS = frozenset({"status", "stop_reason", "generation", "best_fitness", "best_generation", "best_gait", "timings"})
+#: GA settings a resume may change (the budget).
+_BUDGET = ("generations", "wall_time_s")
+#: One character per LUT state in checkpoints (state s -> _ALPHABET[s]).
+_ALPHABET = "0123456789abcdefghijklmnopqrstuvwxyz"
+_DECODE = np.full(256, -1, dtype=np.int16)
+_DECODE[np.frombuffer(_ALPHABET.encode(), dtype=np.uint8)] = np.arange(len(_ALPHABET))
 
 Summarize = Callable[[Any, np.ndarray], Any]  # (robot, (B, 18, 9)) -> CycleSummary
 
@@ -97,121 +146,439 @@ def make_evaluator(robot, strategy: str, params: Mapping[str, Any] | None = None
     return evaluate
 
 
-# ------------------------------------------------------------------ checkpoints
+def _sha256(text: str | bytes) -> str:
+    return hashlib.sha256(text.encode("utf-8") if isinstance(text, str) else text).hexdigest()
 
 
-def _state_to_json(state: GAState) -> dict[str, Any]:
-    return {
-        "generation": state.generation,
-        "evaluations": state.evaluations,
-        "population": np.asarray(state.population).tolist(),
-        "fitness": [float(v) for v in state.fitness],
-        "rng_states": {k: dict(v) for k, v in state.rng_states.items()},
-        "best_lut": np.asarray(state.best_lut).tolist(),
-        "best_fitness": state.best_fitness,
-        "best_generation": state.best_generation,
-        "history": {c: [getattr(h, c) for h in state.history] for c in _COLUMNS},
-        "elapsed_s": state.elapsed_s,
-        "stop_reason": state.stop_reason,
-    }
+def run_sha256(manifest: Mapping[str, Any]) -> str:
+    """Content hash of what defines a run: every manifest key but the session and progress ones.
 
-
-def _state_from_json(data: Mapping[str, Any]) -> GAState:
-    history = data["history"]
-    rows = tuple(
-        GenerationStats(**{c: history[c][i] for c in _COLUMNS}) for i in range(len(history["generation"]))
-    )
-    rng = {k: data["rng_states"][k] for k in STREAMS}
-    return GAState(
-        population=np.asarray(data["population"], dtype=np.int8),
-        fitness=np.asarray(data["fitness"], dtype=np.float64),
-        generation=int(data["generation"]),
-        evaluations=int(data["evaluations"]),
-        rng_states=rng,
-        best_lut=np.asarray(data["best_lut"], dtype=np.int8),
-        best_fitness=float(data["best_fitness"]),
-        best_generation=int(data["best_generation"]),
-        history=rows,
-        elapsed_s=float(data["elapsed_s"]),
-        stop_reason=data.get("stop_reason"),
-    )
-
-
-def save_checkpoint(path: str | Path, state: GAState, **extra: Any) -> Path:
-    """Write ``state`` (plus JSON-able ``extra`` fields) atomically as a checkpoint."""
-    doc = {"format": _CHECKPOINT_FORMAT, "version": 1, **extra, "state": _state_to_json(state)}
-    return atomic_write_json(path, doc)
-
-
-def load_checkpoint(path: str | Path) -> tuple[GAState, dict[str, Any]]:
-    """Read a checkpoint: ``(state, the document's other fields)``.
-
-    Raises:
-        RunRecordError: missing, unreadable or not a hexlab checkpoint.
+    Covers the GA settings (less the budget a resume may raise), the strategy and
+    its parameters, the seed, the robot geometry and anything else recorded about
+    the run (e.g. readings), so an edit to any of them is detected.
     """
-    doc = _read_json(path, "checkpoint")
-    if doc.get("format") != _CHECKPOINT_FORMAT:
-        raise RunRecordError(f"{path} is not a hexlab checkpoint (format {doc.get('format')!r})")
-    try:
-        state = _state_from_json(doc["state"])
-    except (KeyError, TypeError, ValueError) as err:
-        raise RunRecordError(f"checkpoint {path} is incomplete or invalid: {err!r}") from None
-    return state, {k: v for k, v in doc.items() if k != "state"}
+    ident = {k: v for k, v in manifest.items() if k not in _VOLATILE}
+    if isinstance(ident.get("config"), Mapping):
+        ident["config"] = {k: v for k, v in ident["config"].items() if k not in _BUDGET}
+    return _sha256(compact_json(ident))
 
 
-def _read_json(path: str | Path, what: str) -> dict[str, Any]:
-    path = Path(path)
+# ------------------------------------------------------------------ encoding
+
+
+def _encode_luts(luts: np.ndarray) -> list[str]:
+    """``(P, 18, 9)`` states -> P strings of 162 characters (one per gene, C order)."""
+    flat = np.asarray(luts, dtype=np.int64).reshape(len(luts), -1)
+    text = np.frombuffer(_ALPHABET.encode(), dtype=np.uint8)[flat].tobytes().decode("ascii")
+    n = flat.shape[1]
+    return [text[i * n:(i + 1) * n] for i in range(flat.shape[0])]
+
+
+def _decode_luts(rows: Any, n_states: int, where: str) -> np.ndarray:
+    if not isinstance(rows, list) or not all(isinstance(r, str) and len(r) == 162 for r in rows):
+        raise RunRecordError(f"{where} must be strings of 162 states")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise RunRecordError(f"{what} not found: {path}") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise RunRecordError(f"cannot read {what} {path}: {err}") from None
-    if not isinstance(data, dict):
+        codes = _DECODE[np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8)]
+    except UnicodeEncodeError:
+        raise RunRecordError(f"{where} holds a character that is not a state") from None
+    if codes.size and (codes.min() < 0 or codes.max() >= n_states):
+        raise RunRecordError(f"{where} holds a state outside 0..{n_states - 1}")
+    return codes.reshape(len(rows), 18, 9).astype(np.int8)
+
+
+def _row_line(row: GenerationStats) -> bytes:
+    return (json.dumps({c: getattr(row, c) for c in _COLUMNS}, separators=(",", ":"), allow_nan=False) + "\n").encode()
+
+
+def _parse_rows(data: bytes, where: str) -> list[GenerationStats]:
+    rows = []
+    for i, line in enumerate(data.split(b"\n")[:-1]):
+        try:
+            item = json.loads(line)
+        except (ValueError, RecursionError):
+            raise RunRecordError(f"{where}: line {i + 1} is not valid JSON") from None
+        if not isinstance(item, dict) or tuple(item) != _COLUMNS:
+            raise RunRecordError(f"{where}: line {i + 1} must hold the columns {', '.join(_COLUMNS)}")
+        for c in _COLUMNS:
+            value = item[c]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise RunRecordError(f"{where}: line {i + 1}: {c} must be a finite number, got {value!r}")
+        if item["generation"] != i:
+            raise RunRecordError(f"{where}: line {i + 1} is generation {item['generation']!r}, expected {i}")
+        rows.append(GenerationStats(**item))
+    return rows
+
+
+class _Log:
+    """The append-only generation log: rows buffered here, written at each save, hashed as written."""
+
+    def __init__(self, path: Path, prefix: bytes = b"") -> None:
+        self.path = path
+        self.hasher = hashlib.sha256(prefix)
+        self.rows = prefix.count(b"\n")
+        self.bytes = len(prefix)
+        self.pending: list[bytes] = []
+        try:
+            self.fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o666)
+            os.ftruncate(self.fd, len(prefix))  # drop rows written after the last checkpoint
+        except OSError as err:
+            raise RunRecordError(f"cannot write {path}: {err.strerror or err}") from None
+
+    def append(self, row: GenerationStats) -> None:
+        line = _row_line(row)
+        self.pending.append(line)
+        self.hasher.update(line)
+        self.rows += 1
+        self.bytes += len(line)
+
+    def write(self, sync: bool) -> dict[str, Any]:
+        """Write the pending rows (and fsync if ``sync``); the log's ``{rows, bytes, sha256}``."""
+        if self.pending:
+            data = b"".join(self.pending)
+            done = 0
+            try:
+                while done < len(data):
+                    done += os.write(self.fd, data[done:])
+            except OSError as err:
+                os.ftruncate(self.fd, self.bytes - len(data))  # no torn row left behind
+                raise FileWriteError(err.errno, f"cannot write {self.path}: {err.strerror or err}") from None
+            self.pending.clear()
+        if sync:
+            os.fsync(self.fd)
+        return {"rows": self.rows, "bytes": self.bytes, "sha256": self.hasher.hexdigest()}
+
+    def close(self) -> None:
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+
+# ------------------------------------------------------------------ reading and checking records
+
+
+def _read_json(path: Path, what: str, max_bytes: int) -> dict[str, Any]:
+    data = read_limited(path, max_bytes, what, error=RunRecordError)
+    doc = strict_json(decode_text(data, f"{what} {path}", RunRecordError), f"{what} {path}", RunRecordError,
+                      max_int_digits=40)
+    if not isinstance(doc, dict):
         raise RunRecordError(f"{what} {path} must hold a JSON object")
-    return data
-
-
-# ------------------------------------------------------------------ reading records
-
-
-def read_manifest(run_dir: str | Path) -> dict[str, Any]:
-    """The run's manifest as a dict. Raises :class:`RunRecordError` if the folder is not a run."""
-    run_dir = Path(run_dir)
-    if not run_dir.is_dir():
-        raise RunRecordError(f"run folder not found: {run_dir}")
-    doc = _read_json(run_dir / MANIFEST, "run manifest")
-    if doc.get("format") != _RUN_FORMAT:
-        raise RunRecordError(f"{run_dir / MANIFEST} is not a hexlab run manifest")
     return doc
 
 
+def read_manifest(run_dir: str | Path) -> dict[str, Any]:
+    """The run's manifest as a dict, checked (types, ranges, its ``run_sha256``).
+
+    Raises:
+        RunRecordError: the folder is not a run, or the manifest is malformed or was edited.
+    """
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise RunRecordError(f"run folder not found: {run_dir}")
+    path = run_dir / MANIFEST
+    doc = _read_json(path, "run manifest", _MAX_MANIFEST_BYTES)
+    if doc.get("format") != _RUN_FORMAT:
+        raise RunRecordError(f"{path} is not a hexlab run manifest")
+    version = doc.get("version")
+    if version not in (1, VERSION) or isinstance(version, bool):
+        raise RunRecordError(f"{path}: record version {version!r} is not one this hexlab reads (1, {VERSION})")
+    _check_manifest(doc, path)
+    if version == VERSION and doc.get("run_sha256") != run_sha256(doc):
+        raise RunRecordError(f"{path} was changed after the run was created (its content hash does not match); "
+                             f"start a new run instead of editing a record")
+    return doc
+
+
+def _check_manifest(doc: Mapping[str, Any], path: Path) -> None:
+    def bad(what: str) -> RunRecordError:
+        return RunRecordError(f"{path}: {what}")
+
+    try:
+        GAConfig.from_dict(doc["config"])
+    except KeyError:
+        raise bad("missing 'config'") from None
+    except (InvalidInputError, TypeError) as err:
+        raise bad(f"config: {err}") from None
+    seed = doc.get("seed")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise bad(f"seed must be a non-negative integer, got {seed!r}")
+    every = doc.get("checkpoint_every", 10)
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise bad(f"checkpoint_every must be an integer >= 1, got {every!r}")
+    strategy = doc.get("strategy")
+    if not isinstance(strategy, dict) or not isinstance(strategy.get("name"), str) \
+            or not isinstance(strategy.get("params"), dict):
+        raise bad("strategy must be {'name': ..., 'params': {...}}")
+    robot = doc.get("robot")
+    if not isinstance(robot, dict) or not isinstance(robot.get("geometry"), dict) \
+            or not isinstance(robot.get("file"), (str, type(None))):
+        raise bad("robot must hold 'geometry' and 'file'")
+    plugins = doc.get("plugins", [])
+    if not isinstance(plugins, list) or not all(isinstance(p, str) for p in plugins):
+        raise bad("plugins must be a list of names")
+
+
+def _state_from_doc(doc: Mapping[str, Any], config: GAConfig, where: str) -> GAState:
+    """A checkpoint's ``state`` (version 2, no history yet), checked against the run's config."""
+    try:
+        s = doc["state"]
+        population = _decode_luts(s["population"], config.n_states, f"{where}: population")
+        best = _decode_luts([s["best_lut"]], config.n_states, f"{where}: best_lut")[0]
+        fitness = np.asarray(s["fitness"], dtype=np.float64)
+        rng = {k: dict(s["rng_states"][k]) for k in STREAMS}
+        for name, st in rng.items():
+            if st.get("bit_generator") != "PCG64":
+                raise RunRecordError(f"{where}: rng_states.{name} is not a PCG64 state")
+            np.random.PCG64().state = st
+        state = GAState(population=population, fitness=fitness, generation=s["generation"],
+                        evaluations=s["evaluations"], rng_states=rng, best_lut=best,
+                        best_fitness=s["best_fitness"], best_generation=s["best_generation"], history=(),
+                        elapsed_s=s["elapsed_s"], stop_reason=s["stop_reason"])
+    except RunRecordError:
+        raise
+    except (KeyError, TypeError, ValueError, OverflowError) as err:
+        raise RunRecordError(f"{where} is incomplete or invalid: {type(err).__name__} {err}") from None
+    _check_state(state, config, where)
+    return state
+
+
+def _check_state(state: GAState, config: GAConfig, where: str) -> None:
+    """Refuse impossible states: what a real run of ``config`` can never produce."""
+    def bad(what: str) -> RunRecordError:
+        return RunRecordError(f"{where}: impossible state: {what}")
+
+    p = config.population_size
+    g = state.generation
+    for name in ("generation", "evaluations", "best_generation"):
+        value = getattr(state, name)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise bad(f"{name} must be a non-negative integer, got {value!r}")
+    if state.population.shape != (p, 18, 9):
+        raise bad(f"population has shape {state.population.shape}, the run's population is {p}")
+    if state.population.min() < 0 or state.population.max() >= config.n_states:
+        raise bad(f"population holds states outside 0..{config.n_states - 1}")
+    if state.fitness.shape != (p,) or not np.all(np.isfinite(state.fitness)):
+        raise bad(f"fitness must be {p} finite numbers")
+    if not isinstance(state.best_fitness, float) or state.best_fitness != float(state.fitness.max()):
+        raise bad(f"best_fitness {state.best_fitness!r} is not the population's best {float(state.fitness.max())!r}")
+    if state.best_generation > g:
+        raise bad(f"best_generation {state.best_generation} is after generation {g}")
+    if state.evaluations != p * (g + 1):
+        raise bad(f"evaluations {state.evaluations} != population x (generation + 1) = {p * (g + 1)}")
+    if not isinstance(state.elapsed_s, (int, float)) or not math.isfinite(state.elapsed_s) or state.elapsed_s < 0:
+        raise bad(f"elapsed_s must be a finite number >= 0, got {state.elapsed_s!r}")
+    if state.stop_reason is not None and state.stop_reason not in STOP_REASONS:
+        raise bad(f"unknown stop_reason {state.stop_reason!r}")
+    rows = state.history
+    if rows:
+        if len(rows) != g + 1:
+            raise bad(f"{len(rows)} generations logged for generation {g}")
+        if rows[-1].best != state.best_fitness or rows[-1].evaluations != state.evaluations:
+            raise bad("the last logged generation does not match the state")
+        if rows[state.best_generation].best != state.best_fitness or (
+                state.best_generation > 0 and rows[state.best_generation - 1].best >= state.best_fitness):
+            raise bad(f"best_generation {state.best_generation} is not where the log first reaches the best")
+
+
+def _read_checkpoint(run_dir: Path, manifest: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The version-2 checkpoint document, checked against itself and the manifest (``None``: none yet)."""
+    path = run_dir / CHECKPOINT
+    if not path.exists():
+        return None
+    doc = _read_json(path, "checkpoint", _MAX_CHECKPOINT_BYTES)
+    if doc.get("format") != _CHECKPOINT_FORMAT:
+        raise RunRecordError(f"{path} is not a hexlab checkpoint (format {doc.get('format')!r})")
+    if doc.get("version") != VERSION:
+        raise RunRecordError(f"{path}: checkpoint version {doc.get('version')!r}, expected {VERSION}")
+    claimed = doc.pop("sha256", None)
+    if claimed != _sha256(compact_json(doc)):
+        raise RunRecordError(f"{path} was changed after it was written (its content hash does not match)")
+    if doc.get("run_sha256") != run_sha256(manifest):
+        raise RunRecordError(f"{path} belongs to another run than {run_dir / MANIFEST} (run hashes differ)")
+    if doc.get("status") not in STATUSES:
+        raise RunRecordError(f"{path}: unknown status {doc.get('status')!r}")
+    log = doc.get("log")
+    if not isinstance(log, dict) or any(isinstance(log.get(k), bool) or not isinstance(log.get(k), int)
+                                        or log[k] < 0 for k in ("rows", "bytes")):
+        raise RunRecordError(f"{path}: 'log' must give rows and bytes")
+    return doc
+
+
+def _read_log(run_dir: Path, log: Mapping[str, Any]) -> tuple[bytes, list[GenerationStats]]:
+    """The log prefix a checkpoint vouches for, checked against its hash."""
+    path = run_dir / LOG
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read(log["bytes"])
+    except FileNotFoundError:
+        raise RunRecordError(f"generation log not found: {path}") from None
+    except OSError as err:
+        raise RunRecordError(f"cannot read {path}: {err.strerror or err}") from None
+    if len(data) != log["bytes"] or _sha256(data) != log.get("sha256"):
+        raise RunRecordError(f"{path} does not hold the {log['rows']} generations its checkpoint vouches for "
+                             f"(truncated or edited)")
+    rows = _parse_rows(data, str(path))
+    if len(rows) != log["rows"]:
+        raise RunRecordError(f"{path}: {len(rows)} generations, its checkpoint says {log['rows']}")
+    return data, rows
+
+
+def _load_v2(run_dir: Path, manifest: Mapping[str, Any]) -> tuple[GAState | None, dict | None, bytes]:
+    """``(state with history, checkpoint doc, log prefix)`` of a version-2 record; ``(None, None, b"")`` if unsaved."""
+    doc = _read_checkpoint(run_dir, manifest)
+    if doc is None:
+        return None, None, b""
+    config = GAConfig.from_dict(manifest["config"])
+    where = str(run_dir / CHECKPOINT)
+    state = _state_from_doc(doc, config, where)
+    data, rows = _read_log(run_dir, doc["log"])
+    state = state.replace(history=tuple(rows))
+    _check_state(state, config, where)
+    return state, doc, data
+
+
+def _load_v1(run_dir: Path, manifest: Mapping[str, Any]) -> GAState | None:
+    """The state of a version-1 checkpoint (history inside), checked; ``None`` if there is none."""
+    path = run_dir / CHECKPOINT
+    if not path.exists():
+        return None
+    doc = _read_json(path, "checkpoint", _MAX_CHECKPOINT_BYTES)
+    if doc.get("format") != _CHECKPOINT_FORMAT or doc.get("version") != 1:
+        raise RunRecordError(f"{path} is not a version-1 hexlab checkpoint")
+    config = GAConfig.from_dict(manifest["config"])
+    try:
+        data = doc["state"]
+        history = data["history"]
+        rows = tuple(GenerationStats(**{c: history[c][i] for c in _COLUMNS}) for i in range(len(history["generation"])))
+        rng = {k: dict(data["rng_states"][k]) for k in STREAMS}
+        for st in rng.values():
+            np.random.PCG64().state = st
+        population = np.asarray(data["population"], dtype=np.int64)
+        best = np.asarray(data["best_lut"], dtype=np.int64)
+        if population.ndim != 3 or best.shape != (18, 9) or population.min() < 0 or population.max() >= config.n_states \
+                or best.min() < 0 or best.max() >= config.n_states:
+            raise ValueError("population or best_lut out of shape or range")
+        state = GAState(population=population.astype(np.int8), fitness=np.asarray(data["fitness"], dtype=np.float64),
+                        generation=data["generation"], evaluations=data["evaluations"], rng_states=rng,
+                        best_lut=best.astype(np.int8), best_fitness=data["best_fitness"],
+                        best_generation=data["best_generation"], history=rows, elapsed_s=data["elapsed_s"],
+                        stop_reason=data.get("stop_reason"))
+    except (KeyError, TypeError, ValueError, OverflowError, IndexError) as err:
+        raise RunRecordError(f"checkpoint {path} is incomplete or invalid: {type(err).__name__} {err}") from None
+    _check_state(state, config, str(path))
+    return state
+
+
+def read_state(run_dir: str | Path) -> GAState | None:
+    """The run's last saved :class:`GAState`, with its history, checked (``None``: nothing saved yet)."""
+    run_dir = Path(run_dir)
+    manifest = read_manifest(run_dir)
+    if manifest["version"] == 1 and not _is_v2_checkpoint(run_dir):
+        return _load_v1(run_dir, manifest)
+    return _load_v2(run_dir, manifest)[0]
+
+
+def _is_v2_checkpoint(run_dir: Path) -> bool:
+    """A version-1 manifest beside a version-2 checkpoint: a migration that was interrupted."""
+    try:
+        return json.loads(read_limited(run_dir / CHECKPOINT, _MAX_CHECKPOINT_BYTES, error=RunRecordError)).get(
+            "version") == VERSION
+    except (RunRecordError, ValueError, AttributeError):
+        return False
+
+
+def read_record(run_dir: str | Path) -> dict[str, Any]:
+    """One consistent snapshot of a run: the manifest plus the progress of its last checkpoint.
+
+    Besides the manifest's keys: ``status`` (``created`` before the first save),
+    ``stop_reason``, ``generation``, ``best_fitness``, ``best_generation``,
+    ``best_gait`` (its file), ``best_states`` (``(18, 9)`` list), ``timings``
+    (``elapsed_s``, ``evaluations``, ``evaluations_per_s``, ``updated_at``) and
+    ``history`` (the :class:`GenerationStats` up to that checkpoint). Everything
+    comes from one checkpoint read, so a writer saving meanwhile cannot mix two
+    generations. Version-1 records are read from their manifest.
+    """
+    run_dir = Path(run_dir)
+    manifest = read_manifest(run_dir)
+    out = dict(manifest)
+    if manifest["version"] == 1 and not _is_v2_checkpoint(run_dir):
+        return _snapshot_v1(run_dir, out)
+    state, doc, _ = _load_v2(run_dir, manifest)
+    if state is None:
+        out.update(status="created", stop_reason=None, generation=None, best_fitness=None, best_generation=None,
+                   best_gait=None, best_states=None, timings={}, history=())
+        return out
+    out.update(
+        status=doc["status"], stop_reason=state.stop_reason, generation=state.generation,
+        best_fitness=state.best_fitness, best_generation=state.best_generation,
+        best_gait=f"{BEST_DIR}/gen_{state.best_generation:04d}.json",
+        best_states=np.asarray(state.best_lut).tolist(),
+        timings={"updated_at": doc.get("updated_at"), "elapsed_s": state.elapsed_s, "evaluations": state.evaluations,
+                 "evaluations_per_s": state.evaluations / state.elapsed_s if state.elapsed_s > 0 else None},
+        history=state.history,
+    )
+    return out
+
+
+def _snapshot_v1(run_dir: Path, out: dict[str, Any]) -> dict[str, Any]:
+    from hexlab.gait import load_gait
+
+    out.setdefault("generation", None)
+    if out.get("generation") is None:
+        out.update(status="created", best_states=None, history=())
+        return out
+    candidates = [run_dir / str(out.get("best_gait") or ""), run_dir / LEGACY_BEST]
+    gait_file = next((p for p in candidates if p.is_file() and p.suffix == ".json"), None)
+    if gait_file is None:
+        raise RunRecordError(f"no best gait recorded in {run_dir}")
+    out["best_states"] = load_gait(gait_file).states.tolist()
+    history = ()
+    if (run_dir / LEGACY_GENERATIONS).is_file():
+        frame = _read_legacy_csv(run_dir)
+        history = tuple(GenerationStats(**{c: (int(r[c]) if c in ("generation", "evaluations", "offspring_won")
+                                               else float(r[c])) for c in _COLUMNS}) for r in frame)
+    out["history"] = history
+    return out
+
+
+def _read_legacy_csv(run_dir: Path) -> list[dict[str, str]]:
+    path = run_dir / LEGACY_GENERATIONS
+    text = decode_text(read_limited(path, _MAX_CHECKPOINT_BYTES, "generations table", RunRecordError),
+                       str(path), RunRecordError)
+    return list(csv.DictReader(io.StringIO(text)))
+
+
 def read_generations(run_dir: str | Path):
-    """``generations.csv`` as a :class:`pandas.DataFrame`."""
+    """The run's per-generation table up to its last checkpoint, as a :class:`pandas.DataFrame`."""
     import pandas as pd
 
-    path = Path(run_dir) / GENERATIONS
-    if not path.is_file():
-        raise RunRecordError(f"generations table not found: {path}")
-    return pd.read_csv(path)
+    rows = read_record(run_dir)["history"]
+    if not rows:
+        raise RunRecordError(f"no generation saved yet in {run_dir}")
+    return pd.DataFrame([{c: getattr(r, c) for c in _COLUMNS} for r in rows], columns=list(_COLUMNS))
 
 
 def best_gait(run_dir: str | Path):
-    """The run's best gait so far (:class:`hexlab.gait.Gait`), from the latest ``best/`` file."""
-    from hexlab.gait import load_gait
+    """The run's best gait at its last checkpoint (:class:`hexlab.gait.Gait`)."""
+    from hexlab.gait import Gait
 
-    files = sorted((Path(run_dir) / BEST_DIR).glob("gen_*.json"))
-    if not files:
-        raise RunRecordError(f"no best gait recorded in {Path(run_dir) / BEST_DIR}")
-    return load_gait(files[-1])
+    record = read_record(run_dir)
+    if record["best_states"] is None:
+        raise RunRecordError(f"no best gait recorded in {run_dir} yet")
+    return Gait(record["best_states"], name=_best_name(Path(run_dir), record["best_generation"] or 0,
+                                                      record["strategy"]["name"], record["best_fitness"] or 0.0))
 
 
-def list_runs(root: str | Path) -> list[Path]:
-    """Run folders directly under ``root``, newest first (by the manifest's modification time).
+def _best_name(run_dir: Path, generation: int, strategy: str, fitness: float) -> str:
+    return f"{run_dir.name} gen {generation} {strategy} {fitness:.4f}"
 
-    A folder is listed only when its manifest reads as a hexlab run and at least one
-    generation has been saved (so it has a best gait to load). Folders being created,
-    half-written manifests and other folders are skipped, not errors; a missing
+
+def list_runs(root: str | Path, problems: list[tuple[Path, str]] | None = None) -> list[Path]:
+    """Run folders directly under ``root``, newest first (by the last save).
+
+    A folder is listed only when it reads as a consistent hexlab run with at least
+    one saved generation. Folders being created, other folders and corrupt records
+    are skipped, not errors; pass a list as ``problems`` to collect
+    ``(folder, message)`` for every record that is there but unreadable. A missing
     ``root`` gives ``[]``.
     """
     root = Path(root)
@@ -219,21 +586,34 @@ def list_runs(root: str | Path) -> list[Path]:
         return []
     found = []
     for path in root.glob(f"*/{MANIFEST}"):
+        folder = path.parent
         try:
-            doc = read_manifest(path.parent)
-            mtime = path.stat().st_mtime
-        except (RunRecordError, OSError):  # vanished or being written meanwhile
+            record = read_record(folder)
+            stamp = (folder / CHECKPOINT) if (folder / CHECKPOINT).exists() else path
+            mtime = stamp.stat().st_mtime
+        except HexlabError as err:
+            if problems is not None and path.exists() and not _being_written(path):
+                problems.append((folder, str(err)))
             continue
-        if doc.get("generation") is None:
+        except OSError:  # vanished meanwhile
+            continue
+        if record.get("generation") is None:
             continue  # created, nothing saved yet
-        found.append((mtime, path.parent.name, path.parent))
+        found.append((mtime, folder.name, folder))
     return [folder for _, _, folder in sorted(found, reverse=True)]
+
+
+def _being_written(manifest: Path) -> bool:
+    try:
+        return json.loads(manifest.read_text(encoding="utf-8")).get("format") != _RUN_FORMAT
+    except (OSError, ValueError, AttributeError):
+        return True  # half-written, or not a run at all: not a problem worth a notice
 
 
 def archive_run(run_dir: str | Path) -> bytes:
     """The run record as zip bytes, every file under ``<folder name>/`` (for a download).
 
-    Atomic-write temporaries (``.name.*.tmp``) are left out. Raises
+    Atomic-write temporaries (``.name.*.tmp``) and the lock file are left out. Raises
     :class:`RunRecordError` if ``run_dir`` is not a run folder.
     """
     import zipfile
@@ -243,18 +623,9 @@ def archive_run(run_dir: str | Path) -> bytes:
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
         for path in sorted(run_dir.rglob("*")):
-            if path.is_file() and not (path.name.startswith(".") and path.name.endswith(".tmp")):
+            if path.is_file() and not path.is_symlink() and not path.name.startswith("."):
                 zf.write(path, (Path(run_dir.name) / path.relative_to(run_dir)).as_posix())
     return buf.getvalue()
-
-
-def _generations_csv(history: Sequence[GenerationStats]) -> str:
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(_COLUMNS)
-    for row in history:
-        writer.writerow([repr(v) if isinstance(v, float) else v for v in (getattr(row, c) for c in _COLUMNS)])
-    return out.getvalue()
 
 
 def reproduce_command(out: str | Path, config: GAConfig, strategy: str, params: Mapping[str, Any],
@@ -289,28 +660,52 @@ def _now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
+_DEFERRED = (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", signal.SIGTERM))
+
+
+@contextmanager
+def _signals_deferred():
+    """Hold off Ctrl-C, SIGTERM and SIGHUP while a save writes (delivered right after it)."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, set(_DEFERRED))
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 # ------------------------------------------------------------------ the run
 
 
 class Run:
     """A GA run bound to its folder. Create with :meth:`create` or :meth:`open` (resume).
 
+    A :class:`Run` holds the folder's one-writer lock from creation until it is
+    finished or :meth:`close` d.
+
     Attributes:
         run_dir: the folder.
         ga: the :class:`GeneticAlgorithm` (its config holds the current budget).
         state: the last finished generation's :class:`GAState` (``None`` before init).
         manifest: the manifest dict as last written.
+        saved_generation: the generation of the last checkpoint (-1: none yet).
     """
 
     def __init__(self, run_dir: Path, ga: GeneticAlgorithm, manifest: dict[str, Any], state: GAState | None,
-                 checkpoint_every: int) -> None:
+                 checkpoint_every: int, lock: dict, log: _Log) -> None:
         self.run_dir = run_dir
         self.ga = ga
         self.manifest = manifest
         self.state = state
         self.checkpoint_every = checkpoint_every
-        self._saved_generation = state.generation if state is not None else -1
+        self.saved_generation = state.generation if state is not None else -1
+        self._saved_status = None
         self._pending_best: list[tuple[int, np.ndarray, float]] = []
+        self._lock = lock
+        self._log = log
+        self._last_sync = time.monotonic()
 
     # -- construction
     @classmethod
@@ -342,6 +737,9 @@ class Run:
             summarize: ``(robot, (B, 18, 9)) -> CycleSummary``; default :func:`hexlab.motion.evaluate_gaits`.
             plugins: modules or ``.py`` files registering strategies, named by the caller (imported
                 now; recorded as data, never imported from the record).
+
+        Raises:
+            FolderLockedError: another process is writing ``out``.
         """
         from hexlab.fitness import load_plugins
 
@@ -351,8 +749,6 @@ class Run:
         config = config or GAConfig()
         if isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, int) or checkpoint_every < 1:
             raise InvalidInputError(f"checkpoint_every must be an integer >= 1, got {checkpoint_every!r}")
-        if (out / MANIFEST).exists() and not overwrite:
-            raise RunRecordError(f"{out} already holds a run; use `hexlab resume {out}` or choose another folder")
         if out.exists() and not out.is_dir():
             raise InvalidInputError(f"out must be a folder, got the file {out}")
         robot = cls._robot(robot, robot_file)
@@ -361,13 +757,10 @@ class Run:
         params = get_strategy(strategy).resolve(strategy_params)
         evaluate = make_evaluator(robot, strategy, params, summarize)
         ga = GeneticAlgorithm(config, evaluate, seed)
-        if overwrite:
-            for stale in [out / CHECKPOINT, out / GENERATIONS, out / POPULATION, *(out / BEST_DIR).glob("gen_*.json")]:
-                stale.unlink(missing_ok=True)
         robot_file = str(robot_file) if robot_file else None  # None: the default robot
         manifest = {
             "format": _RUN_FORMAT,
-            "version": 1,
+            "version": VERSION,
             "hexlab_version": hexlab.__version__,
             "python_version": platform.python_version(),
             "numpy_version": np.__version__,
@@ -380,12 +773,27 @@ class Run:
             "checkpoint_every": checkpoint_every,
             "command": list(command) if command is not None else list(sys.argv),
             "reproduce": reproduce_command(out, config, strategy, params, ga.seed, robot_file, checkpoint_every, plugins),
-            "status": "running",
-            "stop_reason": None,
-            "sessions": [{"started_at": _now(), "from_generation": 0}],
+            "sessions": [{"started_at": _now(), "from_generation": 0, "hexlab_version": hexlab.__version__}],
         }
-        atomic_write_json(out / MANIFEST, manifest)
-        return cls(out, ga, manifest, None, checkpoint_every)
+        manifest["run_sha256"] = run_sha256(manifest)
+        lock = acquire_lock(out, "run")
+        try:
+            if (out / MANIFEST).exists() and not overwrite:
+                saved = (out / CHECKPOINT).exists()
+                raise RunRecordError(
+                    f"{out} already holds a run{'' if saved else ' with nothing saved yet'}; continue it with "
+                    f"`hexlab resume {shlex.quote(str(out))}`{'' if saved else ' (it restarts from generation 0)'}, "
+                    f"or use --force to replace it")
+            # the checkpoint goes first: a crash half-way leaves no checkpoint to mix with the new manifest
+            for stale in [out / CHECKPOINT, out / LOG, out / LEGACY_GENERATIONS, out / LEGACY_POPULATION,
+                          *(out / BEST_DIR).glob("gen_*.json")]:
+                stale.unlink(missing_ok=True)
+            atomic_write_json(out / MANIFEST, manifest)
+            log = _Log(out / LOG)
+        except BaseException:
+            release_lock(lock)
+            raise
+        return cls(out, ga, manifest, None, checkpoint_every, lock, log)
 
     @classmethod
     def open(
@@ -398,7 +806,11 @@ class Run:
         robot=None,
         plugins: Sequence[str] = (),
     ) -> "Run":
-        """Reopen a run from its last checkpoint to continue it.
+        """Reopen a run from its last checkpoint to continue it (from generation 0 if none was saved).
+
+        The record is checked first: manifest and checkpoint must belong together,
+        the log must hold what the checkpoint vouches for, and the population must
+        score the fitness recorded for it (re-evaluated here).
 
         Args:
             generations: new generation budget (default: the recorded one).
@@ -407,44 +819,76 @@ class Run:
             plugins: modules or ``.py`` files the caller names to register a plug-in
                 strategy. The plugins listed in the manifest are never imported (a
                 record is data): a run of a plug-in strategy needs them named here.
+
+        Raises:
+            RunRecordError: not a run, an inconsistent or edited record (naming the file).
+            FolderLockedError: another process is writing the run.
         """
         from hexlab.fitness import load_plugins
 
         run_dir = Path(run_dir)
-        manifest = read_manifest(run_dir)
-        state, _ = load_checkpoint(run_dir / CHECKPOINT)
-        load_plugins(list(plugins))
-        require_strategy(manifest, run_dir)
+        read_manifest(run_dir)  # a clear error before anything is locked or created
+        lock = acquire_lock(run_dir, "run")
         try:
-            config = GAConfig.from_dict(manifest["config"])
-            strategy = manifest["strategy"]["name"]
-            params = manifest["strategy"]["params"]
-            seed = int(manifest["seed"])
-            robot_file = manifest["robot"]["file"]
-            geometry = manifest["robot"]["geometry"]
-        except (KeyError, TypeError) as err:
-            raise RunRecordError(f"{run_dir / MANIFEST} is incomplete: missing {err}") from None
-        changes = {}
-        if generations is not None:
-            changes["generations"] = generations
-        if wall_time_s is not None:
-            changes["wall_time_s"] = wall_time_s
+            return cls._open_locked(run_dir, lock, generations, wall_time_s, summarize, robot, plugins, load_plugins)
+        except BaseException:
+            release_lock(lock)
+            raise
+
+    @classmethod
+    def _open_locked(cls, run_dir, lock, generations, wall_time_s, summarize, robot, plugins, load_plugins) -> "Run":
+        manifest = read_manifest(run_dir)
+        legacy = manifest["version"] == 1 and not _is_v2_checkpoint(run_dir)
+        if legacy:
+            state, prefix = _load_v1(run_dir, manifest), None
+        else:
+            state, _, prefix = _load_v2(run_dir, manifest)
+        load_plugins(list(plugins))
+        strategy = require_strategy(manifest, run_dir)
+        config = GAConfig.from_dict(manifest["config"])
+        params = manifest["strategy"]["params"]
+        seed = manifest["seed"]
+        robot_file = manifest["robot"]["file"]
+        changes = {k: v for k, v in (("generations", generations), ("wall_time_s", wall_time_s)) if v is not None}
         config = config.replace(**changes) if changes else config
-        if robot is None:
-            robot = cls._robot(None, robot_file)
-        if robot.to_dict() != geometry:
+        try:
+            if robot is None:
+                robot = cls._robot(None, robot_file)
+            evaluate = make_evaluator(robot, strategy, params, summarize)
+        except InvalidInputError as err:
+            raise RunRecordError(f"{run_dir / MANIFEST}: {err}") from None
+        if robot.to_dict() != manifest["robot"]["geometry"]:
             raise RunRecordError(
-                f"the robot geometry ({robot_file or 'default robot'}) differs from the one recorded in {run_dir / MANIFEST}"
-            )
-        ga = GeneticAlgorithm(config, make_evaluator(robot, strategy, params, summarize), seed)
+                f"the robot geometry ({robot_file or 'default robot'}) differs from the one recorded in {run_dir / MANIFEST}")
+        if state is not None:
+            scored = np.asarray(evaluate(np.asarray(state.population)), dtype=np.float64)
+            if not np.allclose(scored, state.fitness, rtol=1e-9, atol=1e-9):
+                raise RunRecordError(f"{run_dir / CHECKPOINT}: the recorded fitness does not match its population "
+                                     f"(re-scored now); the checkpoint was edited or made by another model")
+        ga = GeneticAlgorithm(config, evaluate, seed)
+        every = manifest.get("checkpoint_every", 10)
+        manifest = {k: v for k, v in manifest.items() if k not in _PROGRESS}  # a version-1 manifest held progress
+        manifest["version"] = VERSION
         manifest["config"] = config.to_dict()
-        manifest["reproduce"] = reproduce_command(
-            run_dir, config, strategy, params, seed, robot_file, int(manifest.get("checkpoint_every", 10)),
-            manifest.get("plugins", []),
-        )
-        manifest["status"] = "running"
-        manifest.setdefault("sessions", []).append({"started_at": _now(), "from_generation": state.generation})
-        run = cls(run_dir, ga, manifest, state.replace(stop_reason=None), int(manifest.get("checkpoint_every", 10)))
+        manifest["reproduce"] = reproduce_command(run_dir, config, strategy, params, seed, robot_file, every,
+                                                  manifest.get("plugins", []))
+        manifest.setdefault("sessions", []).append({"started_at": _now(), "hexlab_version": hexlab.__version__,
+                                                    "from_generation": state.generation if state else 0})
+        manifest["run_sha256"] = run_sha256(manifest)
+        if state is None:  # killed before its first checkpoint: the seed restarts it exactly
+            for stale in (run_dir / BEST_DIR).glob("gen_*.json"):
+                stale.unlink()
+        log = _Log(run_dir / LOG, b"" if legacy or state is None else prefix)
+        run = cls(run_dir, ga, manifest, None if state is None else state.replace(stop_reason=None), every, lock, log)
+        if legacy:  # migrate: the whole history into the log, a version-2 checkpoint, then the manifest
+            for row in state.history:
+                log.append(row)
+            run.saved_generation = -1
+            run.save(status="interrupted", sync=True)
+        atomic_write_json(run_dir / MANIFEST, manifest)
+        if legacy:
+            for name in (LEGACY_GENERATIONS, LEGACY_POPULATION):
+                (run_dir / name).unlink(missing_ok=True)
         return run
 
     @staticmethod
@@ -465,12 +909,14 @@ class Run:
         start = self.state
         if start is not None and self.ga.stop_reason(start):
             self.state = start.replace(stop_reason=self.ga.stop_reason(start))
-            self.save(status="finished")
+            self.save(status="finished", sync=True)
+            self._release()
             return
         for state in self.ga.run(start):
             self._observe(state)
             if state.stop_reason is not None:
-                self.save(status="finished")
+                self.save(status="finished", sync=True)
+                self._release()
             elif state.generation % self.checkpoint_every == 0:
                 self.save()
             yield state
@@ -478,8 +924,8 @@ class Run:
     def execute(self, on_generation: Callable[[GAState], None] | None = None) -> GAState:
         """Run to the end, calling ``on_generation(state)`` after each generation.
 
-        On Ctrl-C the record is saved (status ``interrupted``) and the
-        :class:`KeyboardInterrupt` propagates.
+        On Ctrl-C (or SIGTERM/SIGHUP turned into one by the CLI) the record is saved
+        (status ``interrupted``) and the :class:`KeyboardInterrupt` propagates.
         """
         try:
             for state in self.generations():
@@ -489,59 +935,93 @@ class Run:
             self.close("interrupted")
             raise
         except BaseException:
-            self.close("failed")
+            try:
+                self.close("failed")
+            except (HexlabError, OSError):
+                self._release()  # the save failed too (e.g. the disk is full): the last checkpoint stands
             raise
         return self.state
 
     def close(self, status: str = "interrupted") -> None:
-        """Save the last finished generation if it is not saved yet (e.g. after Ctrl-C)."""
-        if self.state is not None and self._saved_generation != self.state.generation:
-            self.save(status=status)
-        elif self.state is not None and self.manifest.get("status") == "running":
-            self.save(status=status)
+        """Save the last finished generation if it is not saved yet (e.g. after Ctrl-C); release the lock."""
+        try:
+            if self._lock is not None and self.state is not None and (
+                    self.saved_generation != self.state.generation or self._saved_status == "running"):
+                self.save(status=status, sync=True)
+        finally:
+            self._release()
+
+    def _release(self) -> None:
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+        release_lock(self._lock)
+        self._lock = None
+
+    def __del__(self) -> None:  # a dropped Run must not keep its folder locked
+        try:
+            self._release()
+        except Exception:
+            pass
 
     def _observe(self, state: GAState) -> None:
         previous = self.state
         if previous is None or state.best_generation != previous.best_generation:
             self._pending_best.append((state.best_generation, np.array(state.best_lut), state.best_fitness))
+        self._log.append(state.history[-1])
         self.state = state
 
-    def save(self, status: str = "running") -> None:
-        """Write best gaits, the table, the population, then the checkpoint, then the manifest."""
-        from hexlab.gait import Gait, save_gait
+    def save(self, status: str = "running", sync: bool | None = None) -> None:
+        """Write the new best gaits, the new log rows, then the checkpoint (one atomic rename).
+
+        Args:
+            status: recorded in the checkpoint (``running``, ``finished``, ``interrupted``, ...).
+            sync: flush to the disk; default: if :data:`SYNC_EVERY_S` passed since the last sync.
+        """
+        from hexlab.gait import Gait, gait_to_json
 
         state = self.state
-        if state is None:
+        if state is None or self._lock is None:
             return
+        if status not in STATUSES:
+            raise InvalidInputError(f"status must be one of {', '.join(STATUSES)}, got {status!r}")
+        if sync is None:
+            sync = time.monotonic() - self._last_sync >= SYNC_EVERY_S
         strategy = self.manifest["strategy"]["name"]
-        for generation, lut, fit in self._pending_best:
-            name = f"{self.run_dir.name} gen {generation} {strategy} {fit:.4f}"
-            save_gait(Gait(lut, name=name), self.run_dir / BEST_DIR / f"gen_{generation:04d}.json")
-        self._pending_best.clear()
-        atomic_write_text(self.run_dir / GENERATIONS, _generations_csv(state.history))
-        atomic_write_json(
-            self.run_dir / POPULATION,
-            {"generation": state.generation, "population": np.asarray(state.population).tolist(),
-             "fitness": [float(v) for v in state.fitness]},
-        )
-        save_checkpoint(self.run_dir / CHECKPOINT, state, seed=self.ga.seed)
-        elapsed = state.elapsed_s
-        self.manifest.update(
-            status=status,
-            stop_reason=state.stop_reason if status == "finished" else (None if status == "running" else status),
-            generation=state.generation,
-            best_fitness=state.best_fitness,
-            best_generation=state.best_generation,
-            best_gait=f"{BEST_DIR}/gen_{state.best_generation:04d}.json",
-            timings={
+        with _signals_deferred():
+            for generation, lut, fit in self._pending_best:
+                gait = Gait(lut, name=_best_name(self.run_dir, generation, strategy, fit))
+                atomic_write_bytes(self.run_dir / BEST_DIR / f"gen_{generation:04d}.json",
+                                   gait_to_json(gait).encode(), sync=False)
+            self._pending_best.clear()
+            log = self._log.write(sync)
+            doc = {
+                "format": _CHECKPOINT_FORMAT,
+                "version": VERSION,
+                "run_sha256": self.manifest["run_sha256"],
+                "status": status,
                 "updated_at": _now(),
-                "elapsed_s": elapsed,
-                "evaluations": state.evaluations,
-                "evaluations_per_s": state.evaluations / elapsed if elapsed > 0 else None,
-            },
-        )
-        atomic_write_json(self.run_dir / MANIFEST, self.manifest)
-        self._saved_generation = state.generation
+                "log": log,
+                "state": {
+                    "generation": state.generation,
+                    "evaluations": state.evaluations,
+                    "population": _encode_luts(state.population),
+                    "fitness": state.fitness.tolist(),
+                    "rng_states": {k: dict(v) for k, v in state.rng_states.items()},
+                    "best_lut": _encode_luts(np.asarray(state.best_lut)[None])[0],
+                    "best_fitness": state.best_fitness,
+                    "best_generation": state.best_generation,
+                    "elapsed_s": state.elapsed_s,
+                    "stop_reason": state.stop_reason if status == "finished" else None,
+                },
+            }
+            doc["sha256"] = _sha256(compact_json(doc))
+            atomic_write_bytes(self.run_dir / CHECKPOINT, (compact_json(doc) + "\n").encode(), sync=sync)
+            if sync:
+                fsync_folder(self.run_dir / BEST_DIR)
+                self._last_sync = time.monotonic()
+            self.saved_generation = state.generation
+            self._saved_status = status
 
     def resume_hint(self) -> str:
         return f"hexlab resume {shlex.quote(str(self.run_dir))}"
@@ -562,22 +1042,23 @@ def require_strategy(manifest: Mapping[str, Any], run_dir: str | Path, command: 
 
 
 def summarize_run(run_dir: str | Path) -> dict[str, Any]:
-    """A short JSON-able summary of a run for ``hexlab show``."""
-    manifest = read_manifest(run_dir)
-    keys = ("status", "stop_reason", "generation", "best_fitness", "best_generation", "best_gait", "seed")
-    out = {k: manifest.get(k) for k in keys}
+    """A short JSON-able summary of a run for ``hexlab show``, from one consistent snapshot."""
+    record = read_record(run_dir)
+    keys = ("status", "stop_reason", "generation", "best_fitness", "best_generation", "best_gait", "seed",
+            "best_states")
+    out = {k: record.get(k) for k in keys}
     out.update(
-        strategy=manifest["strategy"]["name"],
-        strategy_params=manifest["strategy"]["params"],
-        robot=manifest["robot"]["name"],
-        population_size=manifest["config"]["population_size"],
-        generations_budget=manifest["config"]["generations"],
-        elapsed_s=manifest.get("timings", {}).get("elapsed_s"),
-        evaluations=manifest.get("timings", {}).get("evaluations"),
-        reproduce=manifest.get("reproduce"),
+        strategy=record["strategy"]["name"],
+        strategy_params=record["strategy"]["params"],
+        robot=record["robot"]["name"],
+        population_size=record["config"]["population_size"],
+        generations_budget=record["config"]["generations"],
+        elapsed_s=record.get("timings", {}).get("elapsed_s"),
+        evaluations=record.get("timings", {}).get("evaluations"),
+        reproduce=record.get("reproduce"),
+        record_version=record["version"],
     )
     return out
-
 
 
 def score_report(robot, states, strategies: Sequence[str] | None = None,

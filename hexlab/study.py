@@ -31,6 +31,7 @@ Typical use::
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import os
@@ -312,7 +313,7 @@ def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any],
         RunRecordError: the run folder holds a different run (other seed, strategy or settings).
     """
     from hexlab.fitness import load_plugins
-    from hexlab.runs import CHECKPOINT, MANIFEST, Run, read_manifest
+    from hexlab.runs import MANIFEST, Run, read_record
 
     load_plugins(list(plugins))
     if isinstance(spec, Mapping):
@@ -322,17 +323,17 @@ def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any],
     run = None
     action = "created"
     if (out / MANIFEST).is_file():
-        manifest = read_manifest(out)
-        why = _matches(manifest, spec)
+        record = read_record(out)  # the manifest and the progress of its last checkpoint, checked
+        why = _matches(record, spec)
         if why:
             raise RunRecordError(f"{out} holds a different run ({why}); remove it or use another study folder")
-        done = manifest.get("status") == "finished" and (
-            manifest.get("stop_reason") != "generations" or manifest.get("generation", -1) >= config.generations)
+        done = record.get("status") == "finished" and (
+            record.get("stop_reason") != "generations" or record.get("generation", -1) >= config.generations)
         if done:
-            return RunOutcome(spec.run_id, "skipped", "finished", int(manifest["generation"]),
-                              float(manifest["best_fitness"]), float(manifest["timings"]["elapsed_s"]))
-        if (out / CHECKPOINT).is_file():
-            run, action = Run.open(out, generations=config.generations), "resumed"
+            return RunOutcome(spec.run_id, "skipped", "finished", int(record["generation"]),
+                              float(record["best_fitness"]), float(record["timings"]["elapsed_s"]))
+        # resumed from its checkpoint, or restarted from its seed if none was saved
+        run, action = Run.open(out, generations=config.generations), "resumed"
     if run is None:
         command = ["hexlab", "sweep", f"(study {Path(study_dir).name}, run {spec.run_id})"]
         run = Run.create(out, strategy=spec.strategy, strategy_params=dict(spec.params), config=config,
@@ -582,9 +583,10 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
     import pandas as pd
 
     from hexlab.fitness import get_strategy, strategy_names
+    from hexlab.gait import Gait
     from hexlab.motion import evaluate_gaits
     from hexlab.robot import default_robot, load_robot
-    from hexlab.runs import MANIFEST, best_gait, read_generations, read_manifest
+    from hexlab.runs import MANIFEST, read_record
 
     study_dir = Path(study_dir)
     spec = read_spec(study_dir)  # plug-in strategies must already be loaded by the caller (never from the record)
@@ -594,12 +596,11 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
         folder = study_dir / RUNS_DIR / r.run_id
         if not (folder / MANIFEST).is_file():
             continue
-        m = read_manifest(folder)
-        try:
-            gens = read_generations(folder)
-            gait = best_gait(folder)
-        except RunRecordError:
+        m = read_record(folder)  # one consistent snapshot: progress, best gait and table from one checkpoint
+        if m["generation"] is None or not m["history"]:
             continue  # started, but not one generation saved yet
+        gens = pd.DataFrame([dataclasses.asdict(row) for row in m["history"]])
+        gait = Gait(m["best_states"])
         robot_file = m["robot"]["file"]
         if robot_file not in robots:
             robots[robot_file] = load_robot(robot_file) if robot_file else default_robot()

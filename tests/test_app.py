@@ -15,6 +15,7 @@ from streamlit.testing.v1 import AppTest  # noqa: E402
 
 import hexlab  # noqa: E402
 from hexlab.gait import gait_to_csv, gait_to_json  # noqa: E402
+from hexlab.runs import read_record  # noqa: E402
 
 APP = str(Path(__file__).resolve().parents[1] / "apps" / "hexlab_app.py")
 
@@ -151,11 +152,11 @@ def test_evolve_tiny_run_saves_a_record_and_opens_in_gait_page(app, tmp_path):
     assert m["Generations"] == "8"
     job = app.session_state["evolve_job"]
     assert job.done and job.status == "generations"
-    manifest = json.loads((job.folder / "manifest.json").read_text())
+    manifest = read_record(job.folder)
     assert manifest["status"] == "finished" and manifest["strategy"]["name"] == "bounded" and manifest["seed"] == 3
     assert job.folder.parent == tmp_path / "runs"
     names = zipfile.ZipFile(io.BytesIO(__import__("common").zip_folder(job.folder))).namelist()
-    assert any(n.endswith("manifest.json") for n in names) and any(n.endswith("generations.csv") for n in names)
+    assert any(n.endswith("manifest.json") for n in names) and any(n.endswith("generations.jsonl") for n in names)
 
     app.button(key="evo_open").click().run()
     assert np.array_equal(app.session_state["gait"].states, job.state.best_lut)
@@ -175,7 +176,7 @@ def test_evolve_stop_keeps_the_finished_generations(app):
     app.session_state["evolve_job"] = job
     app.run()
     assert job.stopped and job.done and 0 < job.generation < 400
-    assert json.loads((job.folder / "manifest.json").read_text())["status"] == "stopped"
+    assert read_record(job.folder)["status"] == "stopped"
     assert any("stopped" in c.value for c in app.caption)
 
 

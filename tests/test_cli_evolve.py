@@ -44,8 +44,9 @@ def test_evolve_resume_show(tmp_path):
 
     straight = tmp_path / "straight"
     hexlab("evolve", "--generations", "9", *SMALL, "--out", straight)
-    strip = lambda p: [line.rsplit(",", 1)[0] for line in p.read_text().splitlines()]  # noqa: E731
-    assert strip(out / "generations.csv") == strip(straight / "generations.csv")
+    strip = lambda p: [{k: v for k, v in json.loads(line).items() if k != "wall_time_s"}  # noqa: E731
+                       for line in p.read_text().splitlines()]
+    assert strip(out / "generations.jsonl") == strip(straight / "generations.jsonl")
 
     proc = hexlab("show", out)
     assert "finished (generations), generation 9 of 9" in proc.stdout
@@ -169,9 +170,8 @@ def test_ctrl_c_saves_and_prints_resume_hint(tmp_path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "hexlab resume" in err and "Traceback" not in err
-    manifest = json.loads((out / "manifest.json").read_text())
-    assert manifest["status"] == "interrupted"
     checkpoint = json.loads((out / "checkpoint.json").read_text())
-    assert checkpoint["state"]["generation"] == manifest["generation"] >= 5
-    rows = Path(out / "generations.csv").read_text().splitlines()
-    assert len(rows) == manifest["generation"] + 2  # header + generations 0..N
+    assert checkpoint["status"] == "interrupted" and checkpoint["state"]["generation"] >= 5
+    assert f"generations 0..{checkpoint['state']['generation']} are saved" in err
+    rows = Path(out / "generations.jsonl").read_text().splitlines()
+    assert len(rows) == checkpoint["state"]["generation"] + 1 == checkpoint["log"]["rows"]

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import json
 
 import numpy as np
@@ -15,12 +14,13 @@ from hexlab.fitness import FitnessResult, register_strategy
 from hexlab.gait import load_gait
 from hexlab.runs import (
     CHECKPOINT,
+    LOG,
     Run,
     best_gait,
-    load_checkpoint,
     read_generations,
     read_manifest,
-    save_checkpoint,
+    read_record,
+    read_state,
     score_report,
 )
 
@@ -29,9 +29,9 @@ def cfg(generations: int, **kw) -> GAConfig:
     return GAConfig(population_size=16, generations=generations, **kw)
 
 
-def read_table(path):
-    with open(path, newline="") as handle:
-        return list(csv.DictReader(handle))
+def read_table(run_dir):
+    """The generation log's rows as dicts."""
+    return [json.loads(line) for line in (run_dir / LOG).read_text().splitlines()]
 
 
 def without_wall_time(rows):
@@ -44,7 +44,7 @@ def test_run_folder_contents(tmp_path):
     state = run.execute()
     assert state.generation == 12 and state.stop_reason == "generations"
 
-    m = read_manifest(out)
+    m = read_record(out)
     assert m["seed"] == 7 and m["status"] == "finished" and m["stop_reason"] == "generations"
     assert m["config"]["population_size"] == 16 and m["strategy"]["name"] == "paper"
     assert m["strategy"]["params"]["target_mm"] == 1000.0
@@ -68,10 +68,13 @@ def test_run_folder_contents(tmp_path):
     for f in best_files:
         assert load_gait(f).states.shape == (18, 9)
 
-    pop = json.loads((out / "population.json").read_text())
-    np.testing.assert_array_equal(pop["population"], state.population)
-    assert pop["fitness"] == state.fitness.tolist()
+    saved = read_state(out)
+    np.testing.assert_array_equal(saved.population, state.population)
+    assert saved.fitness.tolist() == state.fitness.tolist() and saved.history == state.history
+    assert saved.rng_states == state.rng_states
     assert not list(out.rglob("*.tmp"))
+    # compact: one line, the population as one string per LUT
+    assert len((out / CHECKPOINT).read_text().splitlines()) == 1
 
 
 def test_resume_30_then_60_equals_60_straight(tmp_path):
@@ -85,8 +88,8 @@ def test_resume_30_then_60_equals_60_straight(tmp_path):
 
     np.testing.assert_array_equal(r60.population, s60.population)
     np.testing.assert_array_equal(r60.fitness, s60.fitness)
-    a = read_table(tmp_path / "a" / "run" / "generations.csv")
-    b = read_table(tmp_path / "b" / "run" / "generations.csv")
+    a = read_table(tmp_path / "a" / "run")
+    b = read_table(tmp_path / "b" / "run")
     assert len(a) == 61 and without_wall_time(a) == without_wall_time(b)
     best_a = sorted(p.name for p in (tmp_path / "a" / "run" / "best").iterdir())
     best_b = sorted(p.name for p in (tmp_path / "b" / "run" / "best").iterdir())
@@ -117,18 +120,16 @@ def test_ctrl_c_keeps_finished_generations_and_resumes_exactly(tmp_path):
     run = Run.create(out, config=cfg(40), seed=5, checkpoint_every=10, summarize=_interrupting_summarize(18))
     with pytest.raises(KeyboardInterrupt):
         run.execute()
-    state, _ = load_checkpoint(out / CHECKPOINT)
+    state = read_state(out)
     assert state.generation == 17
-    m = read_manifest(out)
+    m = read_record(out)
     assert m["status"] == "interrupted" and m["generation"] == 17
     assert len(read_generations(out)) == 18
 
     done = Run.open(out).execute()
     straight = Run.create(tmp_path / "straight", config=cfg(40), seed=5).execute()
     np.testing.assert_array_equal(done.population, straight.population)
-    assert without_wall_time(read_table(out / "generations.csv")) == without_wall_time(
-        read_table(tmp_path / "straight" / "generations.csv")
-    )
+    assert without_wall_time(read_table(out)) == without_wall_time(read_table(tmp_path / "straight"))
 
 
 def test_crash_mid_checkpoint_write_keeps_previous(tmp_path, monkeypatch):
@@ -136,7 +137,7 @@ def test_crash_mid_checkpoint_write_keeps_previous(tmp_path, monkeypatch):
     run = Run.create(out, config=cfg(5), seed=3)
     run.execute()
     before = (out / CHECKPOINT).read_bytes()
-    good, _ = load_checkpoint(out / CHECKPOINT)
+    good = read_state(out)
 
     import hexlab.fileio as fileio
 
@@ -159,22 +160,21 @@ def test_crash_mid_checkpoint_write_keeps_previous(tmp_path, monkeypatch):
     assert hits
 
     assert (out / CHECKPOINT).read_bytes() == before
-    state, _ = load_checkpoint(out / CHECKPOINT)
+    state = read_state(out)
     np.testing.assert_array_equal(state.population, good.population)
     assert not list(out.glob(".*.tmp"))
     # a torn temp file left by a killed process does not affect loading either
     (out / ".checkpoint.json.abc.tmp").write_text('{"format": "hexlab-checkpoint", "state": {"gen')
-    assert load_checkpoint(out / CHECKPOINT)[0].generation == 5
+    assert read_state(out).generation == 5
     assert Run.open(out, generations=8).execute().generation == 8
 
 
 def test_checkpoint_round_trip_is_exact(tmp_path):
     run = Run.create(tmp_path / "run", config=cfg(3), seed=1)
     state = run.execute()
-    save_checkpoint(tmp_path / "c.json", state, note="x")
-    back, extra = load_checkpoint(tmp_path / "c.json")
-    assert extra["note"] == "x"
+    back = read_state(tmp_path / "run")
     np.testing.assert_array_equal(back.population, state.population)
+    np.testing.assert_array_equal(back.best_lut, state.best_lut)
     assert back.fitness.tolist() == state.fitness.tolist()
     assert back.rng_states == state.rng_states and back.history == state.history
 
@@ -186,7 +186,7 @@ def test_errors(tmp_path):
     with pytest.raises(RunRecordError, match="already holds a run"):
         Run.create(tmp_path / "run", config=cfg(2), seed=1)
     (tmp_path / "run" / CHECKPOINT).write_text("{not json")
-    with pytest.raises(RunRecordError, match="cannot read checkpoint"):
+    with pytest.raises(RunRecordError, match="checkpoint .*not valid JSON"):
         Run.open(tmp_path / "run")
     with pytest.raises(InvalidInputError, match="valid strategies"):
         Run.create(tmp_path / "other", strategy="fastest")
@@ -239,7 +239,7 @@ def test_list_runs_newest_first_skipping_incomplete_folders(tmp_path):
     older, newer = root / "a-older", root / "b-newer"
     for folder in (older, newer):
         Run.create(folder, config=cfg(2), seed=1).execute()
-    os.utime(older / MANIFEST, (1_000_000, 1_000_000))
+    os.utime(older / CHECKPOINT, (1_000_000, 1_000_000))
     Run.create(root / "c-created", config=cfg(2), seed=1)  # manifest written, no generation saved yet
     (root / "d-half").mkdir()
     (root / "d-half" / MANIFEST).write_text('{"format": "hexlab-ru')  # being written
@@ -262,7 +262,8 @@ def test_archive_run_holds_the_record_under_its_folder_name(tmp_path):
     (out / ".manifest.json.x1y2.tmp").write_text("{")  # an interrupted atomic write
     with zipfile.ZipFile(io.BytesIO(archive_run(out))) as zf:
         names = set(zf.namelist())
-        assert {"run/manifest.json", "run/generations.csv", "run/checkpoint.json", "run/population.json"} <= names
+        assert {"run/manifest.json", "run/generations.jsonl", "run/checkpoint.json"} <= names
+        assert "run/.lock" not in names
         assert any(n.startswith("run/best/gen_") for n in names)
         assert not any(n.endswith(".tmp") for n in names)
         assert json.loads(zf.read("run/manifest.json")) == read_manifest(out)

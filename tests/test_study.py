@@ -15,7 +15,7 @@ import pytest
 
 from hexlab.errors import InvalidInputError, RunRecordError
 from hexlab.evolution import GAConfig
-from hexlab.runs import Run, read_manifest
+from hexlab.runs import Run, read_generations, read_manifest, read_record
 from hexlab.study import (
     GENERATIONS_TABLE,
     RUNS_TABLE,
@@ -117,7 +117,7 @@ def test_study_tables_long_format(tmp_path):
     assert {"generation", "best", "mean", "std", "worst", "diversity", "wall_time_s"} <= set(gens.columns)
     assert sorted(runs.groupby("strategy")["seed"].apply(list).tolist()) == [[1, 2], [1, 2]]
     for _, row in runs.iterrows():  # the table agrees with the run record
-        m = read_manifest(tmp_path / "s" / "runs" / row["run_id"])
+        m = read_record(tmp_path / "s" / "runs" / row["run_id"])
         assert m["best_fitness"] == row["best_fitness"] and m["seed"] == row["seed"]
         assert row[f"score_{row['strategy']}"] == pytest.approx(row["best_fitness"])
     assert {"direction_deg", "heading_change_deg", "curvature_per_m", "steps", "height_std_mm",
@@ -189,8 +189,8 @@ def test_dask_local_cluster_equals_local_processes(tmp_path):
     assert result.count("created") == 4
     assert_same_tables(tmp_path / "local", tmp_path / "dask")
     for r in spec.runs():  # per-run records agree too (all but wall time)
-        a = pd.read_csv(tmp_path / "local" / "runs" / r.run_id / "generations.csv")
-        b = pd.read_csv(tmp_path / "dask" / "runs" / r.run_id / "generations.csv")
+        a = read_generations(tmp_path / "local" / "runs" / r.run_id)
+        b = read_generations(tmp_path / "dask" / "runs" / r.run_id)
         pd.testing.assert_frame_equal(a.drop(columns="wall_time_s"), b.drop(columns="wall_time_s"))
 
 
@@ -236,7 +236,7 @@ def test_cli_ctrl_c_then_rerun_loses_no_finished_run(tmp_path, workers):
     deadline = time.monotonic() + 60
     first = out / "runs" / "distance-seed001" / "manifest.json"
     while time.monotonic() < deadline and proc.poll() is None:
-        if first.is_file() and read_manifest(first.parent).get("status") == "finished":
+        if first.is_file() and read_record(first.parent).get("status") == "finished":
             break
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGINT)
@@ -245,7 +245,7 @@ def test_cli_ctrl_c_then_rerun_loses_no_finished_run(tmp_path, workers):
         pytest.skip("the sweep finished before it could be interrupted")
     assert proc.returncode == 130 and "Run the same command again to continue" in err
     done = [p.parent.name for p in (out / "runs").glob("*/manifest.json")
-            if read_manifest(p.parent)["status"] == "finished"]
+            if read_record(p.parent)["status"] == "finished"]
     mtimes = {d: (out / "runs" / d / "manifest.json").stat().st_mtime_ns for d in done}
     again = hexlab(*args)
     assert again.returncode == 0, again.stderr
