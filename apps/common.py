@@ -17,12 +17,16 @@ key                value
                    (``key`` is the gait's states and cycles it was run for)
 ``evolve_job``     the Evolve page's :class:`EvolutionJob`, or absent
 ``compare_jobs``   list of the Compare page's :class:`EvolutionJob`
+``robot``          the :class:`hexlab.Robot` chosen on the Robot page (absent: the default)
+``robot_version``  int, bumped whenever ``robot`` changes
+``designed``       the Design page's last :class:`hexlab.designer.DesignedGait`, or absent
 =================  ===========================================================
 """
 
 from __future__ import annotations
 
 import datetime as _dt
+import json
 import os
 import threading
 import time
@@ -47,8 +51,26 @@ UPDATE_EVERY_S = 0.25
 
 
 def robot() -> hexlab.Robot:
-    """The robot every page uses (hexlab's default geometry; frozen, so shared safely)."""
-    return hexlab.default_robot()
+    """The robot every page uses: the one chosen on the Robot page, else hexlab's default (frozen)."""
+    return st.session_state.get("robot") or hexlab.default_robot()
+
+
+def set_robot(new: hexlab.Robot | None) -> None:
+    """Use ``new`` on every page (``None``: back to the default); the Pose page's pose is reset."""
+    ss = st.session_state
+    if new is None:
+        ss.pop("robot", None)
+    else:
+        ss["robot"] = new
+    ss["robot_version"] = ss.get("robot_version", 0) + 1
+    # poses, body-pose sliders and the designer's stance were set for the old robot's geometry
+    for key in [k for k in ss if str(k).startswith(("pose_", "body_")) or k in ("design_stance", "design_height")]:
+        del ss[key]
+
+
+def robot_key(r: hexlab.Robot) -> str:
+    """A cache key for a robot's geometry."""
+    return json.dumps(r.to_dict(), sort_keys=True)
 
 
 def current_gait() -> hexlab.Gait:

@@ -16,6 +16,8 @@ pages = [
     st.Page("views/gait.py", title="Gait"),
     st.Page("views/evolve.py", title="Evolve"),
     st.Page("views/compare.py", title="Compare"),
+    st.Page("views/design.py", title="Design"),
+    st.Page("views/robot.py", title="Robot"),
 ]
 # The page scripts live in views/, not pages/: a pages/ folder would also be picked up by Streamlit's
 # older folder-based navigation, and opening e.g. /gait in a new tab would skip this script.

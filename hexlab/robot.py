@@ -329,3 +329,35 @@ def load_robot(path: str | Path) -> Robot:
 def default_robot() -> Robot:
     """The Lynxmotion CH3-R stand-in for the paper's BH3-R (data/robots/ch3r.toml)."""
     return load_robot(data_dir() / "robots" / "ch3r.toml")
+
+
+def robot_to_toml(robot: Robot) -> str:
+    """The robot as a TOML file in the layout of ``data/robots/ch3r.toml`` (read back by :func:`load_robot`).
+
+    Writes the geometry tables and, if present, the ``[ssc32]`` wiring; comments
+    give each field's unit.
+    """
+    import json
+
+    def value(v) -> str:
+        if isinstance(v, str):
+            return json.dumps(v)  # a JSON string is a valid TOML basic string
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        return repr(v)
+
+    doc = robot.to_dict()
+    units = {"radius_mm": "mm", "base_height_mm": "mm", "leg_mount_deg": "deg, FR MR RR FL ML RL, CCW +",
+             "coxa_mm": "mm", "femur_mm": "mm", "tibia_mm": "mm", "step_deg": "deg per state", "states": "1",
+             "zero_state": "the 0 deg state", "pelvis_zero_deg": "deg", "hip_zero_deg": "deg", "knee_zero_deg": "deg"}
+    lines = ["# hexlab robot geometry (mm, degrees); see docs/model.md", f"name = {value(doc['name'])}",
+             f"description = {value(doc['description'])}"]
+    tables = {k: doc[k] for k in ("body", "leg", "servo")}
+    if robot.ssc32 is not None:
+        tables["ssc32"] = robot.ssc32.to_dict()
+    for table, fields in tables.items():
+        lines += ["", f"[{table}]"]
+        for key, v in fields.items():
+            note = f"  # {units[key]}" if key in units else ""
+            lines.append(f"{key} = {value(v)}{note}")
+    return "\n".join(lines) + "\n"

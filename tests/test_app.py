@@ -49,7 +49,7 @@ def viewer_args(at):
 
 
 def test_pose_slider_updates_readouts(app):
-    assert len(app.slider) == 18
+    assert len([s for s in app.slider if s.key.startswith("pose_")]) == 18
     assert metrics(app)["Height"] == "110.4 mm" and metrics(app)["Stable"] == "yes"
     view = viewer_args(app)
     assert view["scene"]["commands"] and view["pose"]["scene"] == view["scene"]["id"], "the 3-D viewer is embedded"
@@ -68,7 +68,7 @@ def test_pose_reset_preset_and_state_survives_page_switch(app):
     goto(app, "pose")
     assert app.slider(key="pose_MR_knee").value == -27.0
     app.button(key="pose_reset").click().run()
-    assert all(s.value == 0.0 for s in app.slider)
+    assert all(s.value == 0.0 for s in app.slider if s.key.startswith("pose_"))
     app.selectbox(key="pose_preset").set_value("tripod gait, position 2").run()
     app.button(key="pose_apply").click().run()
     angles = hexlab.default_robot().states_to_angles(hexlab.load_preset("tripod").states[:, 1]).reshape(6, 3)

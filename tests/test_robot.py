@@ -70,3 +70,18 @@ def test_missing_and_malformed_files(tmp_path):
         hexlab.load_robot(tmp_path / "nope.toml")
     with pytest.raises(hexlab.RobotFileError, match="not valid TOML"):
         hexlab.load_robot(write(tmp_path, "name = [unclosed"))
+
+
+def test_robot_to_toml_round_trips(tmp_path):
+    from dataclasses import replace
+
+    from hexlab.robot import robot_to_toml
+
+    robot = replace(hexlab.default_robot(), femur_mm=61.5, hip_zero_deg=40.0, description='say "hi"')
+    path = tmp_path / "mine.toml"
+    path.write_text(robot_to_toml(robot))
+    back = hexlab.load_robot(path)
+    assert back.to_dict() == robot.to_dict() and back.ssc32 == robot.ssc32
+    bare = replace(robot, ssc32=None)
+    path.write_text(robot_to_toml(bare))
+    assert hexlab.load_robot(path).ssc32 is None

@@ -7,6 +7,7 @@ import hexlab
 from hexlab.viz import pose_update, viewer_scene
 
 import common
+from body_pose import body_pose_panel
 from viewer_component import pose_viewer
 
 ss = st.session_state
@@ -22,8 +23,8 @@ def slider_key(leg: int, joint: int) -> str:
 
 
 @st.cache_data(show_spinner=False)
-def neutral_scene() -> dict:
-    """The 3-D viewer's scene, built once from the neutral pose (grid, camera, link cylinders)."""
+def neutral_scene(robot_key: str) -> dict:
+    """The 3-D viewer's scene, built once per robot from its neutral pose (grid, camera, link cylinders)."""
     neutral = hexlab.static_pose(robot, np.zeros((6, 3)))
     return viewer_scene(neutral.points, neutral.support)
 
@@ -70,6 +71,9 @@ top[0].selectbox("Preset pose", list(pose_presets()), key="pose_preset")
 top[1].button("Apply preset", key="pose_apply", on_click=apply_preset, width="stretch")
 top[2].button("Reset to neutral", key="pose_reset", on_click=set_pose, args=(np.zeros((6, 3)),), width="stretch")
 
+with st.expander("Body pose by inverse kinematics: height, roll, pitch, yaw, shift, stance"):
+    body_pose_panel(robot, set_pose)
+
 angles = np.asarray(ss["pose_deg"], dtype=float)
 pose = hexlab.static_pose(robot, angles)
 
@@ -91,7 +95,7 @@ with right:
     m[1].metric("Tilt direction θ", f"{float(pose.tilt_direction_deg):.1f}°")
     m[2].metric("Height", f"{float(pose.height_mm):.1f} mm")
     m[3].metric("Stable", "yes" if bool(pose.stable) else "no — tips over")
-    scene = neutral_scene()  # the browser keeps the viewer loaded and gets only the pose's transforms
+    scene = neutral_scene(common.robot_key(robot))  # the browser keeps the viewer loaded and gets only the pose's transforms
     pose_viewer(scene, pose_update(pose.points, pose.support, scene=scene), height_px=VIEW_PX, key="pose_view")
     feet = [hexlab.LEG_NAMES[i] for i in np.flatnonzero(pose.support)]
     tri = [hexlab.LEG_NAMES[i] for i in np.asarray(pose.triangle)]

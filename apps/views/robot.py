@@ -1,0 +1,129 @@
+"""Robot page: edit the robot's dimensions and joint zeros, see its neutral pose, use it on every page."""
+
+import tomllib
+
+import numpy as np
+import streamlit as st
+
+import hexlab
+from hexlab.robot import robot_from_dict, robot_to_toml
+from hexlab.viz import pose_html
+
+import common
+
+ss = st.session_state
+VIEW_PX = 420
+#: Editable fields: (table, key, label, step). Bounds are the library's (hexlab.robot), not the widgets'.
+FIELDS = [
+    ("body", "radius_mm", "Body radius: centre to pelvis axis (mm)", 1.0),
+    ("body", "base_height_mm", "Base height, eq. 12 (mm)", 1.0),
+    ("leg", "coxa_mm", "Coxa: pelvis to hip (mm)", 1.0),
+    ("leg", "femur_mm", "Femur: hip to knee (mm)", 1.0),
+    ("leg", "tibia_mm", "Tibia: knee to foot (mm)", 1.0),
+    ("servo", "pelvis_zero_deg", "Pelvis at 0°: from radial, CCW + (°)", 0.5),
+    ("servo", "hip_zero_deg", "Hip at 0°: femur elevation, up + (°)", 0.5),
+    ("servo", "knee_zero_deg", "Knee at 0°: tibia from femur, up + (°)", 0.5),
+]
+
+
+def field_key(key: str) -> str:
+    return f"robot_{key}"
+
+
+def load_into_widgets(robot: hexlab.Robot) -> None:
+    doc = robot.to_dict()
+    ss["robot_name"] = robot.name
+    for table, key, _, _ in FIELDS:
+        ss[field_key(key)] = float(doc[table][key])
+
+
+def draft_doc() -> dict:
+    """The robot file the widgets describe (the current robot's other fields kept)."""
+    base = common.robot()
+    doc = base.to_dict()
+    doc["name"] = ss.get("robot_name", base.name)
+    doc["description"] = base.description if doc["name"] == base.name else f"{doc['name']} (edited in the hexlab app)"
+    for table, key, _, _ in FIELDS:
+        doc[table][key] = float(ss[field_key(key)])
+    if base.ssc32 is not None:
+        doc["ssc32"] = base.ssc32.to_dict()
+    return doc
+
+
+def use_draft() -> None:
+    try:
+        robot = robot_from_dict(draft_doc(), source="the Robot page")
+    except hexlab.HexlabError as err:
+        ss["robot_notice"] = ("error", f"Not used: {err}")
+        return
+    common.set_robot(robot)
+    ss["robot_notice"] = ("success", f"Every page now uses robot '{robot.name}'.")
+
+
+def reset_default() -> None:
+    common.set_robot(None)
+    load_into_widgets(hexlab.default_robot())
+    ss["robot_notice"] = ("success", "Every page uses the default CH3-R stand-in again.")
+
+
+def on_upload() -> None:
+    upload = ss.get("robot_upload")
+    if upload is None:
+        return
+    try:
+        data = tomllib.loads(upload.getvalue().decode("utf-8"))
+        robot = robot_from_dict(data, source=upload.name)
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
+        ss["robot_notice"] = ("error", f"Not loaded: {upload.name}: not a UTF-8 TOML file ({err}).")
+        return
+    except hexlab.HexlabError as err:
+        ss["robot_notice"] = ("error", f"Not loaded: {err}")
+        return
+    common.set_robot(robot)
+    load_into_widgets(robot)
+    ss["robot_notice"] = ("success", f"Loaded {upload.name}: every page now uses robot '{robot.name}'.")
+
+
+if field_key("femur_mm") not in ss:
+    load_into_widgets(common.robot())
+
+st.title("Robot")
+current = common.robot()
+st.caption(f"Every page uses robot **{current.name}** ({current.description}). Edit its dimensions and joint "
+           "zeros, check the neutral pose (every servo at 0°), then use it everywhere or download its TOML file "
+           "(`hexlab ... --robot FILE`). Values are checked by hexlab's robot loader.")
+notice = ss.pop("robot_notice", None)
+if notice:
+    getattr(st, notice[0])(notice[1])
+
+edit, view = st.columns([1, 1.3], gap="medium")
+with edit:
+    st.text_input("Name", key="robot_name")
+    for table, key, label, step in FIELDS:
+        st.number_input(label, key=field_key(key), step=step, format="%.1f")
+    row = st.columns(2)
+    row[0].button("Use this robot on every page", key="robot_use", on_click=use_draft, type="primary")
+    row[1].button("Back to the default robot", key="robot_reset", on_click=reset_default)
+    st.file_uploader("Or load a robot file (.toml)", type=["toml"], key="robot_upload", on_change=on_upload)
+
+with view:
+    try:
+        draft = robot_from_dict(draft_doc(), source="the Robot page")
+    except hexlab.HexlabError as err:
+        draft = None
+        st.error(f"Not a valid robot: {err}")
+    if draft is not None:
+        pose = hexlab.static_pose(draft, np.zeros((6, 3)))
+        m = st.columns(4)
+        m[0].metric("Neutral height", f"{float(pose.height_mm):.1f} mm")
+        m[1].metric("Tilt", f"{float(pose.tilt_deg):.1f}°")
+        m[2].metric("Feet down", f"{int(pose.support.sum())}")
+        m[3].metric("Stable", "yes" if bool(pose.stable) else "no")
+        feet = pose.body_points[:, 3]
+        st.caption(f"Neutral feet {np.hypot(feet[:, 0], feet[:, 1]).mean():.1f} mm from the centre and "
+                   f"{-feet[:, 2].mean():.1f} mm below the joint plane; joint range "
+                   f"{draft.state_angles_deg[0]:g}..{draft.state_angles_deg[-1]:g}°"
+                   + ("" if draft.to_dict() == current.to_dict() else " · **not in use yet**"))
+        st.iframe(pose_html(pose.points, pose.support, height_px=VIEW_PX), height=VIEW_PX + 10)
+        st.download_button("Download robot TOML", key="robot_toml", data=robot_to_toml(draft),
+                           file_name=f"{draft.name}.toml", mime="application/toml", on_click="ignore")
