@@ -76,6 +76,11 @@ def main() -> None:
     calls = 30
     t = best_of(lambda: [hexlab.evaluate_gaits(robot, population) for _ in range(calls)], repeats)
     results["gait_evaluations_per_s_pop100"] = calls * len(population) / t
+    hexlab.evaluate_gaits(robot, population, motion_rule="rigid")
+    t = best_of(lambda: [hexlab.evaluate_gaits(robot, population, motion_rule="rigid") for _ in range(calls)], repeats)
+    results["gait_evaluations_per_s_pop100_rigid"] = calls * len(population) / t
+    results["rigid_over_paper_rule"] = (results["gait_evaluations_per_s_pop100_rigid"]
+                                        / results["gait_evaluations_per_s_pop100"])
     big = rng.integers(0, 20, size=(10_000, 18, 9))
     t = best_of(lambda: hexlab.evaluate_gaits(robot, big), repeats)
     results["gait_evaluations_per_s_batch10000"] = len(big) / t

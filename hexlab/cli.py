@@ -64,6 +64,7 @@ def cmd_simulate(args) -> int:
     print(f"  heading change per cycle {row['heading_change_deg']:+.3f} deg (left +)")
     print(f"  body height              mean {row['height_mean_mm']:.2f} mm, std {row['height_std_mm']:.3f} mm")
     print(f"  steps per cycle (alpha)  {row['steps']}")
+    print(f"  stance-foot slide        {row['slide_mm']:.1f} mm per cycle (feet down in both poses, summed)")
     if row["unstable_fraction"] > 0:
         print(f"  unstable poses           {100 * row['unstable_fraction']:.1f} % (the robot would tip)")
     fx, fy = report["final_position_mm"]

@@ -31,7 +31,7 @@ Example:
     >>> one = lambda v: np.array([float(v)])
     >>> s = CycleSummary(dx_mm=one(0), dy_mm=one(5), rho_mm=one(5), direction_deg=one(0),
     ...                  heading_change_deg=one(0), height_mean_mm=one(110),
-    ...                  height_std_mm=one(0), steps=one(6), increments=one(40),
+    ...                  height_std_mm=one(0), slide_mm=one(0), steps=one(6), increments=one(40),
     ...                  unstable_fraction=one(0))
     >>> get_strategy("target")(s).total
     array([50.])

@@ -25,6 +25,19 @@ Per increment, between consecutive poses ``k`` and ``k + 1`` (ground frames):
 * Height: eq. 12 of pose ``k + 1``; world points: ``Rot(psi) local + (x, y, 0)``
   (step 6, "fed back").
 
+``motion_rule`` chooses how the turn ``dpsi`` is found (:data:`MOTION_RULES`):
+``"paper"`` is eqs. 13-15 above (the default); ``"rigid"`` is the least-squares
+2-D rigid fit of the feet of ``C`` (Kabsch without scale): ``dpsi = atan2(sum
+b' x a', sum b' . a')`` over the feet's positions ``a`` (pose k) and ``b`` (pose
+k + 1) about their centroids -- the turn a body whose feet stick would make.
+The translation rule above is then exactly the fit's translation, and
+assumption 3 applies unchanged.
+
+*Slide* (``CycleSummary.slide_mm``): per increment, the sum over the feet of
+``C`` of the horizontal distance each foot moves in the world; summed over the
+cycle's increments. Under ``"rigid"`` it is the fit's residual; with no body
+motion (assumption 3) it is how far the feet slip.
+
 The per-cycle summary (:class:`hexlab.summary.CycleSummary`) measures the first
 cycle after the lead-in in the frame of its start; the lead-in is a one-off and
 is left out, so that repeating the cycle repeats exactly the same motion (eq. 16).
@@ -46,6 +59,8 @@ from hexlab.summary import CycleSummary
 
 #: A supporting foot that moved less than this between increments did not move (mm).
 MOVE_TOL_MM = 1e-6
+#: How the body turns between increments: name -> kernel code (see the module docstring).
+MOTION_RULES: dict[str, int] = {"paper": 0, "rigid": 1}
 _N_REC = 8  # recorded scalars: x, y, psi, height, nx, ny, nz, stable
 
 
@@ -72,13 +87,14 @@ def count_increments(states, start):
 
 
 @njit(cache=True)
-def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_height, cycles,
+def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_height, cycles, rule,
                 rec_states, rec_points, rec_support, rec_scalars, rec_target):
     """Walk one gait: lead-in, then ``cycles`` cycles; return the first cycle's summary.
 
-    Recording is on when ``rec_points`` has a first dimension > 0 (``T`` poses).
-    Returns ``(dx, dy, dpsi, height_mean, height_std, steps, increments, unstable)``
-    with the displacement in the frame of the first cycle's start.
+    ``rule`` is a :data:`MOTION_RULES` code. Recording is on when ``rec_points``
+    has a first dimension > 0 (``T`` poses). Returns ``(dx, dy, dpsi,
+    height_mean, height_std, slide, steps, increments, unstable)`` with the
+    displacement in the frame of the first cycle's start.
     """
     lead, per_cycle = count_increments(states, start)
     record = rec_points.shape[0] > 0
@@ -100,6 +116,7 @@ def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_heigh
     h_m2 = 0.0
     steps = 0
     unstable = 0
+    slide = 0.0
     for s in range(18):
         angles[s] = step_rad * (cur[s] - zero_state)
     leg_points_kernel(angles, geom, body)
@@ -139,14 +156,17 @@ def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_heigh
                     ddy = loc_b[leg, 3, 1] - loc_a[leg, 3, 1]
                     if ddx * ddx + ddy * ddy > MOVE_TOL_MM * MOVE_TOL_MM:
                         n_moved += 1
+            dpsi = 0.0
             if n_moved >= 2:  # assumption 3
-                dpsi = 0.0
-                for leg in range(6):
-                    if sup_a[leg] and sup_b[leg]:
-                        a1 = math.atan2(loc_a[leg, 3, 1], loc_a[leg, 3, 0])  # eq. 13
-                        a2 = math.atan2(loc_b[leg, 3, 1], loc_b[leg, 3, 0])  # eq. 14
-                        dpsi += _wrap(a1 - a2)  # eq. 15
-                dpsi /= n_common  # step 5: the mean
+                if rule == 1:
+                    dpsi = _rigid_turn(loc_a, loc_b, sup_a, sup_b)
+                else:
+                    for leg in range(6):
+                        if sup_a[leg] and sup_b[leg]:
+                            a1 = math.atan2(loc_a[leg, 3, 1], loc_a[leg, 3, 0])  # eq. 13
+                            a2 = math.atan2(loc_b[leg, 3, 1], loc_b[leg, 3, 0])  # eq. 14
+                            dpsi += _wrap(a1 - a2)  # eq. 15
+                    dpsi /= n_common  # step 5: the mean
                 c_a, s_a = math.cos(psi), math.sin(psi)
                 c_b, s_b = math.cos(psi + dpsi), math.sin(psi + dpsi)
                 mx = 0.0
@@ -162,6 +182,8 @@ def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_heigh
                 psi += dpsi
             k += 1
             if c0 < k <= c1:
+                if n_common > 0:
+                    slide += _slide(loc_a, loc_b, sup_a, sup_b, dpsi, n_moved >= 2)
                 h_n += 1
                 delta = height - h_mean
                 h_mean += delta / h_n
@@ -191,25 +213,84 @@ def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_heigh
     dx = c * ex + s_ * ey
     dy = -s_ * ex + c * ey
     std = math.sqrt(max(h_m2, 0.0) / h_n) if h_n > 0 else 0.0
-    return dx, dy, _wrap(psi1 - psi0), h_mean, std, steps, per_cycle, unstable
+    return dx, dy, _wrap(psi1 - psi0), h_mean, std, slide, steps, per_cycle, unstable
+
+
+@njit(cache=True)
+def _foot_sums(loc_a, loc_b, sup_a, sup_b):
+    """Count and coordinate sums (mm) of the feet supporting in both poses: ``(n, ax, ay, bx, by)``."""
+    n = 0
+    ax = ay = bx = by = 0.0
+    for leg in range(6):
+        if sup_a[leg] and sup_b[leg]:
+            n += 1
+            ax += loc_a[leg, 3, 0]
+            ay += loc_a[leg, 3, 1]
+            bx += loc_b[leg, 3, 0]
+            by += loc_b[leg, 3, 1]
+    return n, ax, ay, bx, by
+
+
+@njit(cache=True)
+def _rigid_turn(loc_a, loc_b, sup_a, sup_b):
+    """The turn (rad) of the least-squares 2-D rigid fit taking the common feet of pose b onto pose a."""
+    n, ax, ay, bx, by = _foot_sums(loc_a, loc_b, sup_a, sup_b)
+    ax /= n
+    ay /= n
+    bx /= n
+    by /= n
+    cross = 0.0
+    dot = 0.0
+    for leg in range(6):
+        if sup_a[leg] and sup_b[leg]:
+            pax, pay = loc_a[leg, 3, 0] - ax, loc_a[leg, 3, 1] - ay
+            pbx, pby = loc_b[leg, 3, 0] - bx, loc_b[leg, 3, 1] - by
+            cross += pbx * pay - pby * pax
+            dot += pbx * pax + pby * pay
+    return math.atan2(cross, dot)
+
+
+@njit(cache=True)
+def _slide(loc_a, loc_b, sup_a, sup_b, dpsi, moved):
+    """Summed horizontal world displacement (mm) of the feet supporting in both poses.
+
+    The body turns by ``dpsi`` and moves so that the feet's centroid stays put
+    (the translation rule), or, when it does not move (``moved`` false), stays.
+    In the frame of pose a a foot then goes from ``a`` to ``Rot(dpsi) b + t``.
+    """
+    n, ax, ay, bx, by = _foot_sums(loc_a, loc_b, sup_a, sup_b)
+    c, s = math.cos(dpsi), math.sin(dpsi)
+    tx = ty = 0.0
+    if moved:
+        tx = (ax - (c * bx - s * by)) / n
+        ty = (ay - (s * bx + c * by)) / n
+    total = 0.0
+    for leg in range(6):
+        if sup_a[leg] and sup_b[leg]:
+            fbx, fby = loc_b[leg, 3, 0], loc_b[leg, 3, 1]
+            ex = c * fbx - s * fby + tx - loc_a[leg, 3, 0]
+            ey = s * fbx + c * fby + ty - loc_a[leg, 3, 1]
+            total += math.sqrt(ex * ex + ey * ey)
+    return total
 
 
 @njit(cache=True, parallel=True)
-def _evaluate_batch(states, start, geom, triangles, step_rad, zero_state, base_height, out_f, out_i):
+def _evaluate_batch(states, start, geom, triangles, step_rad, zero_state, base_height, rule, out_f, out_i):
     no_states = np.empty((0, 18), dtype=np.int64)
     no_points = np.empty((0, 6, 4, 3))
     no_support = np.empty((0, 6), dtype=np.bool_)
     no_scalars = np.empty((0, 8))
     no_target = np.empty(0, dtype=np.int64)
     for b in prange(states.shape[0]):
-        dx, dy, dpsi, hm, hs, steps, inc, unst = walk_kernel(
-            states[b], start, geom, triangles, step_rad, zero_state, base_height, 1,
+        dx, dy, dpsi, hm, hs, sl, steps, inc, unst = walk_kernel(
+            states[b], start, geom, triangles, step_rad, zero_state, base_height, 1, rule,
             no_states, no_points, no_support, no_scalars, no_target)
         out_f[b, 0] = dx
         out_f[b, 1] = dy
         out_f[b, 2] = dpsi
         out_f[b, 3] = hm
         out_f[b, 4] = hs
+        out_f[b, 5] = sl
         out_i[b, 0] = steps
         out_i[b, 1] = inc
         out_i[b, 2] = unst
@@ -244,6 +325,14 @@ def _kernel_args(robot):
     return start, robot.kernel_params, _TRIANGLES, math.radians(robot.step_deg), robot.zero_state, robot.base_height_mm
 
 
+def motion_rule_code(motion_rule: str) -> int:
+    """The kernel code of a :data:`MOTION_RULES` name; a clear error for any other value."""
+    if not isinstance(motion_rule, str) or motion_rule not in MOTION_RULES:
+        valid = ", ".join(repr(name) for name in MOTION_RULES)
+        raise InvalidInputError(f"motion_rule must be one of {valid}, got {motion_rule!r}")
+    return MOTION_RULES[motion_rule]
+
+
 def _summary(out_f: np.ndarray, out_i: np.ndarray) -> CycleSummary:
     dx, dy = out_f[:, 0], out_f[:, 1]
     rho = np.hypot(dx, dy)
@@ -258,27 +347,32 @@ def _summary(out_f: np.ndarray, out_i: np.ndarray) -> CycleSummary:
         heading_change_deg=np.rad2deg(out_f[:, 2]),
         height_mean_mm=out_f[:, 3].copy(),
         height_std_mm=out_f[:, 4].copy(),
+        slide_mm=out_f[:, 5].copy(),
         steps=out_i[:, 0].copy(),
         increments=inc.copy(),
         unstable_fraction=out_i[:, 2] / poses,
     )
 
 
-def evaluate_gaits(robot, states) -> CycleSummary:
+def evaluate_gaits(robot, states, motion_rule: str = "paper") -> CycleSummary:
     """Simulate a whole population: one closed cycle per gait, in parallel.
 
     Args:
         robot: a :class:`hexlab.Robot`.
         states: ``(B, 18, 9)`` int LUTs (or one ``(18, 9)`` LUT, a batch of one).
+        motion_rule: how the body turns between increments, a :data:`MOTION_RULES`
+            name: ``"paper"`` (eqs. 13-15) or ``"rigid"`` (least-squares fit).
 
     Returns:
         :class:`CycleSummary` of ``B`` gaits.
     """
+    rule = motion_rule_code(motion_rule)
     arr = check_states(states, n_states=robot.states)
     arr = np.ascontiguousarray(arr.reshape(-1, 18, 9))
-    out_f = np.empty((arr.shape[0], 5))
+    out_f = np.empty((arr.shape[0], 6))
     out_i = np.empty((arr.shape[0], 3), dtype=np.int64)
-    _evaluate_batch(arr, *_kernel_args(robot), out_f, out_i)
+    start, geom, tris, step, zero, base = _kernel_args(robot)
+    _evaluate_batch(arr, start, geom, tris, step, zero, base, rule, out_f, out_i)
     return _summary(out_f, out_i)
 
 
@@ -349,13 +443,14 @@ class Simulation:
     summary: CycleSummary
 
 
-def simulate(robot, gait: Gait, cycles: int = 1) -> Simulation:
+def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> Simulation:
     """Walk ``gait`` from the neutral pose through the lead-in and ``cycles`` cycles.
 
     Args:
         robot: a :class:`hexlab.Robot`.
         gait: a :class:`hexlab.Gait` (or an ``(18, 9)`` state array).
         cycles: number of closed cycles (>= 1).
+        motion_rule: a :data:`MOTION_RULES` name, as for :func:`evaluate_gaits`.
 
     Returns:
         :class:`Simulation` with every increment (world frame) and the summary of
@@ -363,6 +458,7 @@ def simulate(robot, gait: Gait, cycles: int = 1) -> Simulation:
     """
     if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or not 1 <= cycles <= 10_000:
         raise InvalidInputError(f"cycles must be an integer in 1..10000, got {cycles!r}")
+    rule = motion_rule_code(motion_rule)
     if not isinstance(gait, Gait):
         gait = Gait(np.asarray(gait))
     states = np.ascontiguousarray(check_states(gait.states, n_states=robot.states))
@@ -374,10 +470,10 @@ def simulate(robot, gait: Gait, cycles: int = 1) -> Simulation:
     rec_support = np.empty((T, 6), dtype=np.bool_)
     rec_scalars = np.empty((T, _N_REC))
     rec_target = np.empty(T, dtype=np.int64)
-    result = walk_kernel(states, start, geom, tris, step, zero, base, int(cycles),
+    result = walk_kernel(states, start, geom, tris, step, zero, base, int(cycles), rule,
                          rec_states, rec_points, rec_support, rec_scalars, rec_target)
-    out_f = np.array([result[:5]], dtype=np.float64)
-    out_i = np.array([result[5:]], dtype=np.int64)
+    out_f = np.array([result[:6]], dtype=np.float64)
+    out_i = np.array([result[6:]], dtype=np.int64)
     normal = rec_scalars[:, 4:7]
     tilt = np.rad2deg(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
     trajectory = Trajectory(

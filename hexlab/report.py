@@ -69,6 +69,7 @@ BEHAVIOUR = {
     "rho_mm": "distance per cycle (mm)",
     "steps": "steps per cycle",
     "height_std_mm": "height std (mm)",
+    "slide_mm": "stance-foot slide per cycle (mm)",
     "lateral_drift_mm": "lateral drift at 100 cycles (mm, right +)",
     "end_y_mm": "forward at 100 cycles (mm)",
     "distance_to_target_mm": "distance to the 1 m target at 100 cycles (mm)",
@@ -252,7 +253,7 @@ def preset_table(robot=None, presets: Sequence[str] = PRESETS):
     for i, name in enumerate(presets):
         rows.append({"gait": f"preset: {name}", **{s: float(v[i]) for s, v in scores.items()},
                      **{k: float(metrics[k][i]) for k in ("rho_mm", "direction_deg", "heading_change_deg", "steps",
-                                                           "height_std_mm", "end_y_mm")}})
+                                                           "height_std_mm", "slide_mm", "end_y_mm")}})
     return pd.DataFrame(rows)
 
 

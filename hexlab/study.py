@@ -538,6 +538,7 @@ def behaviour_metrics(summary, cycles: int = BEHAVIOUR_CYCLES) -> dict[str, np.n
     curvature_per_m         1/m     path curvature ``dtheta / ds`` (0: straight line)
     steps                   1       feet lifted per cycle (the paper's alpha)
     height_std_mm           mm      body height standard deviation over a cycle
+    slide_mm                mm      stance-foot slide per cycle (CycleSummary.slide_mm)
     rho_mm                  mm      distance moved per cycle
     end_x_mm, end_y_mm      mm      position after ``cycles`` cycles (eq. 16)
     lateral_drift_mm        mm      ``end_x_mm`` (right +): sideways error at the end
@@ -558,6 +559,7 @@ def behaviour_metrics(summary, cycles: int = BEHAVIOUR_CYCLES) -> dict[str, np.n
         "curvature_per_m": curvature,
         "steps": np.asarray(summary.steps, dtype=np.float64),
         "height_std_mm": np.asarray(summary.height_std_mm, dtype=np.float64),
+        "slide_mm": np.asarray(summary.slide_mm, dtype=np.float64),
         "rho_mm": rho,
         "end_x_mm": end[:, 0],
         "end_y_mm": end[:, 1],

@@ -44,6 +44,10 @@ class CycleSummary:
                                in (-180, 180]
     height_mean_mm      mm     mean body height (eq. 12) over the cycle's increments
     height_std_mm       mm     population standard deviation of that height
+    slide_mm            mm     stance-foot slide: over the cycle's increments, the sum
+                               of the horizontal world displacement of every foot
+                               supporting in both poses of the increment (0 if the feet
+                               stayed planted)
     steps               1      feet leaving the ground in one cycle (the paper's alpha)
     increments          1      servo increments in one cycle
     unstable_fraction   1      share of the cycle's poses with no support triangle
@@ -58,6 +62,7 @@ class CycleSummary:
     heading_change_deg: np.ndarray
     height_mean_mm: np.ndarray
     height_std_mm: np.ndarray
+    slide_mm: np.ndarray
     steps: np.ndarray
     increments: np.ndarray
     unstable_fraction: np.ndarray

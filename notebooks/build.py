@@ -782,7 +782,7 @@ NOTEBOOKS["03_fitness_strategies.ipynb"] = [
         return hexlab.CycleSummary(
             dx_mm=dx, dy_mm=dy, rho_mm=np.hypot(dx, dy), direction_deg=np.degrees(np.arctan2(-dx, dy)),
             heading_change_deg=col("turn"), height_mean_mm=col("height", 110.0), height_std_mm=col("height_std"),
-            steps=col("steps", 6), increments=col("increments", 36), unstable_fraction=col("unstable"))
+            slide_mm=col("slide"), steps=col("steps", 6), increments=col("increments", 36), unstable_fraction=col("unstable"))
 
     turn = np.radians(2.0)                                    # arc: solve eq. 16 for the stride
     step = 1000j * (1 - np.exp(1j * turn)) / (1 - np.exp(100j * turn))

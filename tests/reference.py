@@ -115,24 +115,55 @@ def _wrap(a):
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
-def cycle_summary(robot, states: np.ndarray) -> dict:
-    """The dynamic model over the lead-in and one cycle, as the paper's steps 1-6."""
+def _rot(angle):
+    return np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+
+
+def rigid_fit(a: np.ndarray, b: np.ndarray) -> tuple[float, np.ndarray]:
+    """Least-squares rigid motion ``(angle, t)`` with ``R(angle) b + t ~ a`` for ``(n, 2)`` points.
+
+    Kabsch/Umeyama without scale, by the SVD of the cross-covariance, with the
+    reflection excluded; checked in the tests against a brute-force search.
+    """
+    ca, cb = a.mean(axis=0), b.mean(axis=0)
+    u, _, vt = np.linalg.svd((a - ca).T @ (b - cb))
+    d = np.sign(np.linalg.det(u @ vt)) or 1.0
+    r = u @ np.diag([1.0, d]) @ vt
+    return math.atan2(r[1, 0], r[0, 0]), ca - r @ cb
+
+
+def cycle_summary(robot, states: np.ndarray, motion_rule: str = "paper") -> dict:
+    """The dynamic model over the lead-in and one cycle, as the paper's steps 1-6.
+
+    ``motion_rule`` ``"paper"``: the turn is the mean of the feet's angle changes
+    (eqs. 13-15); ``"rigid"``: the turn of the least-squares rigid fit of the feet.
+    Slide is measured on the feet's world positions, walked explicitly.
+    """
     start = np.full(18, robot.zero_state)
     poses, lead = increments(np.asarray(states), start)
     statics = [static_pose(robot, robot.states_to_angles(s)) for s in poses]
     x = y = psi = 0.0
     track = [(x, y, psi)]
+    slides = []
     for prev, cur in zip(statics[:-1], statics[1:]):
         common = [i for i in range(6) if prev["support"][i] and cur["support"][i]]
         fa = [prev["points"][i, 3, :2] for i in common]
         fb = [cur["points"][i, 3, :2] for i in common]
         moved = sum(np.linalg.norm(b - a) > 1e-6 for a, b in zip(fa, fb))
+        x_a, y_a, psi_a = x, y, psi
         if moved >= 2:
-            dpsi = np.mean([_wrap(math.atan2(a[1], a[0]) - math.atan2(b[1], b[0])) for a, b in zip(fa, fb)])
-            ra = np.array([[math.cos(psi), -math.sin(psi)], [math.sin(psi), math.cos(psi)]])
-            rb = np.array([[math.cos(psi + dpsi), -math.sin(psi + dpsi)], [math.sin(psi + dpsi), math.cos(psi + dpsi)]])
-            dp = np.mean([ra @ a - rb @ b for a, b in zip(fa, fb)], axis=0)
+            ra = _rot(psi)
+            if motion_rule == "rigid":
+                dpsi, t = rigid_fit(np.array(fa), np.array(fb))
+                dp = ra @ t
+            else:
+                dpsi = np.mean([_wrap(math.atan2(a[1], a[0]) - math.atan2(b[1], b[0])) for a, b in zip(fa, fb)])
+                rb = _rot(psi + dpsi)
+                dp = np.mean([ra @ a - rb @ b for a, b in zip(fa, fb)], axis=0)
             x, y, psi = x + dp[0], y + dp[1], psi + dpsi
+        world_a = [_rot(psi_a) @ a + (x_a, y_a) for a in fa]
+        world_b = [_rot(psi) @ b + (x, y) for b in fb]
+        slides.append(sum(np.linalg.norm(wb - wa) for wa, wb in zip(world_a, world_b)))
         track.append((x, y, psi))
     x0, y0, psi0 = track[lead]
     x1, y1, psi1 = track[-1]
@@ -150,6 +181,7 @@ def cycle_summary(robot, states: np.ndarray) -> dict:
         "heading_change_deg": math.degrees(_wrap(psi1 - psi0)),
         "height_mean_mm": float(heights.mean()),
         "height_std_mm": float(heights.std()),
+        "slide_mm": float(sum(slides[lead:])),
         "steps": steps,
         "increments": len(statics) - 1 - lead,
     }

@@ -91,6 +91,7 @@ def test_gait_page_simulates_and_scores_every_registered_strategy(app):
         goto(app, "gait")
         m = metrics(app)
         assert m["Feet lifted per cycle α"] == "6"
+        assert m["Stance-foot slide"] == "389 mm"  # the tripod, docs/model.md
         scores = [d for d in app.dataframe if "total" in d.value.columns][0].value
         assert set(STRATEGIES) == set(scores.index)
         assert scores.loc["app_test_forward", "total"] == pytest.approx(7.875, abs=0.01)
@@ -203,7 +204,8 @@ def test_compare_runs_strategies_side_by_side_and_loads_saved_runs(app):
     table = [d for d in app.dataframe if "strategy" in d.value.columns][0].value
     assert list(table.index) == ["distance s1", "distance s2", "paper s1", "paper s2"]
     for column in ("direction of travel vs ahead (°)", "heading change (°/cycle)",
-                   "lateral drift after 100 cycles (mm)", "feet lifted per cycle α", "height std (mm)"):
+                   "lateral drift after 100 cycles (mm)", "feet lifted per cycle α", "height std (mm)",
+                   "stance-foot slide (mm/cycle)"):
         assert np.isfinite(table[column].astype(float)).all()
     assert len(app.get("plotly_chart")) == 2
 

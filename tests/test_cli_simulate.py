@@ -18,6 +18,7 @@ def test_simulate_prints_the_per_cycle_summary():
     assert out.returncode == 0, out.stderr
     assert "Rho = 78.76 mm" in out.stdout
     assert "steps per cycle (alpha)  6" in out.stdout
+    assert "stance-foot slide        389.1 mm per cycle" in out.stdout  # docs/model.md's measurement
     assert "after 3 cycle(s)" in out.stdout and "y +236.3 mm" in out.stdout
 
 
@@ -31,6 +32,7 @@ def test_simulate_json_matches_the_library(tmp_path):
     assert report["gait"] == "mine" and report["cycles"] == 4
     assert report["summary"]["rho_mm"] == pytest.approx(summary.rho_mm[0])
     assert report["summary"]["steps"] == summary.steps[0]
+    assert report["summary"]["slide_mm"] == pytest.approx(summary.slide_mm[0])
     assert report["final_position_mm"] == pytest.approx(report["final_position_eq16_mm"], abs=1e-6)
 
 

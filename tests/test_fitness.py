@@ -15,7 +15,7 @@ def make_summary(**overrides) -> CycleSummary:
     """One gait by default: straight ahead at 10 mm/cycle, 6 steps, level."""
     base = dict(
         dx_mm=0.0, dy_mm=10.0, heading_change_deg=0.0, height_mean_mm=110.0,
-        height_std_mm=0.0, steps=6.0, increments=40.0, unstable_fraction=0.0,
+        height_std_mm=0.0, slide_mm=0.0, steps=6.0, increments=40.0, unstable_fraction=0.0,
     )
     base.update(overrides)
     arrays = {k: np.atleast_1d(np.asarray(v, dtype=np.float64)) for k, v in base.items()}

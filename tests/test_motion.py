@@ -160,7 +160,7 @@ def _summary(dx, dy, heading):
     one = lambda v: np.array([float(v)])
     return CycleSummary(dx_mm=one(dx), dy_mm=one(dy), rho_mm=one(math.hypot(dx, dy)), direction_deg=one(0),
                         heading_change_deg=one(heading), height_mean_mm=one(110), height_std_mm=one(0),
-                        steps=one(6), increments=one(30), unstable_fraction=one(0))
+                        slide_mm=one(0), steps=one(6), increments=one(30), unstable_fraction=one(0))
 
 
 def test_eq16_by_hand_and_its_straight_limit():
@@ -195,3 +195,153 @@ def test_a_gait_that_holds_one_pose_stands_in_it_after_the_lead_in():
     assert (s.rho_mm[0], s.steps[0], s.increments[0], s.height_std_mm[0]) == (0.0, 0, 0, 0.0)
     held = hexlab.static_pose(ROBOT, ROBOT.states_to_angles(states[:, 0]))
     assert s.height_mean_mm[0] == pytest.approx(float(held.height_mm))
+
+
+# ---------------------------------------------------------------- motion rule and slide
+
+
+def rotated_60(states: np.ndarray) -> np.ndarray:
+    """The gait turned 60 deg counter-clockwise: each leg does what the leg 60 deg clockwise of it did.
+
+    Counter-clockwise from straight ahead the legs are FL, ML, RL, RR, MR, FR
+    (3, 4, 5, 2, 1, 0), 60 deg apart, so FL takes FR's row, ML takes FL's, ...
+    """
+    legs = states.reshape(6, 3, 9)
+    out = np.empty_like(legs)
+    ring = [0, 3, 4, 5, 2, 1]  # FR -> FL -> ML -> RL -> RR -> MR -> FR
+    for i, leg in enumerate(ring):
+        out[ring[(i + 1) % 6]] = legs[leg]
+    return out.reshape(18, 9)
+
+
+def test_motion_rule_is_validated_with_the_valid_names():
+    for bad in ("Paper", "kabsch", 1, None):
+        with pytest.raises(hexlab.InvalidInputError, match=r"motion_rule must be one of 'paper', 'rigid'"):
+            hexlab.evaluate_gaits(ROBOT, hexlab.Gait.standing().states, motion_rule=bad)
+        with pytest.raises(hexlab.InvalidInputError, match="motion_rule"):
+            hexlab.simulate(ROBOT, hexlab.Gait.standing(), motion_rule=bad)
+
+
+def test_the_paper_rule_is_the_default_and_unchanged():
+    states = np.random.default_rng(31).integers(0, 20, size=(30, 18, 9))
+    default = hexlab.evaluate_gaits(ROBOT, states)
+    paper = hexlab.evaluate_gaits(ROBOT, states, motion_rule="paper")
+    assert default.to_dict() == paper.to_dict()
+    # golden: the tripod's numbers of docs/model.md, as before the rule became a parameter
+    s = hexlab.simulate(ROBOT, hexlab.load_preset("tripod")).summary
+    assert (round(float(s.rho_mm[0]), 1), round(float(s.direction_deg[0]), 1)) == (78.8, -0.9)
+
+
+def test_rigid_fit_of_the_reference_is_the_least_squares_rigid_motion():
+    rng = np.random.default_rng(4)
+    for n in (2, 3, 4, 6):
+        a = rng.normal(0, 200, size=(n, 2))
+        b = a @ reference._rot(rng.uniform(-0.3, 0.3)).T + rng.normal(0, 20, size=2) + rng.normal(0, 5, size=(n, 2))
+        angle, t = reference.rigid_fit(a, b)
+
+        def cost(theta):
+            r = reference._rot(theta)
+            best_t = a.mean(axis=0) - r @ b.mean(axis=0)  # optimal for any rotation
+            return float(np.sum((b @ r.T + best_t - a) ** 2))
+
+        grid = np.linspace(-math.pi, math.pi, 200_001)
+        brute = grid[np.argmin([cost(g) for g in grid[::100]]) * 100]
+        fine = np.linspace(brute - 1e-2, brute + 1e-2, 20_001)
+        brute = fine[np.argmin([cost(g) for g in fine])]
+        assert angle == pytest.approx(brute, abs=2e-6)
+        assert cost(angle) <= cost(brute) + 1e-9
+        np.testing.assert_allclose(t, a.mean(axis=0) - reference._rot(angle) @ b.mean(axis=0), atol=1e-9)
+
+
+@pytest.mark.parametrize("rule", ["paper", "rigid"])
+def test_fast_path_matches_the_reference_for_each_motion_rule(rule):
+    rng = np.random.default_rng(77)
+    states = np.concatenate([rng.integers(0, 20, size=(10, 18, 9)),
+                             np.stack([hexlab.load_preset(n).states for n in ("tripod", "wave")])])
+    fast = hexlab.evaluate_gaits(ROBOT, states, motion_rule=rule)
+    for i in range(len(states)):
+        ref = reference.cycle_summary(ROBOT, states[i], motion_rule=rule)
+        for key in ("dx_mm", "dy_mm", "heading_change_deg", "height_mean_mm", "height_std_mm", "slide_mm"):
+            assert getattr(fast, key)[i] == pytest.approx(ref[key], abs=1e-6), (key, i)
+        assert fast.steps[i] == ref["steps"] and fast.increments[i] == ref["increments"]
+
+
+def test_the_rules_differ_on_random_gaits_and_agree_on_a_pure_translation():
+    states = np.random.default_rng(5).integers(0, 20, size=(20, 18, 9))
+    paper = hexlab.evaluate_gaits(ROBOT, states, motion_rule="paper")
+    rigid = hexlab.evaluate_gaits(ROBOT, states, motion_rule="rigid")
+    assert np.max(np.abs(paper.heading_change_deg - rigid.heading_change_deg)) > 0.1
+    assert np.all(rigid.slide_mm >= 0.0) and np.all(np.isfinite(rigid.slide_mm))
+    assert np.median(rigid.slide_mm / np.maximum(paper.slide_mm, 1e-9)) < 1.0
+    # the same gaits, same steps and heights: the rule only moves the body
+    np.testing.assert_array_equal(paper.steps, rigid.steps)
+    np.testing.assert_array_equal(paper.height_mean_mm, rigid.height_mean_mm)
+
+
+def test_slide_is_the_world_displacement_of_the_feet_supporting_in_both_poses():
+    for rule in ("paper", "rigid"):
+        sim = hexlab.simulate(ROBOT, hexlab.Gait.random(np.random.default_rng(9)), cycles=2, motion_rule=rule)
+        t = sim.trajectory
+        total = 0.0
+        for k in range(t.cycle_start, t.cycle_start + t.increments_per_cycle):
+            common = t.support[k] & t.support[k + 1]
+            total += np.linalg.norm(t.points[k + 1, common, 3, :2] - t.points[k, common, 3, :2], axis=-1).sum()
+        assert sim.summary.slide_mm[0] == pytest.approx(total, abs=1e-9)
+
+
+def test_the_rigid_rule_minimises_each_increments_squared_slide():
+    gait = hexlab.Gait.random(np.random.default_rng(12))
+    walks = [hexlab.simulate(ROBOT, gait, motion_rule=rule).trajectory for rule in ("paper", "rigid")]
+    np.testing.assert_array_equal(walks[0].support, walks[1].support)
+    squares = []
+    for t in walks:
+        common = t.support[:-1] & t.support[1:]
+        step = np.sum((t.points[1:, :, 3, :2] - t.points[:-1, :, 3, :2]) ** 2, axis=-1)
+        squares.append(np.where(common, step, 0.0).sum(axis=1))
+    assert np.all(squares[1] <= squares[0] + 1e-9)
+    assert np.sum(squares[1]) < np.sum(squares[0])
+
+
+@pytest.mark.parametrize("name,low,high", [("tripod", 380.0, 395.0), ("ripple", 375.0, 390.0), ("wave", 375.0, 390.0)])
+def test_preset_slide_under_the_paper_rule_is_docs_measurement(name, low, high):
+    paper = hexlab.simulate(ROBOT, hexlab.load_preset(name)).summary
+    rigid = hexlab.simulate(ROBOT, hexlab.load_preset(name), motion_rule="rigid").summary
+    assert low < paper.slide_mm[0] < high  # docs/model.md: 383-389 mm per cycle
+    assert rigid.rho_mm[0] == pytest.approx(paper.rho_mm[0], rel=0.01)  # the presets agree (issue 10)
+
+
+def test_standing_and_summaries_built_by_hand_report_slide():
+    s = hexlab.simulate(ROBOT, hexlab.Gait.standing(), motion_rule="rigid").summary
+    assert s.slide_mm[0] == 0.0
+    assert "slide_mm" in s.to_dict() and len(CycleSummary.concatenate([s, s]).slide_mm) == 2
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["paper", "rigid"]))
+def test_a_mirrored_gait_moves_mirrored_under_each_rule(seed, rule):
+    # Random gaits from a drawn seed, not shrunk LUTs: a pose balanced on a knife edge
+    # across the forward axis is genuinely ambiguous (docs/model.md).
+    rng = np.random.default_rng(seed)
+    gaits = [hexlab.Gait(rng.integers(1, 20, size=(18, 9))) for _ in range(8)]
+    a = hexlab.evaluate_gaits(ROBOT, np.stack([g.states for g in gaits]), motion_rule=rule)
+    b = hexlab.evaluate_gaits(ROBOT, np.stack([g.mirrored().states for g in gaits]), motion_rule=rule)
+    np.testing.assert_allclose(b.dx_mm, -a.dx_mm, atol=1e-6)
+    np.testing.assert_allclose(b.dy_mm, a.dy_mm, atol=1e-6)
+    np.testing.assert_allclose(b.heading_change_deg, -a.heading_change_deg, atol=1e-6)
+    np.testing.assert_allclose(b.slide_mm, a.slide_mm, atol=1e-6)
+    np.testing.assert_array_equal(b.steps, a.steps)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["paper", "rigid"]))
+def test_a_gait_turned_60_degrees_walks_turned_60_degrees(seed, rule):
+    rng = np.random.default_rng(seed)
+    states = rng.integers(0, 20, size=(8, 18, 9))
+    a = hexlab.evaluate_gaits(ROBOT, states, motion_rule=rule)
+    b = hexlab.evaluate_gaits(ROBOT, np.stack([rotated_60(s) for s in states]), motion_rule=rule)
+    c, s = math.cos(math.pi / 3), math.sin(math.pi / 3)
+    np.testing.assert_allclose(b.dx_mm, c * a.dx_mm - s * a.dy_mm, atol=1e-6)
+    np.testing.assert_allclose(b.dy_mm, s * a.dx_mm + c * a.dy_mm, atol=1e-6)
+    np.testing.assert_allclose(b.heading_change_deg, a.heading_change_deg, atol=1e-6)
+    np.testing.assert_allclose(b.slide_mm, a.slide_mm, atol=1e-6)
+    np.testing.assert_array_equal(b.steps, a.steps)

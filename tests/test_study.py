@@ -121,7 +121,8 @@ def test_study_tables_long_format(tmp_path):
         assert m["best_fitness"] == row["best_fitness"] and m["seed"] == row["seed"]
         assert row[f"score_{row['strategy']}"] == pytest.approx(row["best_fitness"])
     assert {"direction_deg", "heading_change_deg", "curvature_per_m", "steps", "height_std_mm",
-            "lateral_drift_mm", "score_paper"} <= set(runs.columns)
+            "lateral_drift_mm", "score_paper", "slide_mm"} <= set(runs.columns)
+    assert (runs["slide_mm"] >= 0).all()
 
 
 def test_interrupted_sweep_resumes_without_redoing_finished_runs(tmp_path):

@@ -156,6 +156,7 @@ for i, (label, strategy, curve, _) in enumerate(entries):
         "distance ρ (mm/cycle)": summary.rho_mm[i],
         "feet lifted per cycle α": int(summary.steps[i]),
         "height std (mm)": summary.height_std_mm[i],
+        "stance-foot slide (mm/cycle)": summary.slide_mm[i],
     })
 st.markdown("**Each run's best gait**")
 st.dataframe(pd.DataFrame(rows).set_index("run"), width="stretch", key="cmp_table",

@@ -106,7 +106,7 @@ with right:
     st.dataframe(pd.DataFrame({
         "direction of travel (°)": summary.direction_deg, "heading change (°/cycle)": summary.heading_change_deg,
         "distance ρ (mm/cycle)": summary.rho_mm, "feet lifted α": summary.steps,
-        "height std (mm)": summary.height_std_mm}).T.rename(columns={0: best.name}), width="stretch")
+        "height std (mm)": summary.height_std_mm, "stance-foot slide (mm/cycle)": summary.slide_mm}).T.rename(columns={0: best.name}), width="stretch")
     if st.button("Open the best gait in the Gait page", key="evo_open", type="primary"):
         common.set_gait(best, f"Opened the best gait of run {job.folder.name}.")
         st.switch_page("views/gait.py")

@@ -163,13 +163,15 @@ cycles = st.number_input("Cycles to animate and plot", key="sim_cycles", min_val
 sim = hexlab.simulate(robot, gait, cycles=int(cycles))
 tr, summary = sim.trajectory, sim.summary
 
-m = st.columns(6)
+m = st.columns(7)
 m[0].metric("Distance per cycle ρ", f"{summary.rho_mm[0]:.1f} mm")
 m[1].metric("Direction of travel", f"{summary.direction_deg[0]:+.1f}°", help="From straight ahead, left +")
 m[2].metric("Heading change per cycle", f"{summary.heading_change_deg[0]:+.2f}°")
 m[3].metric("Feet lifted per cycle α", f"{int(summary.steps[0])}")
 m[4].metric("Height std", f"{summary.height_std_mm[0]:.1f} mm")
 m[5].metric("Unstable poses", f"{100 * summary.unstable_fraction[0]:.0f} %")
+m[6].metric("Stance-foot slide", f"{summary.slide_mm[0]:.0f} mm",
+            help="Per cycle: how far the feet on the ground move in the world, summed (docs/model.md)")
 
 walk_col, path_col = st.columns([1, 1], gap="medium")
 with walk_col:
