@@ -18,6 +18,8 @@ pages = [
     st.Page("views/compare.py", title="Compare"),
     st.Page("views/design.py", title="Design"),
     st.Page("views/robot.py", title="Robot"),
+    st.Page("views/illuminate.py", title="Illuminate"),
+    st.Page("views/adapt.py", title="Adapt"),
 ]
 # The page scripts live in views/, not pages/: a pages/ folder would also be picked up by Streamlit's
 # older folder-based navigation, and opening e.g. /gait in a new tab would skip this script.

@@ -460,6 +460,19 @@ class Illumination:
         self.history.append(stats)
         return stats
 
+    def insert(self, states: np.ndarray) -> np.ndarray:
+        """Evaluate ``states (B, 18, 9)`` and offer them to the archive; returns their quality ``(B,)``.
+
+        For a map of what *another* optimiser tried: pass it as the GA's
+        ``evaluate`` and the archive fills with every gait the GA evaluated.
+        Counts towards :attr:`evaluations`, not towards the history.
+        """
+        states = np.ascontiguousarray(states)
+        objective, measures = self.measure(states)
+        self.archive.add(states.astype(np.int8), objective, measures)
+        self.evaluations += len(states)
+        return objective
+
     def stats(self) -> IterationStats:
         data = self.archive.data(["index", "objective"])  # by cell: the sum's order, hence its bits, is fixed
         objective = data["objective"][np.argsort(data["index"], kind="stable")]

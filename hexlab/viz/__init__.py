@@ -5,6 +5,7 @@ depends on no model module. meshcat is imported only when a scene is built.
 """
 
 from hexlab.viz.figures import fitness_figure, lut_figure, motion_figure, path_figure, physics_figure, support_figure
+from hexlab.viz.maps import map_figure
 from hexlab.viz.scene import display_html, iframe_html, pose_html, walk_html
 from hexlab.viz.viewer import pose_update, pose_updates, viewer_bundle_path, viewer_scene
 
@@ -13,6 +14,7 @@ __all__ = [
     "fitness_figure",
     "iframe_html",
     "lut_figure",
+    "map_figure",
     "motion_figure",
     "path_figure",
     "physics_figure",

@@ -1,0 +1,79 @@
+"""Adapt page: a damaged robot finds a working gait in the map by Intelligent Trial and Error."""
+
+import numpy as np
+import pandas as pd
+import streamlit as st
+
+import hexlab
+from hexlab.adapt import AdaptConfig, adapt_steps
+from hexlab.damage import COMPARED_DAMAGES, damaged
+from hexlab.errors import HexlabError
+from hexlab.viz import map_figure, walk_html
+
+import common
+
+ss = st.session_state
+robot = common.robot()
+VIEW_PX = 360
+CUSTOM = "custom…"
+
+st.title("Adapt")
+st.caption("Intelligent Trial and Error (Cully et al. 2015): after damage, the map's predictions are wrong, but "
+           "gaits with similar behaviour fail together. A Gaussian process over the behaviour space starts from "
+           "the map as its prior and learns from each trial on the damaged robot which gait to try next; it "
+           "stops once a trial reaches 90 % of the best prediction.")
+ill = ss.get("ill_map")
+if ill is None or not ill.done():
+    st.info("Illuminate a map first (Illuminate page); the Adapt page uses it.")
+    st.stop()
+
+c = st.columns([1.4, 1.4, 1])
+choice = c[0].selectbox("Damage", [*COMPARED_DAMAGES, CUSTOM], key="adapt_choice")
+spec = c[1].text_input("Damage spec", value="stuck:MR_knee:0", key="adapt_spec",
+                       help="leg_removed:LEG, short_tibia:LEG:FRACTION, stuck:LEG_JOINT:STATE; join with +") \
+    if choice == CUSTOM else choice
+c[2].number_input("Max trials", min_value=1, max_value=50, value=20, key="adapt_max")
+go_clicked = st.button("Run the trials", type="primary", key="adapt_run")
+
+elites = ill.elites()
+if go_clicked:
+    try:
+        broken = damaged(robot, spec)
+    except HexlabError as err:
+        st.error(str(err))
+        st.stop()
+    table = st.empty()
+    trials = []
+    for trial in adapt_steps(elites, ill.descriptor.ranges, broken, ill.config.quality, ill.config.quality_params,
+                             AdaptConfig(max_trials=int(ss["adapt_max"]))):
+        trials.append(trial)
+        table.dataframe(pd.DataFrame([vars(t) for t in trials]).drop(columns=["row"]), hide_index=True)
+    ss["adapt_result"] = {"spec": spec, "trials": trials}
+
+result = ss.get("adapt_result")
+if result is None:
+    st.stop()
+trials = result["trials"]
+best = max(trials, key=lambda t: (t.observed, -t.trial))
+broken = damaged(robot, result["spec"])
+m = st.columns(3)
+m[0].metric("Trials", len(trials))
+m[1].metric("Intact best, on the damaged robot", f"{trials[0].observed:.2f}")
+m[2].metric("Recovered", f"{best.observed:.2f}", delta=f"{best.observed - trials[0].observed:+.2f}")
+st.dataframe(pd.DataFrame([vars(t) for t in trials]).drop(columns=["row"]), hide_index=True, key="adapt_table")
+desc = ill.descriptor
+tried = elites.measures[[t.row for t in trials]]
+st.plotly_chart(map_figure(elites.measures, elites.objective, desc.labels, desc.ranges, desc.cells,
+                           selected=best.row, marks={"trials": tried}, quality=ill.config.quality,
+                           title=f"Trials on the map (damage {result['spec']})"), key="adapt_map")
+left, right = st.columns(2)
+for col, row, label in ((left, trials[0].row, "The intact robot's best gait"), (right, best.row, "The recovered gait")):
+    with col:
+        st.subheader(label)
+        st.caption(f"on the damaged robot ({result['spec']})")
+        tr = hexlab.simulate(broken, hexlab.Gait(elites.states[row]), cycles=2).trajectory
+        st.iframe(walk_html(tr.points, tr.support, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+if st.button("Open the recovered gait in the Gait page", key="adapt_open"):
+    common.set_gait(hexlab.Gait(elites.states[best.row], name=f"adapted to {result['spec']}"),
+                    f"Opened the gait adapted to {result['spec']} (the Gait page walks the intact robot).")
+    st.switch_page("views/gait.py")

@@ -1,0 +1,119 @@
+"""Compute the committed illumination comparisons (docs/illumination.md reads their tables).
+
+    nice -n 10 .venv/bin/python docs/illumination/compute.py          # all, a few minutes on 2 cores
+    .venv/bin/python docs/illumination/compute.py --only landing      # one part
+
+Writes, beside this file:
+
+* ``ga_vs_map_elites.csv``: per seed and method, the same evaluation budget (the GA's 100 +
+  100 per generation), coverage, QD-score and best quality on the ``travel`` map; the GA's
+  map is every gait it evaluated, offered to an archive of the same cells.
+* ``adapt.csv``: per damage and seed, Intelligent Trial and Error on a ``duty`` map of the
+  intact robot: trials, the intact best gait's quality on the damaged robot (trial 1), the
+  recovered quality, and the evaluations the paper's GA, re-run on the damaged robot, needed
+  to reach it (empty: not within its budget).
+* ``landing.csv``: where the committed study's best gaits (docs/study/records) land on the
+  travel map.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import hexlab
+import hexlab.fileio
+from hexlab.adapt import adapt
+from hexlab.damage import COMPARED_DAMAGES, damaged
+from hexlab.evolution import GAConfig, GeneticAlgorithm
+from hexlab.illumination import Illumination, IlluminationConfig, evaluate_behaviour, qd_score
+from hexlab.runs import make_evaluator
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+GENERATIONS = 50                      # GA budget: 100 + 100 x 50 = 5,100 evaluations
+BUDGET = 100 * (GENERATIONS + 1)
+COMPARE_SEEDS = range(1, 6)
+ADAPT_SEEDS = range(1, 11)
+QUALITY = "paper"
+
+
+def _row(method, seed, ill):
+    e = ill.elites()
+    return {"method": method, "seed": seed, "evaluations": ill.evaluations, "filled": len(e),
+            "coverage": len(e) / ill.cells, "qd_score": qd_score(e.objective), "best": float(e.objective.max())}
+
+
+def ga_vs_map_elites() -> pd.DataFrame:
+    rows = []
+    for seed in COMPARE_SEEDS:
+        config = IlluminationConfig(descriptor="travel", quality=QUALITY, evaluations=BUDGET, batch_size=100)
+        me = Illumination(config, seed=seed)
+        for _ in me.run():
+            pass
+        rows.append(_row("map_elites", seed, me))
+        passive = Illumination(config, seed=seed)  # its archive records what the GA tried
+        ga = GeneticAlgorithm(GAConfig(generations=GENERATIONS), passive.insert, seed)
+        for state in ga.run():
+            pass
+        row = _row("ga", seed, passive)
+        assert row["best"] == state.best_fitness and passive.evaluations == state.evaluations == BUDGET
+        rows.append(row)
+        print(rows[-2], rows[-1], flush=True)
+    return pd.DataFrame(rows)
+
+
+def _ga_evaluations_to_reach(robot, target: float, seed: int) -> tuple[float, float]:
+    ga = GeneticAlgorithm(GAConfig(generations=GENERATIONS), make_evaluator(robot, QUALITY), seed)
+    for state in ga.run():
+        if state.best_fitness >= target:
+            return float(state.evaluations), state.best_fitness
+    return float("nan"), state.best_fitness
+
+
+def adaptation() -> pd.DataFrame:
+    rows = []
+    robot = hexlab.default_robot()
+    for seed in ADAPT_SEEDS:
+        ill = Illumination(IlluminationConfig(descriptor="duty", quality=QUALITY, evaluations=BUDGET,
+                                              batch_size=100), seed=seed)
+        for _ in ill.run():
+            pass
+        elites = ill.elites()
+        for spec in COMPARED_DAMAGES:
+            broken = damaged(robot, spec)
+            result = adapt(elites, ill.descriptor.ranges, broken, QUALITY)
+            ga_evals, ga_best = _ga_evaluations_to_reach(broken, result.best_observed, seed)
+            rows.append({"damage": spec, "seed": seed, "map_cells": len(elites), "intact_best": float(elites.objective.max()),
+                         "trials": len(result.trials), "stop": result.stop_reason,
+                         "intact_best_on_damaged": result.first_observed, "recovered": result.best_observed,
+                         "ga_evaluations_to_recovered": ga_evals, "ga_best_in_budget": ga_best})
+            print(rows[-1], flush=True)
+    return pd.DataFrame(rows)
+
+
+def landing() -> pd.DataFrame:
+    import json
+
+    rows = []
+    for manifest in sorted((ROOT / "docs" / "study" / "records").glob("*/manifest.json")):
+        doc = json.loads(manifest.read_text())
+        gait = hexlab.load_gait(manifest.parent / "best_gait.json")
+        objective, measures = evaluate_behaviour(hexlab.default_robot(), gait.states[None], "travel", QUALITY)
+        rows.append({"run": manifest.parent.name, "strategy": doc["strategy"]["name"], "direction_deg": measures[0, 0],
+                     "heading_change_deg": measures[0, 1], "paper_fitness": objective[0]})
+    return pd.DataFrame(rows)
+
+
+PARTS = {"ga_vs_map_elites": ga_vs_map_elites, "adapt": adaptation, "landing": landing}
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--only", choices=sorted(PARTS), action="append")
+    for name in parser.parse_args().only or PARTS:
+        table = PARTS[name]()
+        hexlab.fileio.atomic_write_text(HERE / f"{name}.csv", table.to_csv(index=False, float_format="%.6g"))
+        print(f"wrote {HERE / (name + '.csv')}", flush=True)

@@ -1,0 +1,51 @@
+"""The Illuminate and Adapt pages, driven in-process by streamlit.testing.v1.AppTest."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("streamlit")
+from streamlit.testing.v1 import AppTest  # noqa: E402
+
+import hexlab  # noqa: E402
+
+APP = str(Path(__file__).resolve().parents[1] / "apps" / "hexlab_app.py")
+
+
+def test_illuminate_then_adapt(tmp_path, monkeypatch):
+    monkeypatch.setenv("HEXLAB_RUNS_DIR", str(tmp_path / "runs"))
+    at = AppTest.from_file(APP, default_timeout=300).run()
+    at.switch_page("views/adapt.py").run()
+    assert not at.exception and "Illuminate a map first" in at.info[0].value
+    at.switch_page("views/illuminate.py").run()
+    assert not at.exception, at.exception
+    at.number_input(key="ill_evaluations").set_value(400)
+    at.selectbox(key="ill_descriptor").set_value("duty")
+    at.button(key="ill_run").click().run()
+    assert not at.exception, at.exception
+    ill = at.session_state["ill_map"]
+    elites = ill.elites()
+    got = {m.label: m.value for m in at.metric}
+    assert got["Evaluations"] == "400" and got["Cells filled"] == f"{len(elites)} of 300"
+    assert got["Best quality"] == f"{elites.objective.max():.2f}"
+    assert at.subheader[0].value == f"Cell {elites.cell[elites.best()]}"  # the best cell is shown first
+
+    # pick another cell, open it in the Gait page
+    other = int(np.argsort(elites.objective)[0])
+    at.number_input(key=f"ill_row_input_{elites.best()}").set_value(other).run()
+    assert at.subheader[0].value == f"Cell {elites.cell[other]}"
+    at.button(key="ill_open").click().run()
+    assert not at.exception, at.exception
+    assert np.array_equal(at.session_state["gait"].states, elites.states[other])
+
+    at.switch_page("views/adapt.py").run()
+    at.button(key="adapt_run").click().run()  # default damage: the first compared one (leg_removed:FR)
+    assert not at.exception, at.exception
+    trials = at.session_state["adapt_result"]["trials"]
+    assert trials[0].row == elites.best()
+    got = {m.label: m.value for m in at.metric}
+    assert got["Trials"] == str(len(trials))
+    assert got["Recovered"] == f"{max(t.observed for t in trials):.2f}"
