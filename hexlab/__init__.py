@@ -14,7 +14,10 @@ hexapod robot walking gait*. Units: millimetres and degrees. See docs/model.md.
 from hexlab.errors import GaitFileError, HexlabError, InvalidInputError, RobotFileError, RunRecordError
 from hexlab.evolution import GAConfig, GAState, GeneticAlgorithm
 from hexlab.fitness import STRATEGIES, FitnessResult, get_strategy, register_strategy, strategy_names
+from hexlab.adapt import AdaptConfig, AdaptResult, adapt
+from hexlab.damage import Damage, damaged, parse_damage
 from hexlab.gait import Gait, load_gait, load_preset, parse_gait, preset_names, save_gait
+from hexlab.illumination import Elites, Illumination, IlluminationConfig, duty_factors
 from hexlab.kinematics import leg_points
 from hexlab.ik import IKSolution, inverse_kinematics, snap_to_grid
 from hexlab.designer import GaitDesign, design_gait
@@ -26,6 +29,16 @@ from hexlab.summary import CycleSummary, extrapolate_path
 __version__ = "0.1.0"
 
 __all__ = [
+    "AdaptConfig",
+    "AdaptResult",
+    "Damage",
+    "Elites",
+    "Illumination",
+    "IlluminationConfig",
+    "adapt",
+    "damaged",
+    "duty_factors",
+    "parse_damage",
     "STRATEGIES",
     "FitnessResult",
     "GAConfig",

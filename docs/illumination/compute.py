@@ -108,12 +108,63 @@ def landing() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _md(frame: pd.DataFrame) -> str:
+    head = "| " + " | ".join(frame.columns) + " |"
+    rule = "|" + "---|" * len(frame.columns)
+    body = ["| " + " | ".join(str(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join([head, rule, *body])
+
+
+def markdown_tables() -> dict[str, str]:
+    """The tables docs/illumination.md shows, from the committed CSVs (a test checks they match)."""
+    g = pd.read_csv(HERE / "ga_vs_map_elites.csv")
+    comp = g.groupby("method", sort=False).agg(
+        seeds=("seed", "size"), evaluations=("evaluations", "first"), filled=("filled", "median"),
+        coverage=("coverage", "median"), qd=("qd_score", "median"), best=("best", "median"),
+        best_min=("best", "min"), best_max=("best", "max")).reset_index()
+    comp = pd.DataFrame({
+        "method": comp["method"].map({"map_elites": "MAP-Elites", "ga": "paper's GA"}), "seeds": comp["seeds"],
+        "evaluations": comp["evaluations"], "cells filled (of 1080)": comp["filled"].map("{:.0f}".format),
+        "coverage": comp["coverage"].map("{:.1%}".format), "QD-score": comp["qd"].map("{:,.0f}".format),
+        "best quality": [f"{b:.2f} ({lo:.2f}-{hi:.2f})" for b, lo, hi in zip(comp.best, comp.best_min, comp.best_max)]})
+    a = pd.read_csv(HERE / "adapt.csv")
+    rows = []
+    for damage, d in a.groupby("damage", sort=False):
+        reached = d["ga_evaluations_to_recovered"]
+        rows.append({"damage": f"`{damage}`", "seeds": len(d), "ITE trials": f"{d.trials.median():g} ({d.trials.min()}-{d.trials.max()})",
+                     "intact best, intact": f"{d.intact_best.median():.1f}",
+                     "intact best, damaged (a)": f"{d.intact_best_on_damaged.median():.1f}",
+                     "recovered by ITE": f"{d.recovered.median():.1f}",
+                     "recovered / intact": f"{(d.recovered / d.intact_best).median():.0%}",
+                     "GA evaluations to the same (b)": f"{reached.median():g} ({reached.min():g}-{reached.max():g}), "
+                                                       f"{reached.isna().sum()} never",
+                     f"GA best in {BUDGET:,}": f"{d.ga_best_in_budget.median():.1f}"})
+    adapt_table = pd.DataFrame(rows)
+    lnd = pd.read_csv(HERE / "landing.csv")
+    land = lnd.groupby("strategy", sort=False).agg(
+        runs=("run", "size"), direction=("direction_deg", lambda v: v.abs().median()),
+        heading=("heading_change_deg", lambda v: v.abs().median()), fitness=("paper_fitness", "median")).reset_index()
+    land = pd.DataFrame({"strategy": land["strategy"], "runs": land["runs"],
+                         "\\|direction\\| (median)": land["direction"].map("{:.1f}°".format),
+                         "\\|heading change\\| per cycle": land["heading"].map("{:.2f}°".format),
+                         "cell (10° x 2°) of the median": [f"[{10 * (d // 10):.0f}°, {10 * (d // 10) + 10:.0f}°) x [{2 * (h // 2):.0f}°, {2 * (h // 2) + 2:.0f}°)"
+                                                           for d, h in zip(land.direction, land.heading)],
+                         "paper fitness (median)": land["fitness"].map("{:.1f}".format)})
+    return {"comparison": _md(comp), "adapt": _md(adapt_table), "landing": _md(land)}
+
+
 PARTS = {"ga_vs_map_elites": ga_vs_map_elites, "adapt": adaptation, "landing": landing}
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser()
     parser.add_argument("--only", choices=sorted(PARTS), action="append")
-    for name in parser.parse_args().only or PARTS:
+    parser.add_argument("--tables", action="store_true", help="print the docs' tables from the committed CSVs")
+    args = parser.parse_args()
+    if args.tables:
+        for name, text in markdown_tables().items():
+            print(f"<!-- {name} -->\n{text}\n")
+        raise SystemExit(0)
+    for name in args.only or PARTS:
         table = PARTS[name]()
         hexlab.fileio.atomic_write_text(HERE / f"{name}.csv", table.to_csv(index=False, float_format="%.6g"))
         print(f"wrote {HERE / (name + '.csv')}", flush=True)

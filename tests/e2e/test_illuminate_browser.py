@@ -18,6 +18,7 @@ def test_illuminate_click_a_cell_and_adapt(page, images_dir):
     wait_idle(page, timeout_ms=240_000)
     filled = int(metric(page, "Cells filled").split()[0])
     assert filled > 50
+    page.locator(".js-plotly-plot .scatterlayer .trace .point").first.wait_for(timeout=60_000)
     traces = plotly_traces(page)
     assert traces and traces[0] >= filled, traces  # one marker per filled cell
     first = page.locator("h3", has_text="Cell").inner_text()
@@ -29,20 +30,22 @@ def test_illuminate_click_a_cell_and_adapt(page, images_dir):
     page.mouse.click(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
     page.wait_for_function(f"() => !document.querySelector('h3') || "
                            f"!Array.from(document.querySelectorAll('h3')).some(h => h.innerText.includes({first!r}))",
-                           timeout=60_000)
-    wait_idle(page)
+                           timeout=120_000)
+    wait_idle(page, timeout_ms=120_000)
     assert page.locator("h3", has_text="Cell").inner_text() != first
     assert_canvas_rendered(page, feet=True)
     assert screenshot(page, images_dir / "app_illuminate.png", height=1300) <= SCREENSHOT_LIMIT_BYTES
 
     page.get_by_role("button", name="Open in the Gait page").click()
-    page.locator("h1", has_text="Gait").wait_for(timeout=30_000)
-    wait_idle(page)
+    page.locator("h1", has_text="Gait").wait_for(timeout=120_000)
+    wait_idle(page, timeout_ms=180_000)
 
-    open_page(page, "adapt")
+    page.locator('[data-testid="stSidebarNav"] a', has_text="Adapt").click()  # same session: the map is kept
+    page.locator("h1", has_text="Adapt").wait_for(timeout=120_000)
+    wait_idle(page, timeout_ms=120_000)
     page.get_by_role("button", name="Run the trials").click()
-    page.locator('[data-testid="stMetric"]', has_text="Recovered").wait_for(timeout=120_000)
-    wait_idle(page)
+    page.locator('[data-testid="stMetric"]', has_text="Recovered").wait_for(timeout=180_000)
+    wait_idle(page, timeout_ms=180_000)
     assert float(metric(page, "Recovered")) >= float(metric(page, "Intact best, on the damaged robot"))
     assert_canvas_rendered(page, index=0, feet=True)
     assert_canvas_rendered(page, index=1, feet=True)

@@ -1,0 +1,69 @@
+"""docs/illumination.md's tables come from the committed CSVs, and the CSVs from the code."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+HERE = ROOT / "docs" / "illumination"
+
+
+def _compute():
+    spec = importlib.util.spec_from_file_location("illumination_compute", HERE / "compute.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_docs_tables_are_the_committed_data():
+    doc = (ROOT / "docs" / "illumination.md").read_text(encoding="utf-8")
+    for name, table in _compute().markdown_tables().items():
+        assert f"<!-- {name} -->\n{table}\n" in doc, f"docs/illumination.md's {name} table differs from the CSVs"
+
+
+def test_the_comparisons_have_their_seeds_and_budgets():
+    compute = _compute()
+    g = pd.read_csv(HERE / "ga_vs_map_elites.csv")
+    assert (g.groupby("method").seed.nunique() >= 5).all() and set(g.method) == {"ga", "map_elites"}
+    assert (g.evaluations == compute.BUDGET).all()
+    a = pd.read_csv(HERE / "adapt.csv")
+    from hexlab.damage import COMPARED_DAMAGES
+
+    assert set(a.damage) == set(COMPARED_DAMAGES) and (a.groupby("damage").seed.nunique() >= 10).all()
+    assert (a.recovered >= a.intact_best_on_damaged).all()
+    reached = a.ga_evaluations_to_recovered.dropna()
+    assert ((reached % 100 == 0) & (reached <= compute.BUDGET)).all()
+
+
+def test_landing_is_recomputed_exactly():
+    frame = _compute().landing()
+    committed = pd.read_csv(HERE / "landing.csv")
+    assert list(frame.run) == list(committed.run)
+    np.testing.assert_allclose(frame[["direction_deg", "heading_change_deg", "paper_fitness"]].to_numpy(),
+                               committed[["direction_deg", "heading_change_deg", "paper_fitness"]].to_numpy(),
+                               rtol=1e-5, atol=1e-4)  # the CSV keeps 6 significant digits
+
+
+@pytest.mark.slow
+def test_one_adaptation_row_is_reproduced():
+    import hexlab
+    from hexlab.adapt import adapt
+    from hexlab.damage import damaged
+    from hexlab.illumination import Illumination, IlluminationConfig
+
+    compute = _compute()
+    row = pd.read_csv(HERE / "adapt.csv").iloc[0]
+    ill = Illumination(IlluminationConfig(descriptor="duty", quality="paper", evaluations=compute.BUDGET,
+                                          batch_size=100), seed=int(row.seed))
+    for _ in ill.run():
+        pass
+    elites = ill.elites()
+    result = adapt(elites, ill.descriptor.ranges, damaged(hexlab.default_robot(), row.damage), "paper")
+    assert len(elites) == row.map_cells and len(result.trials) == row.trials
+    assert result.best_observed == pytest.approx(row.recovered, rel=1e-5)
+    assert result.first_observed == pytest.approx(row.intact_best_on_damaged, rel=1e-5)
