@@ -14,7 +14,7 @@ import os
 import sys
 from pathlib import Path
 
-from hexlab.errors import HexlabError
+from hexlab.errors import HexlabError, InvalidInputError
 
 
 def _robot(args):
@@ -193,12 +193,21 @@ def _drive(run, quiet: bool) -> int:
     return 0
 
 
+def _readings(args) -> dict:
+    """``--readings PRESET`` overlaid with the readings among ``--param`` (validated)."""
+    from hexlab.readings import resolve, split_readings
+
+    return resolve(split_readings(dict(getattr(args, "param", [])))[0], args.readings)
+
+
 def cmd_evolve(args) -> int:
+    from hexlab.readings import split_readings
     from hexlab.runs import Run
 
-    run = Run.create(args.out, strategy=args.strategy, strategy_params=dict(args.param), config=_ga_config(args),
-                     seed=args.seed, robot_file=args.robot, checkpoint_every=args.checkpoint_every,
-                     command=["hexlab", *sys.argv[1:]], overwrite=args.force, plugins=args.plugin)
+    run = Run.create(args.out, strategy=args.strategy, strategy_params=split_readings(dict(args.param))[1],
+                     config=_ga_config(args), seed=args.seed, robot_file=args.robot,
+                     checkpoint_every=args.checkpoint_every, command=["hexlab", *sys.argv[1:]], overwrite=args.force,
+                     plugins=args.plugin, readings=_readings(args))
     if not args.quiet:
         print(f"run {args.out}: strategy {args.strategy}, seed {run.ga.seed}", file=sys.stderr)
     return _drive(run, args.quiet)
@@ -241,9 +250,15 @@ def cmd_score(args) -> int:
     from hexlab.fitness import load_plugins
     from hexlab.runs import score_report
 
+    from hexlab.readings import split_readings
+
     load_plugins(args.plugin)
     gait = _gait_arg(args.gait)
-    report = score_report(_robot(args), gait.states, args.strategy or None)
+    readings, params = _readings(args), split_readings(dict(args.param))[1]
+    names = args.strategy or None
+    if params and not names:
+        raise InvalidInputError("--param with a strategy parameter needs --strategy (readings apply to all)")
+    report = score_report(_robot(args), gait.states, names, {n: params for n in names or ()}, readings=readings)
     if args.json:
         print(json.dumps({"gait": gait.name or args.gait, "strategies": report}, indent=2))
         return 0
@@ -254,13 +269,41 @@ def cmd_score(args) -> int:
     return 0
 
 
+def _readings_option() -> dict:
+    from hexlab.readings import PRESETS
+
+    return dict(metavar="PRESET", choices=list(PRESETS),
+                help=f"a named set of the paper's readings ({', '.join(PRESETS)}; default: hexlab's)")
+
+
+def cmd_readings(args) -> int:
+    from hexlab.readings import PRESETS, READINGS
+
+    if args.json:
+        print(json.dumps({"readings": {n: {"default": r.default, "kind": r.kind, "unit": r.unit,
+                                             "choices": list(r.choices), "where": r.where, "quote": r.quote,
+                                             "meaning": r.meaning, "why": r.why} for n, r in READINGS.items()},
+                          "presets": {n: dict(p) for n, p in PRESETS.items()}}, indent=2))
+        return 0
+    for r in READINGS.values():
+        print(f"{r.describe()}  [{r.kind}; {r.where}]")
+        print(f"    paper: {r.quote}")
+        print(f"    values: {r.meaning}")
+        print(f"    why the default: {r.why}")
+    for name, preset in PRESETS.items():
+        print(f"preset {name}: " + (", ".join(f"{k}={v}" for k, v in preset.items()) or "the defaults"))
+    return 0
+
+
 def _add_evolution_commands(sub) -> None:
     plugin = dict(action="append", default=[], metavar="MODULE_OR_FILE",
                   help="import a module or .py file that registers fitness strategies (repeatable)")
     p = sub.add_parser("evolve", help="evolve a gait with the paper's GA and record the run")
     p.add_argument("--strategy", default="paper", help="fitness strategy (default paper; see `hexlab score`)")
     p.add_argument("--param", type=_param, action="append", default=[], metavar="KEY=VALUE",
-                   help="strategy parameter, e.g. --param target_mm=1500 (repeatable)")
+                   help="strategy parameter or reading of the paper, e.g. --param target_mm=10000 "
+                        "--param gene_order=position (repeatable; readings: `hexlab readings`)")
+    p.add_argument("--readings", **_readings_option())
     p.add_argument("--generations", type=_nonnegative_int, help="generation budget (default 700)")
     p.add_argument("--population", type=_positive_int, help="population size (default 100)")
     p.add_argument("--mutants", type=_nonnegative_int, help="offspring mutated per generation (default 5)")
@@ -285,12 +328,19 @@ def _add_evolution_commands(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.set_defaults(func=cmd_resume)
 
+    p = sub.add_parser("readings", help="list the paper's open readings: names, defaults, the paper's sentences, presets")
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.set_defaults(func=cmd_readings)
+
     p = sub.add_parser("show", help="summarise a recorded run and print its best gait")
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_show)
 
     p = sub.add_parser("score", help="score a gait under every registered fitness strategy")
+    p.add_argument("--param", type=_param, action="append", default=[], metavar="KEY=VALUE",
+                   help="reading (all strategies) or strategy parameter (with --strategy), repeatable")
+    p.add_argument("--readings", **_readings_option())
     p.add_argument("gait", metavar="GAIT_FILE", help="a .csv/.json gait file, or preset:NAME")
     p.add_argument("--strategy", action="append", default=[], help="only these strategies (repeatable)")
     p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
@@ -387,7 +437,7 @@ def cmd_sweep(args) -> int:
     strategies = [s.strip() for s in args.strategies.split(",") if s.strip()]
     spec = StudySpec.build(strategies, parse_seeds(args.seeds), generations=args.generations,
                            settings=[parse_setting(s) for s in args.set], checkpoint_every=args.checkpoint_every,
-                           plugins=args.plugin)
+                           plugins=args.plugin, preset=args.readings)
     total = len(spec.runs())
     workers = args.workers or os.cpu_count() or 1
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{min(workers, total)} local worker process(es)"
@@ -426,8 +476,10 @@ def _add_study_commands(sub) -> None:
     p.add_argument("--seeds", default="1-10", help="seeds, e.g. 1-10 or 1,3,5-7; the same for every strategy")
     p.add_argument("--generations", type=_nonnegative_int, help="generation budget of every run (default 700)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=V1[,V2...]",
-                   help="GA setting or strategy parameter, a grid axis if several values: population_size=50, "
-                        "paper.target_weight=0.5,0.75, target_mm=1500 (repeatable)")
+                   help="GA setting, strategy parameter or reading, a grid axis if several values: "
+                        "population_size=50, paper.target_weight=0.5,0.75, target_mm=1000,10000, "
+                        "motion_rule=paper,rigid (repeatable)")
+    p.add_argument("--readings", **_readings_option())
     p.add_argument("--out", required=True, metavar="STUDY_DIR", help="study folder (re-run to resume)")
     p.add_argument("--workers", type=_positive_int, help="local worker processes (default: all CPUs)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler, e.g. tcp://10.0.0.5:8786")

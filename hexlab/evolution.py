@@ -42,6 +42,7 @@ import numpy as np
 
 from hexlab.errors import InvalidInputError
 from hexlab.gait import N_POSITIONS, N_SERVOS
+from hexlab.readings import READINGS
 
 __all__ = [
     "N_SERVOS",
@@ -84,6 +85,9 @@ class GAConfig:
     target_fitness        None     stop once the best fitness is >= this
     stagnation            None     stop after this many generations without improvement
     wall_time_s           None     stop once the run's accumulated wall time exceeds this
+    gene_order            servo    crossover's gene order: ``servo`` (C order of the
+                                   (18, 9) LUT) or ``position`` (MATLAB's column-major);
+                                   a reading of the paper, see :mod:`hexlab.readings`
     ====================  =======  ========================================================
     """
 
@@ -96,6 +100,7 @@ class GAConfig:
     target_fitness: float | None = None
     stagnation: int | None = None
     wall_time_s: float | None = None
+    gene_order: str = READINGS["gene_order"].default
 
     def __post_init__(self) -> None:
         def integer(name: str, low: int, high: int | None = None, optional: bool = False) -> None:
@@ -119,6 +124,7 @@ class GAConfig:
         if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0.0 <= rate <= 1.0:
             raise InvalidInputError(f"GAConfig.crossover_rate must be a number in [0, 1], got {rate!r}")
         object.__setattr__(self, "crossover_rate", float(rate))
+        object.__setattr__(self, "gene_order", READINGS["gene_order"].check(self.gene_order))
         for name in ("target_fitness", "wall_time_s"):
             value = getattr(self, name)
             if value is None:
@@ -222,12 +228,16 @@ def random_population(rng: np.random.Generator, size: int, n_states: int = 20) -
 
 
 def two_point_crossover(
-    parents: np.ndarray, rng: np.random.Generator, rate: float = 1.0
+    parents: np.ndarray, rng: np.random.Generator, rate: float = 1.0, gene_order: str = "servo"
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Offspring ``i`` = parent ``i`` with genes ``[a_i, b_i)`` taken from parent ``j_i``.
 
-    Genes are flattened in C order of the ``(18, 9)`` LUT (servo-major, so a segment
-    is a run of consecutive positions of one servo, spilling into the next servos).
+    ``gene_order="servo"``: genes are numbered in C order of the ``(18, 9)`` LUT
+    (servo-major, so a segment is a run of consecutive positions of one servo,
+    spilling into the next servos). ``gene_order="position"``: in Fortran order, as
+    MATLAB's linear indexing numbers an 18x9 matrix (position-major, so a segment
+    is a run of consecutive servos of one static position, spilling into the next
+    positions). The random draws are the same for both orders.
     ``j_i`` is uniform among the other ``P - 1`` parents; ``0 <= a_i < b_i <= 162``
     uniform over all such pairs. With ``rate < 1``, offspring ``i`` gets its segment
     with probability ``rate`` (else ``a_i = b_i = 0``); the draws are made anyway,
@@ -238,6 +248,8 @@ def two_point_crossover(
     Returns:
         ``offspring (P, 18, 9)``, ``partner (P,)``, ``a (P,)``, ``b (P,)``.
     """
+    if gene_order not in READINGS["gene_order"].choices:
+        READINGS["gene_order"].check(gene_order)  # raises, naming the valid orders
     size = parents.shape[0]
     partner = (np.arange(size) + rng.integers(1, size, size=size)) % size
     first = rng.integers(0, N_GENES + 1, size=size)
@@ -247,9 +259,11 @@ def two_point_crossover(
     crossed = rng.random(size) < rate
     a, b = np.where(crossed, a, 0), np.where(crossed, b, 0)
     genes = np.arange(N_GENES)
-    take = (genes >= a[:, None]) & (genes < b[:, None])  # (P, 162)
-    flat = parents.reshape(size, N_GENES)
-    offspring = np.where(take, flat[partner], flat).reshape(parents.shape)
+    take = (genes >= a[:, None]) & (genes < b[:, None])  # (P, 162), in gene_order numbering
+    if gene_order == "position":
+        take = take.reshape(size, N_POSITIONS, N_SERVOS).transpose(0, 2, 1)
+    take = take.reshape(parents.shape)
+    offspring = np.where(take, parents[partner], parents)
     return offspring, partner, a, b
 
 
@@ -407,7 +421,8 @@ class GeneticAlgorithm:
                 f"got {state.population.shape}"
             )
         rngs = {name: _generator(state.rng_states[name]) for name in STREAMS}
-        offspring, _, _, _ = two_point_crossover(state.population, rngs["crossover"], cfg.crossover_rate)
+        offspring, _, _, _ = two_point_crossover(state.population, rngs["crossover"], cfg.crossover_rate,
+                                              cfg.gene_order)
         offspring, _, _ = mutate(offspring, rngs["mutation"], cfg.mutants, cfg.genes_per_mutant, cfg.n_states)
         offspring_fitness = self._fitness(offspring)
         population, fitness, won = pair_tournament(state.population, state.fitness, offspring, offspring_fitness)

@@ -23,7 +23,11 @@ paper      ``0.75 Target F + 0.25 (Efficiency + Stability)``, eqs. 16-20,
 
 Units: mm for lengths (the target distance ``D = target_mm``, boundaries), degrees
 per cycle for heading change; the paper's beta (eq. 19) is the height standard
-deviation in **cm**.
+deviation in ``beta_unit`` (cm by default).
+
+Parameters that resolve an open reading of the paper (``target_mm``, ``boundary_mm``,
+``beta_unit``, ``min_steps``, ``distance_cap``, ``target_clamp``) take their defaults
+and allowed values from :data:`hexlab.readings.READINGS` (docs/readings.md).
 
 Example:
     >>> import numpy as np
@@ -48,6 +52,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from hexlab.errors import InvalidInputError
+from hexlab.readings import READINGS
 from hexlab.summary import CycleSummary, extrapolate_path
 
 __all__ = [
@@ -81,8 +86,10 @@ class FitnessResult:
 
 
 def _check_param(strategy: str, name: str, value: Any, default: Any) -> Any:
-    """Type-check one parameter against the kind of its default."""
+    """Type-check one parameter against the kind of its default (a reading against its registry entry)."""
     where = f"strategy {strategy!r} parameter {name!r}"
+    if name in READINGS and default == READINGS[name].default:
+        return READINGS[name].check(value)
     if isinstance(default, bool):
         if not isinstance(value, (bool, np.bool_)):
             raise InvalidInputError(f"{where} must be true or false, got {value!r}")
@@ -260,12 +267,17 @@ def _positive(strategy: str, **values: float) -> None:
             raise InvalidInputError(f"strategy {strategy!r} parameter {key!r} must be > 0, got {value!r}")
 
 
-def target_fitness(x_mm: np.ndarray, y_mm: np.ndarray, target_mm: float = 1000.0) -> np.ndarray:
+_R = {name: r.default for name, r in READINGS.items()}
+
+
+def target_fitness(x_mm: np.ndarray, y_mm: np.ndarray, target_mm: float = _R["target_mm"],
+                   clamp: bool = _R["target_clamp"]) -> np.ndarray:
     """Eq. 17 generalised to a target ``target_mm`` straight ahead, at ``(0, target_mm)``.
 
     ``Target F = 100 (1 - dist / target_mm)``; at 1 m it is the paper's
-    ``100 - dist_cm``. Not clamped: ending further away than the target distance
-    scores below 0.
+    ``100 - dist_cm``. With ``clamp`` false (the default, as eq. 17 is written),
+    ending further away than the target distance scores below 0; with ``clamp``
+    it scores 0 (the ``target_clamp`` reading).
 
     Args:
         x_mm, y_mm: ``(B,)`` positions, mm.
@@ -273,7 +285,8 @@ def target_fitness(x_mm: np.ndarray, y_mm: np.ndarray, target_mm: float = 1000.0
         ``(B,)`` Target F, percent.
     """
     dist = np.hypot(x_mm, y_mm - target_mm)
-    return 100.0 * (1.0 - dist / target_mm)
+    score = 100.0 * (1.0 - dist / target_mm)
+    return np.maximum(score, 0.0) if clamp else score
 
 
 def _bounded_stop(path: np.ndarray, boundary_mm: float) -> tuple[np.ndarray, np.ndarray]:
@@ -286,10 +299,11 @@ def _bounded_stop(path: np.ndarray, boundary_mm: float) -> tuple[np.ndarray, np.
     return path[np.arange(path.shape[0]), index], index + 1
 
 
-def _position_components(pos: np.ndarray, stop_cycle: np.ndarray, target_mm: float) -> dict[str, np.ndarray]:
+def _position_components(pos: np.ndarray, stop_cycle: np.ndarray, target_mm: float,
+                         clamp: bool) -> dict[str, np.ndarray]:
     x, y = pos[:, 0], pos[:, 1]
     return {
-        "target_f": target_fitness(x, y, target_mm),
+        "target_f": target_fitness(x, y, target_mm, clamp),
         "distance_to_target_mm": np.hypot(x, y - target_mm),
         "x_mm": x,
         "y_mm": y,
@@ -304,25 +318,27 @@ def _position_components(pos: np.ndarray, stop_cycle: np.ndarray, target_mm: flo
 def distance(
     summary: CycleSummary,
     *,
-    target_mm: float = 1000.0,
+    target_mm: float = _R["target_mm"],
     cycles: int = 100,
     heading_weight: float = 10.0,
+    distance_cap: bool = _R["distance_cap"],
 ) -> FitnessResult:
     """Walk as far as possible, in any direction, with a constant heading (the paper's first strategy).
 
     ``Distance F = 100 min(|p_N| / target_mm, 1)`` with ``p_N`` the eq. 16 position
-    after ``cycles`` cycles, minus ``heading_weight`` points per degree of heading
-    change per cycle. The direction of travel is not scored.
+    after ``cycles`` cycles (uncapped ``100 |p_N| / target_mm`` when ``distance_cap``
+    is false), minus ``heading_weight`` points per degree of heading change per
+    cycle. The direction of travel is not scored.
 
     Parameters: ``target_mm`` (mm, distance that earns 100), ``cycles``,
-    ``heading_weight`` (points per deg/cycle).
+    ``heading_weight`` (points per deg/cycle), ``distance_cap``.
     """
     _positive("distance", target_mm=target_mm, cycles=cycles)
     if heading_weight < 0:
         raise InvalidInputError(f"strategy 'distance' parameter 'heading_weight' must be >= 0, got {heading_weight!r}")
     end = extrapolate_path(summary, cycles)[:, -1]
     covered = np.hypot(end[:, 0], end[:, 1])
-    distance_f = 100.0 * np.minimum(covered / target_mm, 1.0)
+    distance_f = 100.0 * (np.minimum(covered / target_mm, 1.0) if distance_cap else covered / target_mm)
     penalty = heading_weight * np.abs(np.asarray(summary.heading_change_deg, dtype=np.float64))
     return FitnessResult(
         total=distance_f - penalty,
@@ -338,29 +354,32 @@ def distance(
 
 
 @register_strategy("target")
-def target(summary: CycleSummary, *, target_mm: float = 1000.0, cycles: int = 100) -> FitnessResult:
+def target(summary: CycleSummary, *, target_mm: float = _R["target_mm"], cycles: int = 100,
+           target_clamp: bool = _R["target_clamp"]) -> FitnessResult:
     """Eq. 17 at the eq. 16 position after all ``cycles`` cycles (the paper's second strategy).
 
-    Parameters: ``target_mm`` (mm, the target is at ``(0, target_mm)``), ``cycles``.
+    Parameters: ``target_mm`` (mm, the target is at ``(0, target_mm)``), ``cycles``,
+    ``target_clamp`` (Target F >= 0).
     """
     _positive("target", target_mm=target_mm, cycles=cycles)
     end = extrapolate_path(summary, cycles)[:, -1]
-    comps = _position_components(end, np.full(len(summary), cycles), target_mm)
+    comps = _position_components(end, np.full(len(summary), cycles), target_mm, target_clamp)
     return FitnessResult(total=comps["target_f"], components=comps)
 
 
 @register_strategy("bounded")
 def bounded(
-    summary: CycleSummary, *, target_mm: float = 1000.0, cycles: int = 100, boundary_mm: float = 300.0
+    summary: CycleSummary, *, target_mm: float = _R["target_mm"], cycles: int = 100,
+    boundary_mm: float = _R["boundary_mm"], target_clamp: bool = _R["target_clamp"],
 ) -> FitnessResult:
     """Eq. 17 where the path first leaves ``|x| <= boundary_mm`` (the paper's third strategy).
 
     Parameters: ``target_mm`` (mm), ``cycles``, ``boundary_mm`` (mm, the vertical
-    boundaries ``x = +-boundary_mm``).
+    boundaries ``x = +-boundary_mm``), ``target_clamp``.
     """
     _positive("bounded", target_mm=target_mm, cycles=cycles, boundary_mm=boundary_mm)
     pos, stop = _bounded_stop(extrapolate_path(summary, cycles), boundary_mm)
-    comps = _position_components(pos, stop, target_mm)
+    comps = _position_components(pos, stop, target_mm, target_clamp)
     return FitnessResult(total=comps["target_f"], components=comps)
 
 
@@ -368,32 +387,35 @@ def bounded(
 def paper(
     summary: CycleSummary,
     *,
-    target_mm: float = 1000.0,
+    target_mm: float = _R["target_mm"],
     cycles: int = 100,
-    boundary_mm: float = 300.0,
+    boundary_mm: float = _R["boundary_mm"],
     target_weight: float = 0.75,
     secondary_weight: float = 0.25,
     efficiency_base: float = 80.0,
     efficiency_per_step: float = 5.0,
-    min_steps: int = 6,
+    min_steps: int = _R["min_steps"],
     stability_base: float = 50.0,
     stability_per_cm: float = 8.0,
+    beta_unit: str = _R["beta_unit"],
+    target_clamp: bool = _R["target_clamp"],
 ) -> FitnessResult:
     """The paper's final strategy, eqs. 16-20: bounded Target F, Efficiency and Stability.
 
     ``Efficiency = efficiency_base - efficiency_per_step * max(alpha, min_steps)``
     (eq. 18, alpha = ``summary.steps``); ``Stability = stability_base -
-    stability_per_cm * beta`` (eq. 19, beta = height std in cm);
+    stability_per_cm * beta`` (eq. 19, beta = height std in ``beta_unit``, cm or mm;
+    ``stability_per_cm`` is then points per that unit);
     ``total = target_weight * Target F + secondary_weight * (Efficiency + Stability)``
     (eq. 20). No clamps: the penalties are linear, as written.
     """
     _positive("paper", target_mm=target_mm, cycles=cycles, boundary_mm=boundary_mm)
     pos, stop = _bounded_stop(extrapolate_path(summary, cycles), boundary_mm)
-    comps = _position_components(pos, stop, target_mm)
+    comps = _position_components(pos, stop, target_mm, target_clamp)
     alpha = np.maximum(np.asarray(summary.steps, dtype=np.float64), float(min_steps))
-    beta_cm = np.asarray(summary.height_std_mm, dtype=np.float64) / 10.0
+    beta = np.asarray(summary.height_std_mm, dtype=np.float64) / (10.0 if beta_unit == "cm" else 1.0)
     efficiency = efficiency_base - efficiency_per_step * alpha
-    stability = stability_base - stability_per_cm * beta_cm
+    stability = stability_base - stability_per_cm * beta
     total = target_weight * comps["target_f"] + secondary_weight * (efficiency + stability)
-    comps.update(efficiency=efficiency, stability=stability, alpha=alpha, beta_cm=beta_cm)
+    comps.update(efficiency=efficiency, stability=stability, alpha=alpha, beta=beta)
     return FitnessResult(total=total, components=comps)

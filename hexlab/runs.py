@@ -47,10 +47,14 @@ from hexlab.errors import InvalidInputError, RunRecordError
 from hexlab.evolution import STREAMS, GAConfig, GAState, GenerationStats, GeneticAlgorithm
 from hexlab.fileio import atomic_write_json, atomic_write_text
 from hexlab.fitness import get_strategy
+from hexlab.readings import READINGS, from_manifest, reading_names, split_readings
+from hexlab.readings import evaluate as evaluate_readings
+from hexlab.readings import resolve as resolve_readings
 
 __all__ = [
     "Run",
     "make_evaluator",
+    "apply_readings",
     "load_checkpoint",
     "save_checkpoint",
     "read_manifest",
@@ -81,15 +85,51 @@ def _default_summarize(robot, states):
     return evaluate_gaits(robot, states)
 
 
-def make_evaluator(robot, strategy: str, params: Mapping[str, Any] | None = None, summarize: Summarize | None = None):
+def _summarizer(readings: Mapping[str, Any]) -> Summarize:
+    """``(robot, states) -> CycleSummary`` under the readings' motion rule."""
+    if all(readings[k] == READINGS[k].default for k in reading_names("model")):
+        return _default_summarize
+    return lambda robot, states: evaluate_readings(robot, states, readings)
+
+
+def apply_readings(strategy: str, params: Mapping[str, Any] | None = None, readings: Mapping[str, Any] | None = None,
+                   config: GAConfig | None = None) -> tuple[dict[str, Any], dict[str, Any], GAConfig]:
+    """Put one set of readings where each is consumed: ``(full readings, strategy params, GA config)``.
+
+    ``params`` may hold readings too (``--param target_mm=10000``); a reading given
+    both in ``params`` and ``readings`` with different values is an error. Readings
+    not given anywhere come from ``config`` (``gene_order``) or are the defaults.
+    The returned strategy parameters are resolved (defaults filled) and carry the
+    readings of the strategy's own parameters; the config carries ``gene_order``.
+    """
+    strat = get_strategy(strategy)
+    config = config or GAConfig()
+    in_params, others = split_readings(params or {})
+    readings = dict(readings or {})
+    for key in set(in_params) & set(readings):
+        if READINGS[key].check(in_params[key]) != READINGS[key].check(readings[key]):
+            raise InvalidInputError(f"reading {key!r} given twice with different values: "
+                                    f"{in_params[key]!r} and {readings[key]!r}")
+    given = {**{k: getattr(config, k) for k in reading_names("ga")}, **in_params, **readings}
+    full = resolve_readings(given)
+    own = {k: v for k, v in full.items() if k in strat.defaults}
+    resolved = strat.resolve({**others, **own})
+    config = config.replace(**{k: full[k] for k in reading_names("ga")})
+    return full, resolved, config
+
+
+def make_evaluator(robot, strategy: str, params: Mapping[str, Any] | None = None, summarize: Summarize | None = None,
+                   readings: Mapping[str, Any] | None = None):
     """``evaluate((B, 18, 9) LUTs) -> (B,)`` fitness: simulate with ``robot``, score with ``strategy``.
 
-    Unknown strategy names or parameters raise :class:`InvalidInputError` here,
+    ``readings`` (see :mod:`hexlab.readings`) set the strategy's reading parameters
+    and the motion rule of the simulation (unless ``summarize`` is given). Unknown
+    strategy names, parameters or readings raise :class:`InvalidInputError` here,
     before any run starts.
     """
     strat = get_strategy(strategy)
-    resolved = strat.resolve(params)
-    summarize = summarize or _default_summarize
+    full, resolved, _ = apply_readings(strategy, params, readings)
+    summarize = summarize or _summarizer(full)
 
     def evaluate(states: np.ndarray) -> np.ndarray:
         return strat(summarize(robot, states), **resolved).total
@@ -258,16 +298,21 @@ def _generations_csv(history: Sequence[GenerationStats]) -> str:
 
 
 def reproduce_command(out: str | Path, config: GAConfig, strategy: str, params: Mapping[str, Any],
-                      seed: int, robot_file: str | None, checkpoint_every: int, plugins: Sequence[str] = ()) -> str:
-    """The ``hexlab evolve`` command line that repeats a run (strategy parameters included)."""
+                      seed: int, robot_file: str | None, checkpoint_every: int, plugins: Sequence[str] = (),
+                      readings: Mapping[str, Any] | None = None) -> str:
+    """The ``hexlab evolve`` command line that repeats a run (strategy parameters and readings included)."""
     default = GAConfig()
     args = ["hexlab", "evolve", "--strategy", strategy]
     for plugin in plugins:
         args += ["--plugin", plugin]
     defaults = get_strategy(strategy).defaults
+    readings = resolve_readings({**{k: getattr(config, k) for k in reading_names("ga")}, **(readings or {})})
     for key, value in params.items():
-        if defaults.get(key) != value:
-            args += ["--param", f"{key}={value}"]
+        if defaults.get(key) != value and key not in READINGS:
+            args += ["--param", f"{key}={json.dumps(value) if isinstance(value, bool) else value}"]
+    for key, value in readings.items():
+        if value != READINGS[key].default:
+            args += ["--param", f"{key}={json.dumps(value) if isinstance(value, bool) else value}"]
     flags = {
         "population_size": "--population", "crossover_rate": "--crossover-rate", "mutants": "--mutants",
         "genes_per_mutant": "--genes-per-mutant", "target_fitness": "--target-fitness",
@@ -329,11 +374,16 @@ class Run:
         overwrite: bool = False,
         summarize: Summarize | None = None,
         plugins: Sequence[str] = (),
+        readings: Mapping[str, Any] | None = None,
     ) -> "Run":
         """Start a new run in folder ``out`` (which must not already hold a run unless ``overwrite``).
 
         Args:
-            strategy, strategy_params: registered fitness strategy and its parameters.
+            strategy, strategy_params: registered fitness strategy and its parameters
+                (readings among them are treated as ``readings``).
+            readings: the paper's open readings (:mod:`hexlab.readings`); the rest are
+                the defaults, except ``gene_order`` which defaults to ``config``'s. The
+                manifest records all of them under ``"readings"``.
             config: GA settings (default: the paper's).
             seed: run seed; ``None`` draws one and records it.
             robot: a :class:`hexlab.robot.Robot`; else ``robot_file`` is loaded, else the default robot.
@@ -357,8 +407,8 @@ class Run:
         robot = cls._robot(robot, robot_file)
         if config.n_states != robot.states:
             raise InvalidInputError(f"GAConfig.n_states ({config.n_states}) must equal the robot's states ({robot.states})")
-        params = get_strategy(strategy).resolve(strategy_params)
-        evaluate = make_evaluator(robot, strategy, params, summarize)
+        readings, params, config = apply_readings(strategy, strategy_params, readings, config)
+        evaluate = make_evaluator(robot, strategy, params, summarize, readings)
         ga = GeneticAlgorithm(config, evaluate, seed)
         if overwrite:
             for stale in [out / CHECKPOINT, out / GENERATIONS, out / POPULATION, *(out / BEST_DIR).glob("gen_*.json")]:
@@ -373,12 +423,14 @@ class Run:
             "platform": platform.platform(),
             "config": config.to_dict(),
             "strategy": {"name": strategy, "params": params},
+            "readings": readings,
             "robot": {"name": robot.name, "file": robot_file, "source": robot.source, "geometry": robot.to_dict()},
             "seed": ga.seed,
             "plugins": plugins,
             "checkpoint_every": checkpoint_every,
             "command": list(command) if command is not None else list(sys.argv),
-            "reproduce": reproduce_command(out, config, strategy, params, ga.seed, robot_file, checkpoint_every, plugins),
+            "reproduce": reproduce_command(out, config, strategy, params, ga.seed, robot_file, checkpoint_every, plugins,
+                                           readings),
             "status": "running",
             "stop_reason": None,
             "sessions": [{"started_at": _now(), "from_generation": 0}],
@@ -430,11 +482,13 @@ class Run:
             raise RunRecordError(
                 f"the robot geometry ({robot_file or 'default robot'}) differs from the one recorded in {run_dir / MANIFEST}"
             )
-        ga = GeneticAlgorithm(config, make_evaluator(robot, strategy, params, summarize), seed)
+        readings = from_manifest(manifest)
+        ga = GeneticAlgorithm(config, make_evaluator(robot, strategy, params, summarize, readings), seed)
         manifest["config"] = config.to_dict()
+        manifest["readings"] = readings
         manifest["reproduce"] = reproduce_command(
             run_dir, config, strategy, params, seed, robot_file, int(manifest.get("checkpoint_every", 10)),
-            manifest.get("plugins", []),
+            manifest.get("plugins", []), readings,
         )
         manifest["status"] = "running"
         manifest.setdefault("sessions", []).append({"started_at": _now(), "from_generation": state.generation})
@@ -549,6 +603,7 @@ def summarize_run(run_dir: str | Path) -> dict[str, Any]:
     out.update(
         strategy=manifest["strategy"]["name"],
         strategy_params=manifest["strategy"]["params"],
+        readings=from_manifest(manifest),
         robot=manifest["robot"]["name"],
         population_size=manifest["config"]["population_size"],
         generations_budget=manifest["config"]["generations"],
@@ -562,19 +617,24 @@ def summarize_run(run_dir: str | Path) -> dict[str, Any]:
 
 def score_report(robot, states, strategies: Sequence[str] | None = None,
                  params: Mapping[str, Mapping[str, Any]] | None = None,
-                 summarize: Summarize | None = None) -> dict[str, dict[str, Any]]:
+                 summarize: Summarize | None = None,
+                 readings: Mapping[str, Any] | None = None) -> dict[str, dict[str, Any]]:
     """Score one LUT ``(18, 9)`` under several strategies (default: every registered one).
+
+    ``readings`` (:mod:`hexlab.readings`) apply to every strategy and to the motion
+    rule; ``params`` are per-strategy overrides on top.
 
     Returns:
         strategy name -> ``{"total": float, "params": {...}, "components": {name: float}}``.
     """
     from hexlab.fitness import strategy_names
 
-    summary = (summarize or _default_summarize)(robot, np.asarray(states)[None])
+    full = resolve_readings(readings)
+    summary = (summarize or _summarizer(full))(robot, np.asarray(states)[None])
     report = {}
     for name in strategies or strategy_names():
         strat = get_strategy(name)
-        resolved = strat.resolve((params or {}).get(name))
+        _, resolved, _ = apply_readings(name, (params or {}).get(name), readings)
         result = strat(summary, **resolved)
         report[name] = {
             "total": float(result.total[0]),

@@ -120,6 +120,7 @@ class RunSpec:
         config: the full :class:`GAConfig` as a dict.
         params: strategy parameter overrides (not defaults).
         axes: grid-axis key -> value for this run (e.g. ``{"population_size": 50}``).
+        readings: the full set of the paper's readings of this run (:mod:`hexlab.readings`).
     """
 
     run_id: str
@@ -128,6 +129,7 @@ class RunSpec:
     config: Mapping[str, Any]
     params: Mapping[str, Any]
     axes: Mapping[str, Any]
+    readings: Mapping[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         return {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in asdict(self).items()}
@@ -148,6 +150,8 @@ class StudySpec:
         axes: ``(key, values)`` pairs; keys are GA fields, ``STRATEGY.PARAM`` or a shared ``PARAM``.
         checkpoint_every: run checkpoint interval in generations.
         plugins: strategy plugin modules or files.
+        readings: the study's base readings (overrides of the defaults, e.g. a preset's);
+            a reading that is also an axis takes the axis' values.
     """
 
     strategies: tuple[str, ...]
@@ -156,19 +160,23 @@ class StudySpec:
     axes: tuple[tuple[str, tuple[Any, ...]], ...] = ()
     checkpoint_every: int = 10
     plugins: tuple[str, ...] = ()
+    readings: Mapping[str, Any] = field(default_factory=dict)
 
     @classmethod
     def build(cls, strategies: Iterable[str], seeds: Iterable[int], *, generations: int | None = None,
               settings: Iterable[tuple[str, Sequence[Any]]] | Mapping[str, Any] = (), checkpoint_every: int = 10,
-              plugins: Sequence[str] = (), config: GAConfig | None = None) -> "StudySpec":
+              plugins: Sequence[str] = (), config: GAConfig | None = None,
+              readings: Mapping[str, Any] | None = None, preset: str | None = None) -> "StudySpec":
         """Validate and build a grid.
 
         Args:
             strategies: registered strategy names (at least one, no repeats).
             seeds: non-negative integers (at least one, no repeats).
             generations: generation budget of every run (default: ``config``'s, i.e. 700).
-            settings: ``(key, values)`` grid axes, or a mapping key -> value(s).
+            settings: ``(key, values)`` grid axes, or a mapping key -> value(s). A key
+                may be a reading (``motion_rule=paper,rigid``, ``beta_unit=mm``).
             config: base GA config (default: the paper's).
+            readings, preset: base readings of every run (:func:`hexlab.readings.resolve`).
 
         Raises:
             InvalidInputError: unknown strategy, setting or invalid value, naming it.
@@ -204,8 +212,12 @@ class StudySpec:
             if key == "generations" and generations is not None:
                 raise InvalidInputError("setting 'generations': use --generations, not --set generations=")
             axes.append((key, values))
+        from hexlab.readings import READINGS, resolve
+
+        chosen = resolve(readings, preset)
+        chosen = {k: v for k, v in chosen.items() if v != READINGS[k].default}
         spec = cls(strategies, tuple(int(s) for s in seeds), base.to_dict(), tuple(axes), int(checkpoint_every),
-                   tuple(plugins))
+                   tuple(plugins), chosen)
         spec.runs()  # validates every grid point
         return spec
 
@@ -213,8 +225,12 @@ class StudySpec:
         """Where a setting applies: ``("ga", [])`` or ``("param", [strategies])``."""
         from hexlab.fitness import get_strategy
 
+        from hexlab.readings import reading_names
+
         if key in _GA_FIELDS:
             return "ga", []
+        if key in reading_names("model"):
+            return "reading", []
         name, dot, param = key.partition(".")
         if dot:
             if name not in self.strategies:
@@ -233,22 +249,29 @@ class StudySpec:
     def runs(self) -> list[RunSpec]:
         """Every grid point, in a fixed order: strategy, then axes, then seed."""
         from hexlab.fitness import get_strategy
+        from hexlab.readings import READINGS, reading_names, resolve
 
         out: list[RunSpec] = []
         targets = {key: self._targets(key) for key, _ in self.axes}
+        base = GAConfig.from_dict(self.config)
+        base_readings = {**{k: getattr(base, k) for k in reading_names("ga")}, **self.readings}
         for strategy in self.strategies:
-            mine = [(k, v) for k, v in self.axes if targets[k][0] == "ga" or strategy in targets[k][1]]
+            mine = [(k, v) for k, v in self.axes if targets[k][0] in ("ga", "reading") or strategy in targets[k][1]]
             for combo in itertools.product(*(v for _, v in mine)):
                 axes = dict(zip((k for k, _ in mine), combo))
                 ga = {k: v for k, v in axes.items() if targets[k][0] == "ga"}
                 params = {k.rpartition(".")[2]: v for k, v in axes.items() if targets[k][0] == "param"}
+                readings = resolve({**base_readings, **{k: v for k, v in {**ga, **axes, **params}.items()
+                                                        if k in READINGS}})
+                ga.update({k: readings[k] for k in reading_names("ga")})
                 config = GAConfig.from_dict({**self.config, **ga}).to_dict()
                 get_strategy(strategy).resolve(params)  # validates types
                 # only axes with several values name the folder; a fixed setting is in the manifest
                 label = "".join(f"-{_slug(k.rpartition('.')[2])}={_slug(v)}" for k, v in axes.items()
                                 if len(dict(self.axes)[k]) > 1)
                 for seed in self.seeds:
-                    out.append(RunSpec(f"{strategy}{label}-seed{seed:03d}", strategy, seed, config, params, axes))
+                    out.append(RunSpec(f"{strategy}{label}-seed{seed:03d}", strategy, seed, config, params, axes,
+                                       readings))
         ids = [r.run_id for r in out]
         if len(set(ids)) != len(ids):
             raise InvalidInputError("settings give two runs the same folder name; use distinct values")
@@ -257,14 +280,14 @@ class StudySpec:
     def to_dict(self) -> dict[str, Any]:
         return {"strategies": list(self.strategies), "seeds": list(self.seeds), "config": dict(self.config),
                 "axes": [[k, list(v)] for k, v in self.axes], "checkpoint_every": self.checkpoint_every,
-                "plugins": list(self.plugins)}
+                "plugins": list(self.plugins), "readings": dict(self.readings)}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "StudySpec":
         try:
             return cls(tuple(data["strategies"]), tuple(data["seeds"]), dict(data["config"]),
                        tuple((k, tuple(v)) for k, v in data.get("axes", [])), int(data.get("checkpoint_every", 10)),
-                       tuple(data.get("plugins", [])))
+                       tuple(data.get("plugins", [])), dict(data.get("readings", {})))
         except (KeyError, TypeError, ValueError) as err:
             raise RunRecordError(f"study description is incomplete or invalid: {err!r}") from None
 
@@ -287,14 +310,21 @@ class RunOutcome:
 def _matches(manifest: Mapping[str, Any], spec: RunSpec) -> str | None:
     """Why an existing run folder does not hold ``spec`` (``None``: it does)."""
     from hexlab.fitness import get_strategy
+    from hexlab.readings import from_manifest
 
     if manifest.get("strategy", {}).get("name") != spec.strategy:
         return f"strategy {manifest.get('strategy', {}).get('name')!r} != {spec.strategy!r}"
     if manifest.get("seed") != spec.seed:
         return f"seed {manifest.get('seed')!r} != {spec.seed!r}"
-    if manifest.get("strategy", {}).get("params") != get_strategy(spec.strategy).resolve(spec.params):
+    from hexlab.runs import apply_readings
+
+    strategy = get_strategy(spec.strategy)
+    if strategy.resolve(manifest.get("strategy", {}).get("params")) != apply_readings(
+            spec.strategy, spec.params, spec.readings or None)[1]:
         return "strategy parameters differ"
-    recorded = {k: v for k, v in manifest.get("config", {}).items() if k != "generations"}
+    if spec.readings and from_manifest(manifest) != dict(spec.readings):
+        return "readings differ"
+    recorded = {k: v for k, v in GAConfig.from_dict(manifest.get("config", {})).to_dict().items() if k != "generations"}
     wanted = {k: v for k, v in spec.config.items() if k != "generations"}
     if recorded != wanted:
         return "GA settings differ"
@@ -337,7 +367,7 @@ def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any],
         command = ["hexlab", "sweep", f"(study {Path(study_dir).name}, run {spec.run_id})"]
         run = Run.create(out, strategy=spec.strategy, strategy_params=dict(spec.params), config=config,
                          seed=spec.seed, checkpoint_every=checkpoint_every, command=command, overwrite=True,
-                         plugins=list(plugins))
+                         plugins=list(plugins), readings=dict(spec.readings) or None)
     state = run.execute()
     return RunOutcome(spec.run_id, action, "finished", state.generation, state.best_fitness, state.elapsed_s)
 
@@ -582,9 +612,10 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
     import pandas as pd
 
     from hexlab.fitness import get_strategy, load_plugins, strategy_names
-    from hexlab.motion import evaluate_gaits
+    from hexlab.readings import evaluate as evaluate_gaits
+    from hexlab.readings import from_manifest
     from hexlab.robot import default_robot, load_robot
-    from hexlab.runs import MANIFEST, best_gait, read_generations, read_manifest
+    from hexlab.runs import MANIFEST, apply_readings, best_gait, read_generations, read_manifest
 
     study_dir = Path(study_dir)
     spec = read_spec(study_dir)
@@ -604,13 +635,16 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
         robot_file = m["robot"]["file"]
         if robot_file not in robots:
             robots[robot_file] = load_robot(robot_file) if robot_file else default_robot()
-        lut_rows.append((robot_file, gait.states))
+        readings = from_manifest(m)
+        lut_rows.append(((robot_file, _json(readings)), gait.states))
         base = {"run_id": r.run_id, "strategy": r.strategy, "seed": r.seed, "params": _json(dict(r.params)),
                 **{k: r.axes.get(k) for k in axis_keys}}
         timings = m.get("timings", {})
         run_rows.append({
             **base,
             "strategy_params": _json(m["strategy"]["params"]),
+            "readings": _json(readings),
+            **{f"reading_{k}": v for k, v in readings.items()},
             "ga": _json(m["config"]),
             "population_size": m["config"]["population_size"],
             "status": m.get("status"),
@@ -635,13 +669,16 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
         generations = pd.DataFrame(columns=columns + [f.name for f in fields(GenerationStats)])
     else:
         runs = pd.DataFrame(run_rows)
-        # behaviour and cross-scores of each best gait, one batched evaluation per robot
+        # behaviour and cross-scores of each best gait under its run's readings,
+        # one batched evaluation per robot and set of readings
         extra = [None] * len(lut_rows)
-        for robot_file, robot in robots.items():
-            index = [i for i, (f, _) in enumerate(lut_rows) if f == robot_file]
-            summary = evaluate_gaits(robot, np.stack([lut_rows[i][1] for i in index]))
+        for key in dict.fromkeys(k for k, _ in lut_rows):
+            robot_file, readings = key[0], json.loads(key[1])
+            index = [i for i, (k, _) in enumerate(lut_rows) if k == key]
+            summary = evaluate_gaits(robots[robot_file], np.stack([lut_rows[i][1] for i in index]), readings)
             metrics = behaviour_metrics(summary)
-            scores = {f"score_{name}": get_strategy(name)(summary).total for name in strategy_names()}
+            scores = {f"score_{name}": get_strategy(name)(summary, **apply_readings(name, None, readings)[1]).total
+                      for name in strategy_names()}
             for j, i in enumerate(index):
                 extra[i] = {**{k: float(v[j]) for k, v in metrics.items()}, **{k: float(v[j]) for k, v in scores.items()}}
         runs = pd.concat([runs, pd.DataFrame(extra)], axis=1)

@@ -145,7 +145,7 @@ def test_paper_minimum_of_six_steps():
 
 def test_paper_beta_in_cm_and_no_clamps():
     r = get_strategy("paper")(make_summary(height_std_mm=[10.0, 100.0], steps=[6.0, 30.0]))
-    np.testing.assert_allclose(r.components["beta_cm"], [1.0, 10.0])
+    np.testing.assert_allclose(r.components["beta"], [1.0, 10.0])
     np.testing.assert_allclose(r.components["stability"], [42.0, -30.0])
     np.testing.assert_allclose(r.components["efficiency"], [50.0, -70.0])
 
