@@ -156,11 +156,49 @@ class EvolutionJob:
         return self.state.stop_reason if self.done and self.state is not None else "running"
 
 
+def readings() -> dict:
+    """The paper's readings chosen in the sidebar (the defaults until changed); kept across pages."""
+    from hexlab.readings import resolve
+
+    return resolve(st.session_state.get("readings", {}))
+
+
+def readings_control() -> dict:
+    """Sidebar expander choosing the paper's open readings (docs/readings.md); returns the full set."""
+    from hexlab.readings import PRESETS, READINGS, resolve
+
+    ss = st.session_state
+    chosen = ss.setdefault("readings", {})
+
+    def apply_preset() -> None:
+        ss["readings"] = dict(PRESETS[ss["readings_preset"]])
+        for name in READINGS:
+            ss.pop(f"reading_{name}", None)
+
+    with st.sidebar.expander("Readings of the paper"):
+        st.caption("Where the paper can be read two ways (docs/readings.md). Used by the Gait page's scores, "
+                   "Evolve and Compare.")
+        st.selectbox("Preset", list(PRESETS), key="readings_preset", on_change=apply_preset)
+        st.button("Reset to the preset", key="readings_reset", on_click=apply_preset)
+        for r in READINGS.values():
+            key, value, tip = f"reading_{r.name}", chosen.get(r.name, r.default), f"{r.where}: {r.quote}"
+            if r.choices:
+                chosen[r.name] = st.selectbox(r.name, r.choices, index=r.choices.index(value), key=key, help=tip)
+            elif isinstance(r.default, bool):
+                chosen[r.name] = st.checkbox(r.name, value=value, key=key, help=tip)
+            elif isinstance(r.default, int):
+                chosen[r.name] = int(st.number_input(r.name, min_value=0, value=int(value), step=1, key=key, help=tip))
+            else:
+                chosen[r.name] = float(st.number_input(f"{r.name} ({r.unit})", min_value=1.0, value=float(value),
+                                                       step=100.0, key=key, help=tip))
+    return resolve(chosen)
+
+
 def start_job(strategy: str, seed: int, population: int, generations: int, label: str | None = None) -> EvolutionJob:
-    """Create a run record and its GA loop (nothing is evaluated yet)."""
+    """Create a run record and its GA loop (nothing is evaluated yet), under the sidebar's readings."""
     config = GAConfig(population_size=int(population), generations=int(generations))
     run = Run.create(new_run_folder(strategy, seed), strategy=strategy, config=config, seed=int(seed),
-                     robot=robot(), checkpoint_every=25, command=["hexlab app"])
+                     robot=robot(), checkpoint_every=25, command=["hexlab app"], readings=readings())
     return EvolutionJob(label=label or f"{strategy} s{seed}", strategy=strategy, seed=int(seed), run=run,
                         generations=run.generations(), started_at=time.perf_counter())
 

@@ -306,3 +306,22 @@ def test_gait_physics_without_mujoco_says_how_to_install(app, monkeypatch):
     assert not app.error
     assert any('pip install -e ".[physics]"' in i.value for i in app.info)
     assert not [b for b in app.button if b.key == "phys_run"]
+
+
+def test_readings_control_rescores_the_gait_and_reaches_evolve_records(app):
+    goto(app, "gait")
+    scores = lambda: [d for d in app.dataframe if "total" in d.value.columns][0].value  # noqa: E731
+    assert scores().loc["paper", "total"] == pytest.approx(-415.75, abs=0.01)  # tripod, 7.9 m past a 1 m target
+    app.number_input(key="reading_target_mm").set_value(10000.0).run()
+    assert not app.exception
+    assert scores().loc["paper", "total"] == pytest.approx(84.04, abs=0.01)
+    goto(app, "evolve")  # the choice persists across pages and is recorded by new runs
+    app.selectbox(key="reading_gene_order").set_value("position").run()
+    app.number_input(key="evo_population").set_value(6)
+    app.number_input(key="evo_generations").set_value(2)
+    app.button(key="evo_start").click().run()
+    manifest = json.loads((app.session_state["evolve_job"].folder / "manifest.json").read_text())
+    assert manifest["readings"]["target_mm"] == 10000.0 and manifest["readings"]["gene_order"] == "position"
+    app.button(key="readings_reset").click().run()
+    assert app.number_input(key="reading_target_mm").value == 1000.0
+    assert app.selectbox(key="reading_gene_order").value == "servo"

@@ -6,6 +6,7 @@ import streamlit as st
 
 import hexlab
 from hexlab.fitness import get_strategy, strategy_names
+from hexlab.runs import apply_readings
 from hexlab.viz import fitness_figure, path_figure
 
 import common
@@ -58,6 +59,7 @@ def clear() -> None:
 
 jobs = ss.get("compare_jobs", [])
 running = any(not j.done for j in jobs)
+readings = common.readings_control()  # new runs use them; the table scores under them
 names = list(strategy_names())
 
 st.title("Compare")
@@ -130,7 +132,7 @@ if not entries:
     st.stop()
 
 states = np.stack([np.asarray(g.states) for *_, g in entries])  # (B, 18, 9)
-summary = hexlab.evaluate_gaits(robot, states)
+summary = hexlab.readings.evaluate(robot, states, readings)
 paths = hexlab.extrapolate_path(summary, PATH_CYCLES)  # (B, 100, 2) mm
 
 left, right = st.columns([1, 1], gap="medium")
@@ -144,7 +146,8 @@ with right:
 
 rows = []
 for i, (label, strategy, curve, _) in enumerate(entries):
-    own = get_strategy(strategy)(summary[i]).total[0] if strategy in names else float("nan")
+    own = (get_strategy(strategy)(summary[i], **apply_readings(strategy, None, readings)[1]).total[0]
+           if strategy in names else float("nan"))
     rows.append({
         "run": label,
         "strategy": strategy,

@@ -33,6 +33,7 @@ def stop() -> None:
 job = ss.get("evolve_job")
 running = job is not None and not job.done
 names = strategy_names()
+common.readings_control()  # new runs use the sidebar's readings (recorded in their manifest)
 
 st.title("Evolve")
 st.caption("The paper's genetic algorithm (§3.2): a population of random look-up tables; every generation each "

@@ -9,7 +9,8 @@ import pandas as pd
 import streamlit as st
 
 import hexlab
-from hexlab.fitness import get_strategy, strategy_names
+from hexlab.fitness import get_strategy
+from hexlab.runs import score_report
 from hexlab.gait import SERVO_NAMES, gait_to_csv, gait_to_json
 from hexlab.physics import compare_physics
 from hexlab.runs import best_gait
@@ -187,12 +188,9 @@ st.plotly_chart(motion_figure(np.arange(len(tr)), tr.x_mm, tr.y_mm, tr.heading_d
 
 st.subheader("Score under every fitness strategy")
 rows = []
-for name in strategy_names():
-    strategy = get_strategy(name)
-    result = strategy(summary)
-    rows.append({"strategy": name, "total": float(result.total[0]),
-                 **{k: np.asarray(v)[0].item() for k, v in result.components.items()},
-                 "about": strategy.description})
+for name, item in score_report(robot, gait.states, readings=common.readings_control()).items():
+    rows.append({"strategy": name, "total": item["total"], **item["components"],
+                 "about": get_strategy(name).description})
 st.dataframe(pd.DataFrame(rows).set_index("strategy"), width="stretch", key="scores")
 
 with st.expander("LUT heatmap and gait diagram"):
