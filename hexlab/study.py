@@ -31,6 +31,7 @@ Typical use::
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import os
@@ -160,12 +161,14 @@ class StudySpec:
     axes: tuple[tuple[str, tuple[Any, ...]], ...] = ()
     checkpoint_every: int = 10
     plugins: tuple[str, ...] = ()
+    robot_file: str | None = None  # every run's robot geometry file; None: the default robot
     readings: Mapping[str, Any] = field(default_factory=dict)
 
     @classmethod
     def build(cls, strategies: Iterable[str], seeds: Iterable[int], *, generations: int | None = None,
               settings: Iterable[tuple[str, Sequence[Any]]] | Mapping[str, Any] = (), checkpoint_every: int = 10,
               plugins: Sequence[str] = (), config: GAConfig | None = None,
+              robot_file: str | os.PathLike | None = None,
               readings: Mapping[str, Any] | None = None, preset: str | None = None) -> "StudySpec":
         """Validate and build a grid.
 
@@ -176,6 +179,7 @@ class StudySpec:
             settings: ``(key, values)`` grid axes, or a mapping key -> value(s). A key
                 may be a reading (``motion_rule=paper,rigid``, ``beta_unit=mm``).
             config: base GA config (default: the paper's).
+            robot_file: a robot TOML file every run uses (validated now; default robot if None).
             readings, preset: base readings of every run (:func:`hexlab.readings.resolve`).
 
         Raises:
@@ -212,12 +216,16 @@ class StudySpec:
             if key == "generations" and generations is not None:
                 raise InvalidInputError("setting 'generations': use --generations, not --set generations=")
             axes.append((key, values))
+        if robot_file is not None:
+            from hexlab.robot import load_robot
+
+            load_robot(robot_file)  # a bad file fails here, naming the field, before any run starts
         from hexlab.readings import READINGS, resolve
 
         chosen = resolve(readings, preset)
         chosen = {k: v for k, v in chosen.items() if v != READINGS[k].default}
         spec = cls(strategies, tuple(int(s) for s in seeds), base.to_dict(), tuple(axes), int(checkpoint_every),
-                   tuple(plugins), chosen)
+                   tuple(plugins), str(robot_file) if robot_file is not None else None, chosen)
         spec.runs()  # validates every grid point
         return spec
 
@@ -280,14 +288,15 @@ class StudySpec:
     def to_dict(self) -> dict[str, Any]:
         return {"strategies": list(self.strategies), "seeds": list(self.seeds), "config": dict(self.config),
                 "axes": [[k, list(v)] for k, v in self.axes], "checkpoint_every": self.checkpoint_every,
-                "plugins": list(self.plugins), "readings": dict(self.readings)}
+                "plugins": list(self.plugins), **({"robot_file": self.robot_file} if self.robot_file else {}),
+                "readings": dict(self.readings)}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "StudySpec":
         try:
             return cls(tuple(data["strategies"]), tuple(data["seeds"]), dict(data["config"]),
                        tuple((k, tuple(v)) for k, v in data.get("axes", [])), int(data.get("checkpoint_every", 10)),
-                       tuple(data.get("plugins", [])), dict(data.get("readings", {})))
+                       tuple(data.get("plugins", [])), data.get("robot_file"), dict(data.get("readings", {})))
         except (KeyError, TypeError, ValueError) as err:
             raise RunRecordError(f"study description is incomplete or invalid: {err!r}") from None
 
@@ -332,7 +341,7 @@ def _matches(manifest: Mapping[str, Any], spec: RunSpec) -> str | None:
 
 
 def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any], checkpoint_every: int = 10,
-                plugins: Sequence[str] = ()) -> RunOutcome:
+                plugins: Sequence[str] = (), robot_file: str | None = None) -> RunOutcome:
     """Bring one run of a study to its end: skip it if finished, resume it, or start it.
 
     This is the unit of work sent to a worker process or a Dask worker; it only
@@ -342,7 +351,7 @@ def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any],
         RunRecordError: the run folder holds a different run (other seed, strategy or settings).
     """
     from hexlab.fitness import load_plugins
-    from hexlab.runs import CHECKPOINT, MANIFEST, Run, read_manifest
+    from hexlab.runs import MANIFEST, Run, read_record
 
     load_plugins(list(plugins))
     if isinstance(spec, Mapping):
@@ -352,22 +361,25 @@ def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any],
     run = None
     action = "created"
     if (out / MANIFEST).is_file():
-        manifest = read_manifest(out)
-        why = _matches(manifest, spec)
+        record = read_record(out)  # the manifest and the progress of its last checkpoint, checked
+        why = _matches(record, spec)
+        recorded_robot = record.get("robot", {}).get("file")
+        if not why and recorded_robot != robot_file:
+            why = f"robot file {recorded_robot!r} != {robot_file!r}"
         if why:
             raise RunRecordError(f"{out} holds a different run ({why}); remove it or use another study folder")
-        done = manifest.get("status") == "finished" and (
-            manifest.get("stop_reason") != "generations" or manifest.get("generation", -1) >= config.generations)
+        done = record.get("status") == "finished" and (
+            record.get("stop_reason") != "generations" or record.get("generation", -1) >= config.generations)
         if done:
-            return RunOutcome(spec.run_id, "skipped", "finished", int(manifest["generation"]),
-                              float(manifest["best_fitness"]), float(manifest["timings"]["elapsed_s"]))
-        if (out / CHECKPOINT).is_file():
-            run, action = Run.open(out, generations=config.generations), "resumed"
+            return RunOutcome(spec.run_id, "skipped", "finished", int(record["generation"]),
+                              float(record["best_fitness"]), float(record["timings"]["elapsed_s"]))
+        # resumed from its checkpoint, or restarted from its seed if none was saved
+        run, action = Run.open(out, generations=config.generations), "resumed"
     if run is None:
         command = ["hexlab", "sweep", f"(study {Path(study_dir).name}, run {spec.run_id})"]
         run = Run.create(out, strategy=spec.strategy, strategy_params=dict(spec.params), config=config,
                          seed=spec.seed, checkpoint_every=checkpoint_every, command=command, overwrite=True,
-                         plugins=list(plugins), readings=dict(spec.readings) or None)
+                         plugins=list(plugins), robot_file=robot_file, readings=dict(spec.readings) or None)
     state = run.execute()
     return RunOutcome(spec.run_id, action, "finished", state.generation, state.best_fitness, state.elapsed_s)
 
@@ -506,7 +518,7 @@ def run_study(study_dir: str | os.PathLike, spec: StudySpec, *, workers: int | N
     if (study_dir / STUDY_FILE).is_file():  # keep the record of earlier sessions
         doc["sessions"] = read_spec_doc(study_dir).get("sessions", [])
     atomic_write_json(study_dir / STUDY_FILE, doc)
-    tasks = [(str(study_dir), r.to_dict(), spec.checkpoint_every, list(spec.plugins)) for r in runs]
+    tasks = [(str(study_dir), r.to_dict(), spec.checkpoint_every, list(spec.plugins), spec.robot_file) for r in runs]
     result = StudyResult(study_dir)
     start = time.perf_counter()
     stream = _dask(tasks, scheduler, connect_timeout_s) if scheduler is not None else _local(tasks, min(workers, len(tasks)))
@@ -612,10 +624,11 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
     import pandas as pd
 
     from hexlab.fitness import get_strategy, strategy_names
+    from hexlab.gait import Gait
     from hexlab.readings import evaluate as evaluate_gaits
     from hexlab.readings import from_manifest
     from hexlab.robot import default_robot, load_robot
-    from hexlab.runs import MANIFEST, apply_readings, best_gait, read_generations, read_manifest
+    from hexlab.runs import MANIFEST, apply_readings, read_record
 
     study_dir = Path(study_dir)
     spec = read_spec(study_dir)  # plug-in strategies must already be loaded by the caller (never from the record)
@@ -625,12 +638,11 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
         folder = study_dir / RUNS_DIR / r.run_id
         if not (folder / MANIFEST).is_file():
             continue
-        m = read_manifest(folder)
-        try:
-            gens = read_generations(folder)
-            gait = best_gait(folder)
-        except RunRecordError:
+        m = read_record(folder)  # one consistent snapshot: progress, best gait and table from one checkpoint
+        if m["generation"] is None or not m["history"]:
             continue  # started, but not one generation saved yet
+        gens = pd.DataFrame([dataclasses.asdict(row) for row in m["history"]])
+        gait = Gait(m["best_states"])
         robot_file = m["robot"]["file"]
         if robot_file not in robots:
             robots[robot_file] = load_robot(robot_file) if robot_file else default_robot()
