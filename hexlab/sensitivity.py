@@ -1,0 +1,364 @@
+"""The readings sensitivity study: each reading varied alone from the defaults, its tables and §4 verdicts.
+
+An **arm** is a study folder (``runs.parquet``, ``generations.parquet``) whose runs
+share one set of readings: the defaults (hexlab's committed ``docs/study``), or the
+defaults with one reading changed. :func:`arm_runs` re-evaluates every best gait
+under its own run's readings (so columns such as ``slide_mm`` are measured by the
+current model even for tables written before they existed), :func:`reading_table`
+gives the per-reading table of docs/readings.md, and :func:`claim_verdicts` the
+verdict per reading for each claim of the paper's section 4, by the rules in
+:data:`CLAIM_RULES`.
+
+Typical use::
+
+    runs = study_runs(ARMS, root=".")          # every arm's runs, one row per run
+    table = reading_table(runs)                 # (arm, strategy) -> medians
+    verdicts = claim_verdicts(runs)             # (arm, claim) -> share of runs, verdict
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from hexlab.readings import READINGS, from_manifest
+
+__all__ = [
+    "Arm",
+    "ARMS",
+    "PAPER_BEST",
+    "PAPER_GENERATIONS",
+    "CLAIM_RULES",
+    "arm_runs",
+    "study_runs",
+    "reading_table",
+    "claim_verdicts",
+    "tripod_mm_per_lift",
+]
+
+#: The paper's best fitness (§4) and the generation at which its gait evolved.
+PAPER_BEST, PAPER_GENERATIONS = 61.06, 684
+STRATEGY_ORDER = ("distance", "target", "bounded", "paper")
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One arm of the study: ``folder`` (relative to the repository root) under ``changes`` from the defaults."""
+
+    name: str
+    folder: str
+    changes: Mapping[str, Any]
+
+
+#: The committed arms: the defaults, then one reading changed at a time.
+ARMS: tuple[Arm, ...] = (
+    Arm("defaults", "docs/study", {}),
+    Arm("target_mm=10000", "docs/readings-study/target_mm=10000", {"target_mm": 10000.0}),
+    Arm("beta_unit=mm", "docs/readings-study/beta_unit=mm", {"beta_unit": "mm"}),
+    Arm("gene_order=position", "docs/readings-study/gene_order=position", {"gene_order": "position"}),
+    Arm("motion_rule=rigid", "docs/readings-study/motion_rule=rigid", {"motion_rule": "rigid"}),
+)
+
+
+def tripod_mm_per_lift(robot=None) -> float:
+    """Forward mm per foot lift of the tripod preset (the efficiency yardstick of the verdicts)."""
+    from hexlab.gait import load_preset
+    from hexlab.motion import evaluate_gaits
+    from hexlab.robot import default_robot
+
+    s = evaluate_gaits(robot or default_robot(), load_preset("tripod").states)
+    return float(s.rho_mm[0] / s.steps[0])
+
+
+def _first_reaching(generations, target: float) -> dict[str, float]:
+    """run_id -> first generation whose best is >= ``target`` (NaN: never)."""
+    out = {}
+    for run_id, g in generations.groupby("run_id", sort=False):
+        hit = g.loc[g["best"] >= target, "generation"]
+        out[run_id] = float(hit.iloc[0]) if len(hit) else float("nan")
+    return out
+
+
+def arm_runs(folder: str | Path, arm: str, robot=None):
+    """One row per run of a study folder, its best gait re-measured under the run's own readings.
+
+    Columns: ``arm, run_id, strategy, seed, best_fitness, best_generation, generations``
+    (the run's budget so far), ``gen_to_paper_best`` (first generation whose best own
+    fitness reached 61.06; NaN if never), ``paper_score`` (eq. 20 under the run's
+    readings), ``direction_deg``, ``heading_change_deg`` (per cycle), ``rho_mm`` (per
+    cycle), ``steps``, ``height_std_mm``, ``slide_mm`` (stance-foot slide per cycle),
+    ``mm_per_lift`` (``rho / steps``), ``best_states`` (JSON) and one ``reading_<name>``
+    column per reading. Only finished runs are included.
+    """
+    import pandas as pd
+
+    from hexlab.fitness import get_strategy
+    from hexlab.readings import evaluate
+    from hexlab.robot import default_robot
+    from hexlab.runs import apply_readings
+
+    folder = Path(folder)
+    runs = pd.read_parquet(folder / "runs.parquet")
+    generations = pd.read_parquet(folder / "generations.parquet", columns=["run_id", "generation", "best"])
+    reach = _first_reaching(generations, PAPER_BEST)
+    budget = generations.groupby("run_id")["generation"].max()
+    robot = robot or default_robot()
+    rows = []
+    for _, r in runs[runs["status"] == "finished"].iterrows():  # an unfinished run is missing, not shorter
+        if "readings" in r and isinstance(r["readings"], str):
+            readings = from_manifest({"readings": json.loads(r["readings"])})
+        else:  # tables written before readings were recorded
+            readings = from_manifest({"strategy": {"params": json.loads(r["strategy_params"])},
+                                      "config": json.loads(r["ga"])})
+        rows.append((r, readings))
+    out = []
+    for key in dict.fromkeys(json.dumps(rd, sort_keys=True) for _, rd in rows):
+        group = [(r, rd) for r, rd in rows if json.dumps(rd, sort_keys=True) == key]
+        readings = json.loads(key)
+        states = np.stack([np.asarray(json.loads(r["best_states"]), dtype=np.int64) for r, _ in group])
+        s = evaluate(robot, states, readings)
+        paper = get_strategy("paper")(s, **apply_readings("paper", None, readings)[1]).total
+        for j, (r, _) in enumerate(group):
+            out.append({
+                "arm": arm, "run_id": r["run_id"], "strategy": r["strategy"], "seed": int(r["seed"]),
+                "best_fitness": float(r["best_fitness"]), "best_generation": int(r["best_generation"]),
+                "generations": int(budget.get(r["run_id"], r["generation"])),
+                "gen_to_paper_best": reach.get(r["run_id"], float("nan")),
+                "paper_score": float(paper[j]),
+                "direction_deg": float(s.direction_deg[j]), "heading_change_deg": float(s.heading_change_deg[j]),
+                "rho_mm": float(s.rho_mm[j]), "steps": float(s.steps[j]), "height_std_mm": float(s.height_std_mm[j]),
+                "slide_mm": float(s.slide_mm[j]), "mm_per_lift": float(s.rho_mm[j] / max(s.steps[j], 1.0)),
+                "best_states": r["best_states"],
+                **{f"reading_{k}": v for k, v in readings.items()},
+            })
+    frame = pd.DataFrame(out)
+    order = {n: i for i, n in enumerate(STRATEGY_ORDER)}
+    return frame.sort_values(["strategy", "seed"], key=lambda c: c.map(order) if c.name == "strategy" else c,
+                             ignore_index=True)
+
+
+def study_runs(arms: Sequence[Arm] = ARMS, root: str | Path = ".", robot=None):
+    """:func:`arm_runs` of every arm whose folder exists under ``root``, concatenated."""
+    import pandas as pd
+
+    frames = [arm_runs(Path(root) / a.folder, a.name, robot) for a in arms
+              if (Path(root) / a.folder / "runs.parquet").is_file()]
+    return pd.concat(frames, ignore_index=True)
+
+
+def reading_table(runs):
+    """Medians per (arm, strategy): the table of docs/readings.md.
+
+    Columns: ``runs``, ``best fitness`` (own strategy), ``|direction|`` (deg from
+    straight ahead), ``|heading change|`` (deg/cycle), ``mm/cycle``, ``steps``,
+    ``slide`` (mm/cycle), ``reached 61.06`` (runs whose own best reached it, of all),
+    ``generation to 61.06`` (median over the runs that reached it).
+    """
+    import pandas as pd
+
+    rows = []
+    for (arm, strategy), g in runs.groupby(["arm", "strategy"], sort=False):
+        reached = g["gen_to_paper_best"].dropna()
+        rows.append({
+            "arm": arm, "strategy": strategy, "runs": len(g),
+            "best fitness": g["best_fitness"].median(),
+            "|direction|": g["direction_deg"].abs().median(),
+            "|heading change|": g["heading_change_deg"].abs().median(),
+            "mm/cycle": g["rho_mm"].median(), "steps": g["steps"].median(), "slide": g["slide_mm"].median(),
+            "reached 61.06": f"{len(reached)}/{len(g)}",
+            "generation to 61.06": reached.median() if len(reached) else float("nan"),
+        })
+    return pd.DataFrame(rows)
+
+
+#: Per-run criteria of each §4 claim (``g``: the runs of one strategy in one arm; ``lift``:
+#: the tripod's forward mm per foot lift). A claim's verdict is ``agrees`` when at least
+#: 70 % of the runs meet every part, ``partly`` at 30-70 %, ``disagrees`` below.
+CLAIM_RULES: dict[str, tuple[str, str, str]] = {
+    "diagonal": ("distance", "walks diagonally with a straight heading",
+                 "|heading change| < 0.1 deg/cycle and 20 <= |direction| <= 160 deg"),
+    "arcs": ("target", "walks in an arc to the target",
+             "0.1 <= |heading change| < 3.6 deg/cycle (one arc, under a full turn in 100 cycles) and own fitness >= 80"),
+    "straighter but inefficient": ("bounded", "a straighter path, but very inefficient",
+                                   "|heading change| below the median of the arm's target runs and mm per foot lift "
+                                   "below half the tripod's"),
+    "approximately straight, inefficient, 61 %": (
+        "paper", "an approximately straight path; inefficient; best 61.06 % after 684 generations",
+        "|heading change| < 0.45 deg/cycle (under 45 deg in 100 cycles), mm per lift below half the tripod's, "
+        "best within 61.06 +- 10 and 61.06 first reached at generation 342 or later"),
+}
+
+
+def _meets(claim: str, g, arm_runs_, lift: float):
+    turn = g["heading_change_deg"].abs()
+    if claim == "diagonal":
+        d = g["direction_deg"].abs()
+        return (turn < 0.1) & (d >= 20) & (d <= 160)
+    if claim == "arcs":
+        return (turn >= 0.1) & (turn < 3.6) & (g["best_fitness"] >= 80)
+    if claim == "straighter but inefficient":
+        target = arm_runs_.loc[arm_runs_["strategy"] == "target", "heading_change_deg"].abs()
+        limit = target.median() if len(target) else np.inf
+        return (turn < limit) & (g["mm_per_lift"] < lift / 2)
+    return ((turn < 0.45) & (g["mm_per_lift"] < lift / 2) & ((g["best_fitness"] - PAPER_BEST).abs() <= 10)
+            & (g["gen_to_paper_best"] >= PAPER_GENERATIONS / 2))
+
+
+def claim_verdicts(runs, lift: float | None = None):
+    """Per (arm, claim): the share of the claim's strategy's runs meeting its rule, and the verdict."""
+    import pandas as pd
+
+    lift = tripod_mm_per_lift() if lift is None else lift
+    rows = []
+    for arm, a in runs.groupby("arm", sort=False):
+        for claim, (strategy, _, _) in CLAIM_RULES.items():
+            g = a[a["strategy"] == strategy]
+            if not len(g):
+                rows.append({"arm": arm, "claim": claim, "strategy": strategy, "runs": 0, "meet": 0,
+                             "verdict": "not run"})
+                continue
+            meet = int(_meets(claim, g, a, lift).sum())
+            share = meet / len(g)
+            verdict = "agrees" if share >= 0.7 else "partly" if share >= 0.3 else "disagrees"
+            rows.append({"arm": arm, "claim": claim, "strategy": strategy, "runs": len(g), "meet": meet,
+                         "verdict": verdict})
+    return pd.DataFrame(rows)
+
+
+def changed_reading(arm: Arm) -> str:
+    """``name: default -> value`` for an arm (``defaults`` for the baseline)."""
+    if not arm.changes:
+        return "defaults"
+    return ", ".join(f"{k}: {READINGS[k].default} -> {v}" for k, v in arm.changes.items())
+
+
+#: The one MuJoCo setting of the reality-gap table: hexlab.physics' defaults (rubber feet,
+#: position servos of kp 40 N m/rad), 2 cycles after the lead-in.
+PHYSICS_SETTING: dict[str, float] = {"friction": 1.0, "servo_kp": 40.0}
+PHYSICS_CYCLES = 2
+
+
+def physics_replay(runs, robot=None, cycles: int = PHYSICS_CYCLES, setting: Mapping[str, float] | None = None):
+    """Every run's best gait walked in MuJoCo beside the model (under the run's motion rule).
+
+    One row per run: ``arm, run_id, strategy, fell``, ``model_mm`` and ``physics_mm``
+    (distance over ``cycles`` cycles from the first pose of the first cycle, each in
+    its own start frame), ``ratio`` (physics / model; NaN when the model does not
+    move) and ``direction_error_deg`` (angle between the two displacements, 0..180).
+    """
+    import pandas as pd
+
+    from hexlab.gait import Gait
+    from hexlab.motion import simulate
+    from hexlab.physics import PhysicsOptions, _path_summary, simulate_physics
+    from hexlab.robot import default_robot
+
+    robot = robot or default_robot()
+    options = PhysicsOptions(**{**PHYSICS_SETTING, **(setting or {})})
+    rows = []
+    for _, r in runs.iterrows():
+        gait = Gait(np.asarray(json.loads(r["best_states"]), dtype=np.int64))
+        traj = simulate(robot, gait, cycles=cycles, motion_rule=r["reading_motion_rule"]).trajectory
+        walk = simulate_physics(robot, gait, cycles, options, states=traj.states)
+        start = traj.cycle_start
+        model = _path_summary(traj.x_mm, traj.y_mm, traj.heading_deg, traj.height_mm, start)
+        physics = _path_summary(walk.x_mm, walk.y_mm, walk.heading_deg, walk.height_mm, start)
+        a = np.arctan2(model["dx_mm"], model["dy_mm"])
+        b = np.arctan2(physics["dx_mm"], physics["dy_mm"])
+        error = abs((np.degrees(b - a) + 180.0) % 360.0 - 180.0)
+        rows.append({"arm": r["arm"], "run_id": r["run_id"], "strategy": r["strategy"], "fell": bool(walk.fell),
+                     "model_mm": model["distance_mm"], "physics_mm": physics["distance_mm"],
+                     "ratio": physics["distance_mm"] / model["distance_mm"] if model["distance_mm"] > 1.0 else np.nan,
+                     "direction_error_deg": float(error) if model["distance_mm"] > 1.0 else np.nan})
+    return pd.DataFrame(rows)
+
+
+def physics_table(replay):
+    """Per (arm, strategy): share walking without falling, median distance ratio, median direction error."""
+    import pandas as pd
+
+    rows = []
+    for (arm, strategy), g in replay.groupby(["arm", "strategy"], sort=False):
+        rows.append({"arm": arm, "strategy": strategy, "gaits": len(g),
+                     "walk without falling": f"{int((~g['fell']).sum())}/{len(g)}",
+                     "distance ratio": g["ratio"].median(), "direction error (deg)": g["direction_error_deg"].median()})
+    return pd.DataFrame(rows)
+
+
+def _cell(value) -> str:
+    if isinstance(value, (float, np.floating)):
+        if np.isnan(value):
+            return "–"
+        return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
+    return str(value)
+
+
+def markdown(frame, columns: Sequence[str] | None = None) -> str:
+    """A pipe table of ``frame`` (3 significant digits; NaN as –)."""
+    columns = list(columns or frame.columns)
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for _, row in frame.iterrows():
+        lines.append("| " + " | ".join(_cell(row[c]) for c in columns) + " |")
+    return "\n".join(lines)
+
+
+def verdict_matrix(verdicts) -> str:
+    """Claims as rows, arms as columns: ``verdict (meet/runs)``."""
+    arms = list(dict.fromkeys(verdicts["arm"]))
+    lines = ["| §4 claim (strategy) | " + " | ".join(arms) + " |", "|" + "---|" * (len(arms) + 1)]
+    for claim, (strategy, _, _) in CLAIM_RULES.items():
+        cells = []
+        for arm in arms:
+            v = verdicts[(verdicts["arm"] == arm) & (verdicts["claim"] == claim)].iloc[0]
+            cells.append(v["verdict"] if v["runs"] == 0 else f"{v['verdict']} ({v['meet']}/{v['runs']})")
+        lines.append(f"| {claim} ({strategy}) | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def preset_rules_table(robot=None):
+    """The hand-made presets under both motion rules: mm/cycle, heading change, slide, and the rigid/paper ratio."""
+    import pandas as pd
+
+    from hexlab.gait import load_preset
+    from hexlab.readings import evaluate
+    from hexlab.robot import default_robot
+
+    robot = robot or default_robot()
+    rows = []
+    for name in ("tripod", "ripple", "wave"):
+        states = load_preset(name).states
+        paper, rigid = evaluate(robot, states), evaluate(robot, states, {"motion_rule": "rigid"})
+        rows.append({"preset": name, "paper mm/cycle": paper.rho_mm[0], "rigid mm/cycle": rigid.rho_mm[0],
+                     "rigid / paper": rigid.rho_mm[0] / paper.rho_mm[0],
+                     "paper heading (deg/cycle)": paper.heading_change_deg[0],
+                     "rigid heading (deg/cycle)": rigid.heading_change_deg[0],
+                     "paper slide (mm/cycle)": paper.slide_mm[0], "rigid slide (mm/cycle)": rigid.slide_mm[0]})
+    return pd.DataFrame(rows)
+
+
+BEGIN, END = "<!-- sensitivity tables: generated by hexlab.sensitivity.render; do not edit -->", "<!-- end of generated tables -->"
+
+
+def render(runs, replay=None, lift: float | None = None) -> str:
+    """The generated block of docs/readings.md: per-reading tables, verdicts and the reality gap."""
+    table = reading_table(runs)
+    parts = [BEGIN, "", "#### Per reading (median over seeds of each run's best gait)", "",
+             markdown(table), "", "#### Verdicts per reading for each §4 claim", "",
+             verdict_matrix(claim_verdicts(runs, lift))]
+    parts += ["", "#### The presets under both motion rules", "", markdown(preset_rules_table())]
+    if replay is not None and len(replay):
+        parts += ["", "#### The reality gap: best gaits in MuJoCo (friction 1.0, servo kp 40 N m/rad, "
+                  f"{PHYSICS_CYCLES} cycles)", "", markdown(physics_table(replay))]
+    return "\n".join(parts + ["", END])
+
+
+def replace_block(text: str, block: str) -> str:
+    """``text`` with its generated block (between :data:`BEGIN` and :data:`END`) replaced by ``block``."""
+    if BEGIN not in text or END not in text:
+        raise ValueError("the document has no generated-tables block")
+    head, rest = text.split(BEGIN, 1)
+    return head + block + rest.split(END, 1)[1]
