@@ -254,10 +254,7 @@ def evaluate(robot, states, readings: Mapping[str, Any] | None = None):
     """
     from hexlab.motion import evaluate_gaits
 
-    options = summarize_options(resolve(readings))
-    if options.get("motion_rule") == "paper":
-        options.pop("motion_rule")  # the paper rule is evaluate_gaits' default
-    return evaluate_gaits(robot, states, **options)
+    return evaluate_gaits(robot, states, **summarize_options(resolve(readings)))
 
 
 def from_manifest(manifest: Mapping[str, Any]) -> dict[str, Any]:
