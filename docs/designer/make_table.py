@@ -1,0 +1,158 @@
+"""Designed vs evolved gaits under every fitness strategy: ``python docs/designer/make_table.py [OUT_CSV]``.
+
+Designed gaits: the presets (the designer's joint-space stroke, ``hexlab.designer.sweep_gait``)
+and Cartesian designs (``hexlab.designer.design_gait``), each with its parameters. Evolved
+gaits: the best gait of every run of the committed study (``docs/study/records/*/best_gait.json``,
+4 strategies x 10 seeds x 700 generations), summarised per strategy by the median over seeds.
+Every gait is scored under every registered strategy with its default parameters, on the
+default robot. Beside it, ``accuracy.csv``: how closely Cartesian designs walk the direction and
+turn they were asked for. ``tests/test_design_table.py`` re-runs this and compares byte for byte.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import hexlab
+from hexlab.designer import design_gait, sweep_gait
+from hexlab.fitness import get_strategy, strategy_names
+
+HERE = Path(__file__).resolve().parent
+RECORDS = HERE.parent / "study" / "records"
+#: (label, how it was designed); the Cartesian ones as design_gait keyword arguments.
+DESIGNS = [
+    ("preset tripod", dict(stroke="sweep", pattern="tripod")),
+    ("preset ripple", dict(stroke="sweep", pattern="ripple")),
+    ("preset wave", dict(stroke="sweep", pattern="wave")),
+    # the presets' stroke shrunk to one 4.5 deg state: aimed at the paper's 1 m in 100 cycles
+    ("tripod sweep 4.5°", dict(stroke="sweep", pattern="tripod", stride_deg=4.5, front_deg=4.5)),
+    ("ripple sweep 4.5°", dict(stroke="sweep", pattern="ripple", stride_deg=4.5, front_deg=4.5)),
+    ("designed tripod 60 mm", dict(pattern="tripod", duty_factor=4 / 9, stride_mm=60.0)),
+    ("designed tripod 20 mm", dict(pattern="tripod", duty_factor=4 / 9, stride_mm=20.0)),
+    ("designed tripod 5 mm", dict(pattern="tripod", duty_factor=4 / 9, stride_mm=5.0)),
+    ("designed ripple 60 mm", dict(pattern="ripple", duty_factor=6 / 9, stride_mm=60.0)),
+    ("designed wave 60 mm", dict(pattern="wave", duty_factor=6 / 9, stride_mm=60.0)),
+]
+MOTION = ["rho_mm", "direction_deg", "heading_change_deg", "steps"]
+
+
+def designed_gaits(robot) -> dict[str, tuple[hexlab.Gait, str]]:
+    out = {}
+    for label, params in DESIGNS:
+        params = dict(params)
+        sweep = params.pop("stroke", None) == "sweep"
+        args = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v!r}" for k, v in params.items())
+        if sweep:
+            out[label] = (sweep_gait(robot=robot, **params), f"sweep_gait({args})")
+        else:
+            out[label] = (design_gait(robot, **params).gait, f"design_gait({args})")
+    return out
+
+
+def evolved_gaits() -> dict[str, list[hexlab.Gait]]:
+    by_strategy: dict[str, list[hexlab.Gait]] = {}
+    for folder in sorted(RECORDS.iterdir()):
+        strategy = folder.name.rsplit("-seed", 1)[0]
+        by_strategy.setdefault(strategy, []).append(hexlab.load_gait(folder / "best_gait.json"))
+    return by_strategy
+
+
+def score(robot, states: np.ndarray) -> pd.DataFrame:
+    """``(B, 18, 9)`` LUTs -> one row per gait: motion and fitness under every strategy."""
+    summary = hexlab.evaluate_gaits(robot, states)
+    table = pd.DataFrame({k: np.asarray(getattr(summary, k), dtype=float) for k in MOTION})
+    for k in ("direction_deg", "heading_change_deg"):  # medians over seeds of unsigned values, as in the README
+        table[k] = table[k].abs()
+    for name in strategy_names():
+        table[f"fitness_{name}"] = np.asarray(get_strategy(name)(summary).total, dtype=float)
+    return table
+
+
+def build_table(robot=None) -> pd.DataFrame:
+    robot = robot or hexlab.default_robot()
+    rows = []
+    for label, (gait, how) in designed_gaits(robot).items():
+        row = score(robot, gait.states[None]).iloc[0].to_dict()
+        rows.append({"gait": label, "kind": "designed", "how": how, "n": 1, **row})
+    for strategy, gaits in evolved_gaits().items():
+        table = score(robot, np.stack([g.states for g in gaits]))
+        rows.append({"gait": f"evolved under {strategy}", "kind": "evolved",
+                     "how": f"median of {len(gaits)} seeds' best (docs/study)", "n": len(gaits),
+                     **table.median().to_dict()})
+    out = pd.DataFrame(rows)
+    out["steps"] = out["steps"].round(1)
+    return out.round(2)
+
+
+#: Requests the accuracy table asks of each pattern: directions x turns per cycle (deg).
+DIRECTIONS = (0.0, 30.0, 90.0, 135.0, 180.0, -45.0, -90.0)
+TURNS = (0.0, 10.0, -20.0)
+SETTINGS = [("tripod", 4 / 9), ("ripple", 6 / 9), ("wave", 6 / 9), ("tripod", 7 / 9)]
+
+
+def accuracy_table(robot=None) -> pd.DataFrame:
+    """How well Cartesian designs walk as asked under the model, per (pattern, duty factor).
+
+    For every direction x turn request: the model's direction minus the intended chord
+    direction (:func:`hexlab.designer.intended_motion`), its heading change minus the asked
+    turn, and the ratio of distances; summarised by median and worst over the requests.
+    """
+    from hexlab.designer import intended_motion
+
+    robot = robot or hexlab.default_robot()
+    rows = []
+    for pattern, duty in SETTINGS:
+        made = [design_gait(robot, pattern=pattern, duty_factor=duty, direction_deg=d, turn_deg=t)
+                for d in DIRECTIONS for t in TURNS]
+        got = hexlab.evaluate_gaits(robot, np.stack([m.gait.states for m in made]))
+        want = [intended_motion(m.design) for m in made]
+        miss = np.abs((got.direction_deg - np.array([w["direction_deg"] for w in want]) + 180.0) % 360.0 - 180.0)
+        turn = np.abs(got.heading_change_deg - np.array([w["heading_change_deg"] for w in want]))
+        ratio = got.rho_mm / np.array([w["rho_mm"] for w in want])
+        rows.append({"pattern": pattern, "duty_factor": f"{round(duty * 9)}/9", "requests": len(made),
+                     "direction_error_median_deg": np.median(miss), "direction_error_max_deg": miss.max(),
+                     "turn_error_median_deg": np.median(turn), "turn_error_max_deg": turn.max(),
+                     "distance_ratio_min": ratio.min(), "distance_ratio_median": np.median(ratio),
+                     "steps_median": np.median(got.steps), "grid_foot_error_max_mm": max(m.max_foot_error_mm for m in made)})
+    return pd.DataFrame(rows).round(2)
+
+
+def accuracy_markdown(table: pd.DataFrame) -> str:
+    head = ["pattern", "duty", "\\|direction error\\| ° median / max", "\\|turn error\\| ° median / max",
+            "distance ratio min / median", "steps (median)", "grid foot error max mm"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for _, r in table.iterrows():
+        lines.append(f"| {r['pattern']} | {r['duty_factor']} | {r['direction_error_median_deg']:.1f} / "
+                     f"{r['direction_error_max_deg']:.1f} | {r['turn_error_median_deg']:.1f} / {r['turn_error_max_deg']:.1f} | "
+                     f"{r['distance_ratio_min']:.2f} / {r['distance_ratio_median']:.2f} | {r['steps_median']:g} | "
+                     f"{r['grid_foot_error_max_mm']:.1f} |")
+    return "\n".join(lines) + "\n"
+
+
+def markdown(table: pd.DataFrame) -> str:
+    names = [c for c in table.columns if c.startswith("fitness_")]
+    head = ["gait", "mm per cycle", "\\|direction\\| °", "\\|turn\\| °/cycle", "steps", *[n.removeprefix("fitness_") for n in names]]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for _, r in table.iterrows():
+        cells = [r["gait"], f"{r['rho_mm']:.1f}", f"{r['direction_deg']:.1f}", f"{r['heading_change_deg']:.2f}",
+                 f"{r['steps']:g}", *[f"{r[n]:.1f}" for n in names]]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    out = Path(sys.argv[1]) if len(sys.argv) > 1 else HERE / "table.csv"
+    table = build_table()
+    from hexlab.fileio import atomic_write_text
+
+    atomic_write_text(out, table.to_csv(index=False, lineterminator="\n"))
+    atomic_write_text(out.with_suffix(".md"), markdown(table))
+    accuracy = accuracy_table()
+    atomic_write_text(out.with_name("accuracy.csv"), accuracy.to_csv(index=False, lineterminator="\n"))
+    atomic_write_text(out.with_name("accuracy.md"), accuracy_markdown(accuracy))
+    print(markdown(table))
+    print(accuracy_markdown(accuracy))
