@@ -12,6 +12,9 @@ key                value
 ``pose_deg``       ``(6, 3)`` list of servo angles (deg) shown on the Pose page
 ``gait``           the :class:`hexlab.Gait` open on the Gait page
 ``gait_version``   int, bumped whenever ``gait`` is replaced (resets the editor)
+``gait_undo``      list of earlier :class:`hexlab.Gait` (newest last), for the Gait page's Undo
+``lut_base``       ``(gait_version, DataFrame)``: the grid editor's data, fixed while the version holds
+``grid_notice``    ``(kind, message)`` shown once above the grid editor, or absent
 ``gait_notice``    ``(kind, message)`` shown once on the Gait page, or absent
 ``physics_result`` ``{"key", "result", "wall_s"}``: the Gait page's last MuJoCo cross-check
                    (``key`` is the gait's states and cycles it was run for)
@@ -59,13 +62,35 @@ def current_gait() -> hexlab.Gait:
     return ss["gait"]
 
 
-def set_gait(gait: hexlab.Gait, notice: str | None = None) -> None:
+#: Gaits kept for Undo (each change pushes the gait it replaces).
+UNDO_DEPTH = 100
+
+
+def remember(gait: hexlab.Gait) -> None:
+    """Push ``gait`` (about to be replaced) onto the Undo history."""
+    history = st.session_state.setdefault("gait_undo", [])
+    history.append(gait)
+    del history[:-UNDO_DEPTH]
+
+
+def set_gait(gait: hexlab.Gait, notice: str | None = None, *, undoable: bool = True) -> None:
     """Replace the session's gait (and reset the grid editor, whose edits are relative to it)."""
     ss = st.session_state
+    if undoable and "gait" in ss and ss["gait"] != gait:
+        remember(ss["gait"])
     ss["gait"] = gait
     ss["gait_version"] = ss.get("gait_version", 0) + 1
     if notice:
         ss["gait_notice"] = ("success", notice)
+
+
+def undo_gait() -> bool:
+    """Go back to the gait before the last change; False if there is nothing to undo."""
+    history = st.session_state.get("gait_undo", [])
+    if not history:
+        return False
+    set_gait(history.pop(), undoable=False)
+    return True
 
 
 def notify(kind: str, message: str) -> None:

@@ -9,8 +9,11 @@ mistake.
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import os
+import re
+import socket
 import sys
 from pathlib import Path
 
@@ -71,11 +74,22 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def _check_port_free(port: int) -> None:
+    """HexlabError if ``127.0.0.1:port`` cannot be listened on (taken, or not allowed)."""
+    with socket.socket() as sock:
+        try:
+            sock.bind(("127.0.0.1", port))
+        except OSError as err:
+            taken = "already in use" if err.errno in (98, 48) else err.strerror
+            raise HexlabError(f"port {port} on 127.0.0.1: {taken}; choose another with --port N") from None
+
+
 def cmd_app(args) -> int:
     root = Path(__file__).resolve().parent.parent
     entry = root / "apps" / "hexlab_app.py"
     if not entry.is_file():
         raise HexlabError(f"the app is not installed here (no {entry}); run from a clone of the hexlab repository")
+    _check_port_free(args.port)
     command = [
         sys.executable, "-m", "streamlit", "run", str(entry),
         "--server.address", "127.0.0.1", "--server.port", str(args.port),
@@ -106,9 +120,51 @@ _positive_int = _int_at_least(1, "positive")
 _nonnegative_int = _int_at_least(0, "non-negative")
 
 
+def _port(text: str) -> int:
+    """An argparse type: a TCP port 1..65535."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"expected a port 1..65535, got {text!r}")
+    return value
+
+
+class UsageError(HexlabError):
+    """A command line argparse refused; ``usage`` is the usage line(s) to print before it (or empty)."""
+
+    def __init__(self, message: str, usage: str = ""):
+        super().__init__(message)
+        self.usage = usage
+
+
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line, exit 2, no usage dump
-        raise HexlabError(f"{self.prog}: {message}")
+    def error(self, message: str):  # one line (usage before it when it helps), exit 2
+        where = self.prog.removeprefix("hexlab").strip()
+        choice = re.match(r"argument (\S+): invalid choice: '(.*?)' \(choose from (.*)\)$", message)
+        if choice:
+            options = re.findall(r"'([^']*)'", choice.group(3)) or [o.strip() for o in choice.group(3).split(",")]
+            what = {"COMMAND": "command", "TARGET": "target"}.get(choice.group(1), choice.group(1))
+            close = difflib.get_close_matches(choice.group(2), options, n=1, cutoff=0.6)
+            message = (f"unknown {what} {choice.group(2)!r}" + (f"; did you mean {close[0]!r}?" if close else "")
+                       + f" (choose from {', '.join(options)})")
+            raise UsageError(f"{where}: {message}" if where else message)
+        unknown = re.match(r"unrecognized arguments: (\S+)", message)
+        if unknown and unknown.group(1).startswith("-"):
+            close = difflib.get_close_matches(unknown.group(1), sorted(self._all_options()), n=1, cutoff=0.6)
+            message += f"; did you mean {close[0]!r}?" if close else ""
+        usage = self.format_usage().strip() if "required" in message else ""
+        raise UsageError(f"{where}: {message}" if where else message, usage)
+
+    def _all_options(self) -> set[str]:
+        """Option strings of this parser and of every sub-command's parser."""
+        found = set(self._option_string_actions)
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for parser in action.choices.values():
+                    found |= parser._all_options()
+        return found
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -127,11 +183,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("app", help="launch the Streamlit app on http://127.0.0.1 (local only)")
-    p.add_argument("--port", type=_positive_int, default=8501, help="port (default 8501)")
+    p.add_argument("--port", type=_port, default=8501, help="port 1..65535 (default 8501)")
     p.set_defaults(func=cmd_app)
     _add_evolution_commands(sub)
     _add_robot_commands(sub)
     _add_study_commands(sub)
+    _add_lesson_commands(sub)
     return parser
 
 
@@ -162,6 +219,8 @@ def _drive(run, quiet: bool) -> int:
     """Run to the end with a progress bar on stderr; Ctrl-C saves and says how to resume."""
     from tqdm import tqdm
 
+    from hexlab.evolution import stop_text
+
     start = run.state.generation if run.state is not None else 0
     bar = tqdm(total=run.ga.config.generations, initial=start, unit="gen", file=sys.stderr,
                disable=quiet, dynamic_ncols=True, desc="evolve")
@@ -187,7 +246,7 @@ def _drive(run, quiet: bool) -> int:
                   f"Resume with: {run.resume_hint()}", file=sys.stderr)
         return 130
     bar.close()
-    print(f"{run.run_dir}: stopped ({state.stop_reason}) after {state.generation} generations; "
+    print(f"{run.run_dir}: {stop_text(state.stop_reason)} after {state.generation} generations; "
           f"best fitness {state.best_fitness:.4f} (generation {state.best_generation}); "
           f"{state.elapsed_s:.1f} s, {state.evaluations / max(state.elapsed_s, 1e-9):,.0f} evaluations/s")
     return 0
@@ -446,11 +505,71 @@ def _add_study_commands(sub) -> None:
     p.set_defaults(func=cmd_report)
 
 
+# ---------------------------------------------------------------- classroom lessons (issue 14)
+
+
+def _lesson_selection(only: str | None):
+    from hexlab.lessons import find_lessons
+
+    lessons = find_lessons()
+    if not only:
+        return lessons
+    chosen = []
+    for item in (s.strip() for s in only.split(",") if s.strip()):
+        match = [p for p in lessons if p.stem == item or p.stem.split("_", 1)[0] == item.zfill(2)]
+        if not match:
+            close = difflib.get_close_matches(item, [p.stem for p in lessons], n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise HexlabError(f"no lesson {item!r}{hint} (lessons: {', '.join(p.stem for p in lessons)})")
+        chosen += [p for p in match if p not in chosen]
+    return chosen
+
+
+def cmd_lessons(args) -> int:
+    import time
+
+    from hexlab.lessons import export_html, parameter_names, read_lesson
+
+    lessons = _lesson_selection(args.only)
+    if not args.html:
+        for path in lessons:
+            nb = read_lesson(path)
+            title = next((c.source.splitlines()[0].lstrip("# ").strip() for c in nb.cells
+                          if c.cell_type == "markdown" and c.source.startswith("#")), "")
+            print(f"{path.stem:<26} {title}   (parameters: {', '.join(parameter_names(nb)) or 'none'})")
+        return 0
+    params = dict(args.param)
+    named = {p: parameter_names(read_lesson(p)) for p in lessons}
+    unused = [k for k in params if not any(k in names for names in named.values())]
+    if unused:
+        raise HexlabError(f"--param {unused[0]}: no chosen lesson has that parameter")
+    for path in lessons:
+        mine = {k: v for k, v in params.items() if k in named[path]}
+        print(f"lessons: running {path.name}" + (f" with {mine}" if mine else "") + " ...", file=sys.stderr, flush=True)
+        start = time.perf_counter()
+        out = export_html(path, args.html, parameters=mine, timeout_s=args.timeout)
+        print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB, {time.perf_counter() - start:.0f} s)", flush=True)
+    return 0
+
+
+def _add_lesson_commands(sub) -> None:
+    p = sub.add_parser("lessons", help="list the classroom lessons, or run them into offline HTML pages")
+    p.add_argument("--html", metavar="DIR", help="run each lesson and write DIR/NN_name.html: one self-contained "
+                                                 "page with its figures, equations and 3-D views (works offline)")
+    p.add_argument("--only", metavar="NN[,NN...]", help="only these lessons, by number or name (e.g. 01,03)")
+    p.add_argument("--param", type=_param, action="append", default=[], metavar="NAME=VALUE",
+                   help="set a lesson parameter (its parameters cell), e.g. GENERATIONS=20 (repeatable)")
+    p.add_argument("--timeout", type=float, default=600, metavar="SECONDS", help="limit per cell (default 600)")
+    p.set_defaults(func=cmd_lessons)
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
     except HexlabError as err:
+        if getattr(err, "usage", ""):
+            print(err.usage, file=sys.stderr)
         print(f"hexlab: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

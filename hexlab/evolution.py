@@ -471,3 +471,19 @@ class GeneticAlgorithm:
                 yield state.replace(stop_reason=reason)
                 return
             yield state
+
+
+#: Why a run ended (:meth:`GeneticAlgorithm.stop_reason`), in words for a person.
+STOP_REASON_TEXT = {
+    "generations": "finished: ran every generation of its budget",
+    "target_fitness": "finished early: reached the target fitness",
+    "stagnation": "finished early: no improvement for the stagnation limit",
+    "wall_time": "finished early: used its wall-time budget",
+}
+
+
+def stop_text(reason: str | None) -> str:
+    """``reason`` (a stop reason, ``"stopped"``, ``"interrupted"`` or ``None``) in words."""
+    if reason is None:
+        return "running"
+    return STOP_REASON_TEXT.get(reason, {"stopped": "stopped by the user", "interrupted": "interrupted"}.get(reason, reason))

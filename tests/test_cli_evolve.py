@@ -36,7 +36,7 @@ def one_line_error(proc):
 def test_evolve_resume_show(tmp_path):
     out = tmp_path / "run"
     proc = hexlab("evolve", "--strategy", "paper", "--generations", "6", *SMALL, "--out", out)
-    assert "stopped (generations) after 6 generations" in proc.stdout
+    assert "finished: ran every generation of its budget after 6 generations" in proc.stdout
     assert (out / "manifest.json").is_file() and (out / "checkpoint.json").is_file()
 
     proc = hexlab("resume", out, "--generations", "9", "--quiet")

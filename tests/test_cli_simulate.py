@@ -42,7 +42,7 @@ def test_simulate_json_matches_the_library(tmp_path):
         (["simulate", "preset:tripod", "--cycles", "0"], "--cycles: expected a positive integer, got '0'"),
         (["simulate", "preset:tripod", "--robot", "missing.toml"], "robot file not found"),
         (["simulate"], "the following arguments are required: GAIT_FILE"),
-        (["fly"], "invalid choice: 'fly'"),
+        (["fly"], "unknown command 'fly'"),
     ],
 )
 def test_bad_arguments_are_one_line_errors(tmp_path, args, message):
@@ -50,7 +50,9 @@ def test_bad_arguments_are_one_line_errors(tmp_path, args, message):
     assert out.returncode == 2
     assert out.stdout == ""
     lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("hexlab: error:") and message in lines[0], out.stderr
+    usage = "required" in message  # a missing argument: the usage first, then the one error line
+    assert (len(lines) == 1) != (usage and lines[0].startswith("usage: hexlab simulate")), out.stderr
+    assert lines[-1].startswith("hexlab: error:") and message in lines[-1], out.stderr
     assert "Traceback" not in out.stderr
 
 

@@ -230,7 +230,7 @@ def test_cli_export_options(tmp_path):
     (["export", "ssc32", "preset:tripod", "--send"], "--send needs --port"),
     (["export", "ssc32", "preset:tripod", "--ms-per-position", "0"], "expected a positive integer"),
     (["export", "ssc32", "preset:tripod", "--ms-per-position", "70000"], "time_ms must be an integer in 1..65535"),
-    (["export", "plc", "preset:tripod"], "invalid choice: 'plc'"),
+    (["export", "plc", "preset:tripod"], "unknown target 'plc'"),
 ])
 def test_cli_export_bad_input_is_one_line_and_exit_2(args, match):
     res = run_cli(*args)

@@ -72,6 +72,63 @@ def set_entry() -> None:
     common.set_gait(hexlab.Gait(states, name=common.current_gait().name), None)
 
 
+def editor_key() -> str:
+    return f"lut_editor_{ss.get('gait_version', 0)}"
+
+
+def lut_base(gait: hexlab.Gait) -> pd.DataFrame:
+    """The grid editor's data for this gait version: made once, then the same frame on every rerun."""
+    version = ss.get("gait_version", 0)
+    if ss.get("lut_base", (None,))[0] != version:
+        table = pd.DataFrame(np.asarray(gait.states).astype(str), index=list(SERVO_NAMES), columns=COLUMNS)
+        ss["lut_base"] = (version, table)
+    return ss["lut_base"][1]
+
+
+def parse_state(text) -> int:
+    """A grid cell's text as a servo state, else ValueError saying why."""
+    cell = str(text if text is not None else "").strip()
+    if not cell:
+        raise ValueError("empty")
+    try:
+        value = float(cell)
+    except ValueError:
+        raise ValueError(f"{cell!r} is not a number") from None
+    if value != round(value):
+        raise ValueError(f"{cell} is not a whole number")
+    if not 0 <= value <= robot.states - 1:
+        raise ValueError(f"{cell} is outside 0…{robot.states - 1}")
+    return int(value)
+
+
+def on_grid_edit(key: str) -> None:
+    """Apply the grid's edits (all of them, relative to its data) to the gait; refuse invalid cells."""
+    base = ss["lut_base"][1]
+    states = base.to_numpy(dtype=int)
+    problems = []
+    for row, cells in ss[key]["edited_rows"].items():
+        for col, value in cells.items():
+            try:
+                states[int(row), COLUMNS.index(col)] = parse_state(value)
+            except ValueError as err:
+                problems.append(f"{SERVO_NAMES[int(row)]} {col}: {err}")
+    old = common.current_gait()
+    gait = hexlab.Gait(states, name=old.name)
+    if problems:  # show the table as applied: a fresh editor from the valid values
+        common.set_gait(gait)  # (no Undo entry if nothing valid changed)
+        ss["grid_notice"] = ("error", f"Not applied — {'; '.join(problems)}. A state is a whole number "
+                                      f"0…{robot.states - 1} (10 = 0°, {robot.step_deg:g}° per step); "
+                                      "the other cells are kept.")
+    elif gait != old:
+        common.remember(old)
+        ss["gait"] = gait  # same version: the editor keeps its data and its edits
+
+
+def undo() -> None:
+    if not common.undo_gait():
+        ss["grid_notice"] = ("info", "Nothing to undo.")
+
+
 def mirror() -> None:
     try:
         common.set_gait(common.current_gait().mirrored(), "Mirrored left and right.")
@@ -128,18 +185,17 @@ with load[2]:
 st.subheader(f"Look-up table — {gait.name or 'unnamed'}")
 edit_col, side_col = st.columns([1.6, 1], gap="medium")
 with edit_col:
-    table = pd.DataFrame(np.asarray(gait.states), index=list(SERVO_NAMES), columns=COLUMNS)
-    config = {c: st.column_config.NumberColumn(c, min_value=0, max_value=robot.states - 1, step=1, format="%d",
-                                               required=True, width=52) for c in COLUMNS}
-    edited = st.data_editor(table, key=f"lut_editor_{ss.get('gait_version', 0)}", column_config=config,
-                            height=35 * 19 + 3, width="content")
-    if not edited.equals(table):
-        try:
-            gait = hexlab.Gait(edited.to_numpy(dtype=float), name=gait.name)
-        except hexlab.HexlabError as err:
-            st.error(f"Edit not applied: {err}. Every cell must be a state 0..{robot.states - 1}.")
-        else:
-            ss["gait"] = gait  # the editor keeps its edits relative to the table it was given
+    notice = ss.pop("grid_notice", None)
+    if notice:
+        getattr(st, notice[0])(notice[1])
+    # The editor's data stays the same object while the gait's version holds: its edits are kept as
+    # edited_rows relative to that data, and applied to the gait by on_grid_edit (never rebuilt from the gait).
+    key = editor_key()
+    st.data_editor(lut_base(gait), key=key, on_change=on_grid_edit, args=(key,), height=35 * 19 + 3,
+                   width="content", column_config={c: st.column_config.TextColumn(c, width=48, alignment="right")
+                                                   for c in COLUMNS})
+    st.caption(f"Double-click a cell and type a state 0…{robot.states - 1} (10 = 0°, each step "
+               f"{robot.step_deg:g}°); Enter applies it. Anything else is refused with a message.")
 with side_col:
     with st.container(border=True):
         st.markdown("**Set one entry**")
@@ -147,9 +203,11 @@ with side_col:
         st.number_input("Position", min_value=1, max_value=9, step=1, key="entry_position")
         st.slider("State", 0, robot.states - 1, robot.zero_state, key="entry_state")
         st.button("Set entry", key="entry_set", on_click=set_entry)
-    row = st.columns(2)
-    row[0].button("Mirror L/R", key="gait_mirror", on_click=mirror)
-    row[1].button("Random gait", key="gait_random", on_click=random_gait)
+    row = st.columns(3)
+    row[0].button("Undo", key="gait_undo_button", on_click=undo, disabled=not ss.get("gait_undo"),
+                  help="Back to the gait before the last change (edit, preset, upload, mirror, random)")
+    row[1].button("Mirror L/R", key="gait_mirror", on_click=mirror)
+    row[2].button("Random gait", key="gait_random", on_click=random_gait)
     st.number_input("Random seed", min_value=0, value=0, step=1, key="random_seed")
     stem = (gait.name or "gait").replace(" ", "_").replace("/", "_")
     dl = st.columns(2)

@@ -33,7 +33,7 @@ SCREENSHOT_LIMIT_BYTES = 300_000
 # ------------------------------------------------------------------ helpers
 
 
-def wait_idle(page, timeout_ms=30_000):
+def wait_idle(page, timeout_ms=60_000):
     """Wait until the script run that the last action started has finished."""
     page.wait_for_timeout(150)  # let the rerun request reach the server
     page.wait_for_selector(IDLE, timeout=timeout_ms)
@@ -42,7 +42,7 @@ def wait_idle(page, timeout_ms=30_000):
 
 def open_page(page, path=""):
     page.goto(f"{page.app_url}/{path}")
-    page.wait_for_selector("h1", timeout=30_000)
+    page.wait_for_selector("h1", timeout=60_000)
     wait_idle(page)
 
 
@@ -108,6 +108,41 @@ def set_number(page, label, value):
     box.fill(str(value))
     box.press("Enter")
     wait_idle(page)
+
+
+def download_gait(page) -> np.ndarray:
+    """The Gait page's current gait, through its Download CSV button: ``(18, 9)`` states."""
+    with page.expect_download() as info:
+        page.get_by_role("button", name="Download CSV").click()
+    states = hexlab.parse_gait(open(info.value.path(), encoding="utf-8").read(), fmt="csv").states
+    return states
+
+
+GRID = '[data-testid="stDataFrame"]'  # the LUT editor is the page's first data frame
+ROW_PX, COL_PX = 35, 48  # Streamlit's row (and header) height; the LUT columns' width (apps/views/gait.py)
+
+
+def type_into_grid(page, servo: int, position: int, text: str) -> None:
+    """Double-click the grid cell (servo row, position column; 0-based), type ``text`` and press Enter."""
+    grid = page.locator(GRID).first
+    grid.scroll_into_view_if_needed()
+    box = grid.bounding_box()
+    index_px = box["width"] - 9 * COL_PX  # the row-label column takes the rest of the content-sized grid
+    x = box["x"] + index_px + (position + 0.5) * COL_PX - 1
+    y = box["y"] + ROW_PX * (servo + 1) + ROW_PX / 2
+    editor = page.locator("textarea.gdg-input").first  # glide-data-grid's overlay editor
+    for attempt in range(3):  # after a download, headless Chromium drops the page's first mouse clicks
+        page.mouse.dblclick(x, y)
+        try:
+            editor.wait_for(state="visible", timeout=2_000)
+            break
+        except Exception:
+            if attempt == 2:
+                raise
+    editor.press("Control+a")
+    editor.type(text, delay=20)
+    editor.press("Enter")
+    editor.wait_for(state="hidden", timeout=5_000)
 
 
 # ------------------------------------------------------------------ pages
@@ -245,6 +280,47 @@ def test_gait_page_edit_upload_and_simulate(page, images_dir, tmp_path):
     wait_idle(page)
     size = screenshot(page, images_dir / "app_gait.png", height=2300)
     assert size <= SCREENSHOT_LIMIT_BYTES
+    assert_offline(page)
+
+
+def test_gait_grid_keeps_every_edit_refuses_invalid_and_undoes(page):
+    tripod = hexlab.load_preset("tripod").states
+    open_page(page, "gait")
+    page.locator(GRID).first.wait_for()
+    page.wait_for_timeout(1000)
+    expected = tripod.copy()
+
+    # Quick edits in a row (no waiting for the reruns they start), then one after the page has settled.
+    for servo, position, value in ((2, 0, 4), (2, 4, 3), (4, 1, 15)):  # FR_knee p1, FR_knee p5, MR_hip p2
+        type_into_grid(page, servo, position, str(value))
+        expected[servo, position] = value
+    wait_idle(page)
+    page.wait_for_timeout(6000)  # the issue's report: an edit 5-9 s after the first one was lost
+    type_into_grid(page, 17, 8, "0")  # RL_knee p9
+    expected[17, 8] = 0
+    wait_idle(page)
+    assert not page.locator('[data-testid="stAlertContainer"]', has_text="Not applied").count()
+    np.testing.assert_array_equal(download_gait(page), expected)
+
+    # Invalid entries are refused with a message naming the cell; the other cells stay as they were.
+    for text, why in (("25", "outside 0…19"), ("-3", "outside 0…19"), ("2.5", "not a whole number"),
+                      ("abc", "not a number")):
+        type_into_grid(page, 8, 2, text)  # RR_knee p3
+        wait_idle(page)
+        alert = page.locator('[data-testid="stAlertContainer"]', has_text="Not applied")
+        alert.wait_for(timeout=10_000)
+        assert "RR_knee p3" in alert.inner_text() and why in alert.inner_text(), alert.inner_text()
+        np.testing.assert_array_equal(download_gait(page), expected)
+
+    # Undo goes back one change at a time: the last edit first.
+    page.get_by_role("button", name="Undo").click()
+    wait_idle(page)
+    expected[17, 8] = tripod[17, 8]
+    np.testing.assert_array_equal(download_gait(page), expected)
+    type_into_grid(page, 0, 0, "12")  # the grid still takes edits after an undo
+    wait_idle(page)
+    expected[0, 0] = 12
+    np.testing.assert_array_equal(download_gait(page), expected)
     assert_offline(page)
 
 
