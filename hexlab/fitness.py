@@ -31,7 +31,7 @@ Example:
     >>> one = lambda v: np.array([float(v)])
     >>> s = CycleSummary(dx_mm=one(0), dy_mm=one(5), rho_mm=one(5), direction_deg=one(0),
     ...                  heading_change_deg=one(0), height_mean_mm=one(110),
-    ...                  height_std_mm=one(0), steps=one(6), increments=one(40),
+    ...                  height_std_mm=one(0), slide_mm=one(0), steps=one(6), increments=one(40),
     ...                  unstable_fraction=one(0))
     >>> get_strategy("target")(s).total
     array([50.])
@@ -220,8 +220,9 @@ def strategy_names() -> tuple[str, ...]:
 def load_plugins(specs: "list[str] | tuple[str, ...]") -> None:
     """Import modules that register strategies: a dotted module name or a ``.py`` file path each.
 
-    This is how a user's own strategy reaches the CLI (``--plugin my_fitness.py``);
-    run records store the specs so ``hexlab resume`` re-imports them.
+    This is how a user's own strategy reaches the CLI (``--plugin my_fitness.py``).
+    Only call it with specs the user named explicitly: run and study records list
+    the plugins a run used, as data, and nothing read from a record is imported.
     """
     import importlib
     import importlib.util

@@ -69,6 +69,7 @@ BEHAVIOUR = {
     "rho_mm": "distance per cycle (mm)",
     "steps": "steps per cycle",
     "height_std_mm": "height std (mm)",
+    "slide_mm": "stance-foot slide per cycle (mm)",
     "lateral_drift_mm": "lateral drift at 100 cycles (mm, right +)",
     "end_y_mm": "forward at 100 cycles (mm)",
     "distance_to_target_mm": "distance to the 1 m target at 100 cycles (mm)",
@@ -252,7 +253,7 @@ def preset_table(robot=None, presets: Sequence[str] = PRESETS):
     for i, name in enumerate(presets):
         rows.append({"gait": f"preset: {name}", **{s: float(v[i]) for s, v in scores.items()},
                      **{k: float(metrics[k][i]) for k in ("rho_mm", "direction_deg", "heading_change_deg", "steps",
-                                                           "height_std_mm", "end_y_mm")}})
+                                                           "height_std_mm", "slide_mm", "end_y_mm")}})
     return pd.DataFrame(rows)
 
 
@@ -380,12 +381,10 @@ def paths_figure(runs, order: Sequence[str], robot=None, cycles: int = 100, boun
 
 def build_report(study_dir: str | os.PathLike, target: float = PAPER_BEST_FITNESS) -> dict[str, Any]:
     """Tables and figures of a study (the content of :func:`write_report`), as a dict."""
-    from hexlab.fitness import load_plugins
     from hexlab.study import read_spec, read_study
 
     study_dir = Path(study_dir)
-    spec = read_spec(study_dir)
-    load_plugins(list(spec.plugins))
+    spec = read_spec(study_dir)  # its plugins are data: the report needs only the tables
     runs, generations = read_study(study_dir)
     if runs.empty:
         raise InvalidInputError(f"study {study_dir} has no runs yet (run `hexlab sweep` first)")

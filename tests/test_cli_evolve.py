@@ -44,8 +44,9 @@ def test_evolve_resume_show(tmp_path):
 
     straight = tmp_path / "straight"
     hexlab("evolve", "--generations", "9", *SMALL, "--out", straight)
-    strip = lambda p: [line.rsplit(",", 1)[0] for line in p.read_text().splitlines()]  # noqa: E731
-    assert strip(out / "generations.csv") == strip(straight / "generations.csv")
+    strip = lambda p: [{k: v for k, v in json.loads(line).items() if k != "wall_time_s"}  # noqa: E731
+                       for line in p.read_text().splitlines()]
+    assert strip(out / "generations.jsonl") == strip(straight / "generations.jsonl")
 
     proc = hexlab("show", out)
     assert "finished (generations), generation 9 of 9" in proc.stdout
@@ -92,7 +93,35 @@ def test_plugin_strategy_in_score_and_evolve(tmp_path):
            "--generations", "2", *SMALL, "--out", out)
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["strategy"] == {"name": "forward", "params": {"scale_mm": 2.0}}
-    hexlab("resume", out, "--generations", "4", "--quiet")  # re-imports the recorded plugin
+    # the record lists the plugin as data: resume needs it named, show works without it
+    line = one_line_error(hexlab("resume", out, "--generations", "4", "--quiet", check=False))
+    assert "'forward'" in line and "--plugin" in line and str(plugin) in line
+    assert "not registered" in hexlab("show", out).stdout
+    hexlab("resume", out, "--generations", "4", "--quiet", "--plugin", plugin)
+    shown = json.loads(hexlab("show", out, "--json", "--plugin", plugin).stdout)
+    assert shown["generation"] == 4 and "dy_mm" in shown["best_components"]
+
+
+def test_records_never_execute_plugins(tmp_path):
+    """A plugin planted in a run's manifest or a study's study.json is never imported."""
+    marker = tmp_path / "executed"
+    evil = tmp_path / "evil.py"
+    evil.write_text(f"open({str(marker)!r}, 'w').write('ran')\n")
+    out = tmp_path / "run"
+    hexlab("evolve", "--generations", "2", *SMALL, "--out", out)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["plugins"] = [str(evil)]
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    hexlab("show", out, check=False)
+    hexlab("resume", out, "--generations", "3", "--quiet", check=False)
+    study = tmp_path / "study"
+    hexlab("sweep", "--strategies", "paper", "--seeds", "1", "--generations", "1", "--set", "population_size=8",
+           "--workers", "1", "--quiet", "--out", study)
+    doc = json.loads((study / "study.json").read_text())
+    doc["plugins"] = [str(evil)]
+    (study / "study.json").write_text(json.dumps(doc))
+    hexlab("report", study, "--out", tmp_path / "r.html", check=False)
+    assert not marker.exists()
 
 
 @pytest.mark.parametrize(
@@ -141,9 +170,8 @@ def test_ctrl_c_saves_and_prints_resume_hint(tmp_path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "hexlab resume" in err and "Traceback" not in err
-    manifest = json.loads((out / "manifest.json").read_text())
-    assert manifest["status"] == "interrupted"
     checkpoint = json.loads((out / "checkpoint.json").read_text())
-    assert checkpoint["state"]["generation"] == manifest["generation"] >= 5
-    rows = Path(out / "generations.csv").read_text().splitlines()
-    assert len(rows) == manifest["generation"] + 2  # header + generations 0..N
+    assert checkpoint["status"] == "interrupted" and checkpoint["state"]["generation"] >= 5
+    assert f"generations 0..{checkpoint['state']['generation']} are saved" in err
+    rows = Path(out / "generations.jsonl").read_text().splitlines()
+    assert len(rows) == checkpoint["state"]["generation"] + 1 == checkpoint["log"]["rows"]

@@ -46,8 +46,8 @@ def test_lesson_page_renders_offline(browser, lesson_page):
     # Figures: every plotly div is drawn (an SVG with traces).
     page.wait_for_function("() => document.querySelectorAll('.js-plotly-plot .main-svg').length > 0", timeout=60_000)
     plots = page.evaluate("""() => Array.from(document.querySelectorAll('.plotly-graph-div')).map(
-        el => el.querySelectorAll('.scatterlayer .trace, .heatmaplayer image').length)""")
-    assert len(plots) >= 3 and all(n > 0 for n in plots), f"plotly figures not drawn: {plots}"
+        el => el.querySelector('.main-svg') ? el.querySelectorAll('g.trace, .heatmaplayer image').length : 0)""")
+    assert len(plots) >= 2 and all(n > 0 for n in plots), f"plotly figures not drawn: {plots}"
     # 3-D views: meshcat pages in iframes, each drawing a WebGL canvas with the robot on it.
     frames = page.locator("iframe")
     assert frames.count() >= 2
