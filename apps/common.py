@@ -51,6 +51,26 @@ RUNS_ENV = "HEXLAB_RUNS_DIR"
 UPDATE_EVERY_S = 0.25
 
 
+# ------------------------------------------------------------------ start-up
+
+
+@st.cache_resource(show_spinner="Preparing the model (once per server start)…")
+def warm_up() -> float:
+    """Run each compiled kernel once (static pose, a walk, a batch evaluation and its scores); seconds taken.
+
+    numba compiles (or loads from its cache) on first use; doing it here keeps the first slider
+    move or Start press as fast as the later ones.
+    """
+    start = time.perf_counter()
+    model = hexlab.default_robot()
+    hexlab.static_pose(model, np.zeros((6, 3)))
+    hexlab.simulate(model, hexlab.load_preset("tripod"), cycles=1)
+    summary = hexlab.evaluate_gaits(model, np.random.default_rng(0).integers(0, model.states, size=(8, 18, 9)))
+    for name in hexlab.fitness.strategy_names():
+        hexlab.fitness.get_strategy(name)(summary)
+    return time.perf_counter() - start
+
+
 # ------------------------------------------------------------------ robot and gait
 
 

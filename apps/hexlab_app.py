@@ -10,6 +10,9 @@ import streamlit as st
 # No page or page_icon icons: Streamlit fetches a Material icon used as favicon from fonts.gstatic.com,
 # and the app must not reach the internet (tests/e2e checks every request).
 st.set_page_config(page_title="hexlab", layout="wide")
+import common  # noqa: E402  (after set_page_config)
+
+common.warm_up()  # once per server: the compiled model is ready before the first slider or Start
 
 pages = [
     st.Page("views/pose.py", title="Pose", default=True),

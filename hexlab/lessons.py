@@ -43,6 +43,7 @@ window.MathJax = {tex: {inlineMath: [['$', '$'], ['\\(', '\\)']], displayMath: [
 <script>{{ resources.hexlab_plotlyjs }}</script>
 {%- endblock html_head_js_mathjax -%}
 {%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
+{%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
 """
 
 
@@ -136,6 +137,7 @@ def _static_outputs(nb):
     """Outputs as a static page shows them: plotly figures as HTML, widget-only outputs dropped."""
     pio = _need("plotly.io")
     nb = copy.deepcopy(nb)
+    nb.metadata.pop("widgets", None)  # no widget state: the page would fetch a widget manager to show it
     for cell in nb.cells:
         if cell.cell_type != "code":
             continue

@@ -91,7 +91,7 @@ def test_gait_page_simulates_and_scores_every_registered_strategy(app):
     try:
         goto(app, "gait")
         m = metrics(app)
-        assert m["Feet lifted per cycle α"] == "6"
+        assert m["Feet lifted per cycle α"] == "6" and m["Turn per cycle"] == "+0.00°"
         assert m["Stance-foot slide"] == "389 mm"  # the tripod, docs/model.md
         scores = [d for d in app.dataframe if "total" in d.value.columns][0].value
         assert set(STRATEGIES) == set(scores.index)

@@ -45,7 +45,7 @@ def test_update_payload_shape_units_and_size(poses):
     neutral, bent = poses
     scene = viewer_scene(neutral.points, neutral.support)
     update = pose_update(bent.points, bent.support, scene=scene)
-    assert set(update) == {"scene", "matrices", "support"} and update["scene"] == scene["id"]
+    assert set(update) == {"scene", "matrices", "support", "overlay"} and update["scene"] == scene["id"]
     m = np.asarray(update["matrices"])
     assert m.shape == (len(OBJECT_PATHS), 16) == (25, 16)
     assert update["support"] == np.asarray(bent.support).tolist() and all(type(s) is bool for s in update["support"])

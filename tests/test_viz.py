@@ -137,7 +137,7 @@ def test_walk_page_animates_every_rigid_object_and_the_support():
     (anim,) = [c for c in cmds if c["type"] == "set_animation"]
     assert anim["options"] == {"play": True, "repetitions": float("inf")}
     clips = {a["path"]: a["clip"] for a in anim["animations"]}
-    assert len(clips) == 1 + 18 + 6 + 12
+    assert len(clips) == 1 + 18 + 6 + 12 + 5  # body, links, feet, foot spheres, overlay (triangle, centre of mass)
     assert all(c["fps"] == 25 for c in clips.values())
     objs = objects(cmds)
     assert sum(colour(o) == scene.SUPPORT_COLOR for p, o in objs.items() if "/foot/" in p) == 6

@@ -159,9 +159,16 @@ for i, (label, strategy, curve, _) in enumerate(entries):
         "stance-foot slide (mm/cycle)": summary.slide_mm[i],
     })
 st.markdown("**Each run's best gait**")
+# Short headers (the full name is each column's tooltip), so the table fits at 1280 px without scrolling.
+SHORT = {"fitness (own strategy)": ("fitness (%)", "%.1f"), "direction of travel vs ahead (°)": ("direction (°)", "%+.1f"),
+         "heading change (°/cycle)": ("turn (°/cycle)", "%+.2f"),
+         "lateral drift after 100 cycles (mm)": ("x at 100 (mm)", "%+.0f"),
+         "ahead after 100 cycles (mm)": ("y at 100 (mm)", "%+.0f"), "distance ρ (mm/cycle)": ("ρ (mm/cycle)", "%.1f"),
+         "feet lifted per cycle α": ("α", "%d"), "height std (mm)": ("height std (mm)", "%.1f"),
+         "stance-foot slide (mm/cycle)": ("slide (mm/cycle)", "%.0f")}
 st.dataframe(pd.DataFrame(rows).set_index("run"), width="stretch", key="cmp_table",
-             column_config={c: st.column_config.NumberColumn(format="%.1f") for c in rows[0]
-                            if c not in ("run", "strategy", "feet lifted per cycle α")})
+             column_config={c: st.column_config.NumberColumn(label, help=c, format=fmt)
+                            for c, (label, fmt) in SHORT.items() if c in rows[0]})
 st.caption("Direction of travel: the angle of one cycle's displacement from straight ahead (left +). Heading change: "
            "how far the robot turns per cycle; a non-zero value bends the path into an arc. Lateral drift: x after "
            "100 cycles (the boundaries are at ±300 mm). α: feet lifted per cycle (the paper's efficiency). Height "

@@ -5,8 +5,9 @@ import pandas as pd
 import streamlit as st
 
 import hexlab
+from hexlab.evolution import stop_text
 from hexlab.fitness import get_strategy, strategy_names
-from hexlab.viz import fitness_figure, path_figure
+from hexlab.viz import fitness_figure, path_figure, walk_html
 
 import common
 
@@ -14,6 +15,7 @@ ss = st.session_state
 robot = common.robot()
 PATH_CYCLES, BOUNDARY_MM, TARGET_MM = 100, 300.0, 1000.0  # the paper's arena (section 4)
 MAX_GENERATIONS = 500
+WALK_CYCLES, WALK_PX = 3, 420
 
 
 def start() -> None:
@@ -59,12 +61,16 @@ draws = [0]
 
 
 def draw() -> None:
-    if job is None or job.state is None:
+    if job is None:
         return
     draws[0] += 1
     state = job.state
-    text = (f"generation {state.generation} / {job.budget} · best {state.best_fitness:.2f} "
-            f"(gen {state.best_generation}) · {job.status}")
+    if state is None:  # feedback at once: the first population is being scored
+        progress_slot.progress(0.0, text=f"generation 0 / {job.budget} · scoring the first {job.run.ga.config.population_size} "
+                                         "random gaits…")
+        return
+    text = (f"generation {state.generation} / {job.budget} · best {state.best_fitness:.2f} % "
+            f"(gen {state.best_generation}) · {stop_text(job.status)}")
     progress_slot.progress(min(1.0, state.generation / max(job.budget, 1)), text=text)
     fig = fitness_figure({job.label: common.fitness_history(job)},
                          title=f"Fitness per generation, strategy '{job.strategy}' (Figure 6)")
@@ -87,15 +93,20 @@ if state is None:  # stopped before the first generation finished
 
 m = st.columns(5)
 m[0].metric("Generations", f"{state.generation}")
-m[1].metric("Best fitness", f"{state.best_fitness:.2f}")
+m[1].metric("Best fitness", f"{state.best_fitness:.2f} %", help=f"Under the '{job.strategy}' strategy")
 m[2].metric("Found in generation", f"{state.best_generation}")
 wall = (job.finished_at or job.started_at) - job.started_at
 m[3].metric("Wall time in the app", f"{wall:.1f} s", help="From Start to the end, including screen updates")
 m[4].metric("Evaluations per second", f"{state.evaluations / max(state.elapsed_s, 1e-9):,.0f}")
-st.caption(f"Status: {job.status}. Run record: `{job.folder}` · reproduce with `{job.run.manifest.get('reproduce', '')}`")
+st.caption(f"Status: {stop_text(job.status)}. Run record: `{job.folder}` · reproduce with `{job.run.manifest.get('reproduce', '')}`")
 
 best = common.job_gait(job)
 summary = hexlab.evaluate_gaits(robot, np.asarray(best.states)[None])
+turn = float(summary.heading_change_deg[0])
+if abs(turn) * PATH_CYCLES >= 360:
+    st.info(f"The best gait turns {turn:+.1f}° per cycle: a full circle every {360 / abs(turn):.0f} cycles, so it "
+            f"walks in a loop. Fitness strategies that score where the path ends can reward such arcs "
+            "(the paper's §4 and docs/study.md).")
 left, right = st.columns([1, 1], gap="medium")
 with left:
     st.plotly_chart(path_figure({best.name: hexlab.extrapolate_path(summary, PATH_CYCLES)[0]},
@@ -103,12 +114,18 @@ with left:
                                 title=f"Best gait over {PATH_CYCLES} cycles"), key="evolve_path")
 with right:
     st.markdown("**Best gait per cycle**")
-    st.dataframe(pd.DataFrame({
-        "direction of travel (°)": summary.direction_deg, "heading change (°/cycle)": summary.heading_change_deg,
-        "distance ρ (mm/cycle)": summary.rho_mm, "feet lifted α": summary.steps,
-        "height std (mm)": summary.height_std_mm, "stance-foot slide (mm/cycle)": summary.slide_mm}).T.rename(columns={0: best.name}), width="stretch")
+    numbers = {"direction of travel (° from ahead, left +)": f"{summary.direction_deg[0]:+.1f}",
+               "turn per cycle (°, left +)": f"{summary.heading_change_deg[0]:+.2f}",
+               "distance per cycle ρ (mm)": f"{summary.rho_mm[0]:.1f}",
+               "feet lifted per cycle α": f"{int(summary.steps[0])}",
+               "height std (mm)": f"{summary.height_std_mm[0]:.1f}",
+               "stance-foot slide per cycle (mm)": f"{summary.slide_mm[0]:.0f}"}
+    st.dataframe(pd.DataFrame({"value": numbers}), width="stretch", key="evo_numbers")
     if st.button("Open the best gait in the Gait page", key="evo_open", type="primary"):
         common.set_gait(best, f"Opened the best gait of run {job.folder.name}.")
         st.switch_page("views/gait.py")
     st.download_button("Download the run record (.zip)", key="evo_zip", data=common.zip_folder(job.folder),
                        file_name=f"{job.folder.name}.zip", mime="application/zip", on_click="ignore")
+walk = hexlab.simulate(robot, best, cycles=WALK_CYCLES).trajectory
+st.markdown(f"**The best gait walking** ({WALK_CYCLES} cycles, looping; supporting feet magenta)")
+st.iframe(walk_html(walk.points, walk.support, fps=20, height_px=WALK_PX), height=WALK_PX + 10)

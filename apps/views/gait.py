@@ -221,15 +221,21 @@ cycles = st.number_input("Cycles to animate and plot", key="sim_cycles", min_val
 sim = hexlab.simulate(robot, gait, cycles=int(cycles))
 tr, summary = sim.trajectory, sim.summary
 
-m = st.columns(7)
-m[0].metric("Distance per cycle ρ", f"{summary.rho_mm[0]:.1f} mm")
+# Two rows, so that no label or value is cut at 1280 px (the e2e tests check).
+m = [*st.columns(4), *st.columns(4)]
+m[0].metric("Distance per cycle ρ", f"{summary.rho_mm[0]:.1f} mm", help="Length of one cycle's displacement (eq. 16)")
 m[1].metric("Direction of travel", f"{summary.direction_deg[0]:+.1f}°", help="From straight ahead, left +")
-m[2].metric("Heading change per cycle", f"{summary.heading_change_deg[0]:+.2f}°")
-m[3].metric("Feet lifted per cycle α", f"{int(summary.steps[0])}")
-m[4].metric("Height std", f"{summary.height_std_mm[0]:.1f} mm")
-m[5].metric("Unstable poses", f"{100 * summary.unstable_fraction[0]:.0f} %")
+m[2].metric("Turn per cycle", f"{summary.heading_change_deg[0]:+.2f}°", help="Heading change per cycle, left +")
+m[3].metric("Feet lifted per cycle α", f"{int(summary.steps[0])}", help="The paper's steps (efficiency)")
+m[4].metric("Height std", f"{summary.height_std_mm[0]:.1f} mm", help="How much the body bobs (stability)")
+m[5].metric("Unstable poses", f"{100 * summary.unstable_fraction[0]:.0f} %",
+            help="Increments whose centre of mass is outside the support triangle")
 m[6].metric("Stance-foot slide", f"{summary.slide_mm[0]:.0f} mm",
             help="Per cycle: how far the feet on the ground move in the world, summed (docs/model.md)")
+turn = float(summary.heading_change_deg[0])
+if abs(turn) * PATH_CYCLES >= 360:
+    st.info(f"This gait turns {turn:+.1f}° per cycle: a full circle every {360 / abs(turn):.0f} cycles, so its "
+            f"{PATH_CYCLES}-cycle path below is a loop, not a line.")
 
 walk_col, path_col = st.columns([1, 1], gap="medium")
 with walk_col:

@@ -90,13 +90,13 @@ with left:
                               step=float(robot.step_deg), format="%.1f°", key=slider_key(leg, joint),
                               on_change=on_slide, args=(leg, joint))
 with right:
-    m = st.columns(4)
+    m = [*st.columns(2), *st.columns(2)]  # 2 x 2: no value cut off at 1280 px
     m[0].metric("Tilt φ", f"{float(pose.tilt_deg):.1f}°")
     m[1].metric("Tilt direction θ", f"{float(pose.tilt_direction_deg):.1f}°")
     m[2].metric("Height", f"{float(pose.height_mm):.1f} mm")
     m[3].metric("Stable", "yes" if bool(pose.stable) else "no — tips over")
     scene = neutral_scene(common.robot_key(robot))  # the browser keeps the viewer loaded and gets only the pose's transforms
-    pose_viewer(scene, pose_update(pose.points, pose.support, scene=scene), height_px=VIEW_PX, key="pose_view")
+    pose_viewer(scene, pose_update(pose.points, pose.support, scene=scene, triangle=pose.triangle), height_px=VIEW_PX, key="pose_view")
     feet = [hexlab.LEG_NAMES[i] for i in np.flatnonzero(pose.support)]
     tri = [hexlab.LEG_NAMES[i] for i in np.asarray(pose.triangle)]
     st.caption(f"Feet on the ground: {', '.join(feet) or 'none'} · support triangle: {', '.join(tri)} · "

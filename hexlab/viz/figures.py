@@ -106,6 +106,8 @@ def fitness_figure(curves, *, title=None) -> go.Figure:
 
     Returns:
         A figure: per run a solid best line, a dashed mean line and a band, one colour per run.
+        The y axis spans the best curves: the means of early generations, far below for random
+        gaits (e.g. -400 %), run off the bottom (double-click the plot to see everything).
     """
     if not isinstance(curves, Mapping):
         raise InvalidInputError(f"curves: expected a mapping name -> table, got {type(curves).__name__}")
@@ -125,6 +127,12 @@ def fitness_figure(curves, *, title=None) -> go.Figure:
         if "mean" in col:
             fig.add_trace(go.Scatter(x=gen, y=col["mean"], name=f"{name} mean", mode="lines",
                                      line=dict(color=colour, dash="dash")))
+    bests = [check_array(f"curves[{n!r}]['best']", t["best"], (None,)) for n, t in curves.items()]
+    bests = [b for b in bests if b.size]
+    if bests:
+        lo, hi = min(float(b.min()) for b in bests), max(float(b.max()) for b in bests)
+        pad = max(0.08 * (hi - lo), 1.0)
+        fig.update_yaxes(range=[lo - pad, hi + pad])
     fig.update_xaxes(title_text="generation")
     fig.update_yaxes(title_text="fitness (%)")
     fig.update_layout(title=title, height=450)

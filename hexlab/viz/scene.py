@@ -20,6 +20,13 @@ Scene layout (world frame: ``x`` right, ``y`` ahead, ``z`` up, ground ``z = 0``)
                                   (green, red, blue as in the paper's Figure 2)
         foot/support, foot/free   magenta sphere when the foot supports the robot
                                   (paper Figure 3), grey when it does not
+      overlay/edge0..2            the support triangle's edges on the ground (magenta; shrunk
+                                  to nothing when no triangle is known)
+      overlay/com, overlay/drop   the centre of mass's projection on the ground (black disc)
+                                  and the plumb line from the body centre down to it
+    body/arrow                    a forward arrow on the body (its +y, "ahead")
+
+A legend in the page's corner names the colours.
 
 The scene is drawn in metres (meshcat's camera clips at 10 mm .. 100 m and its
 controls are sized for metres); inputs are millimetres.
@@ -51,6 +58,10 @@ FREE_COLOR = 0x555555
 FOOT_RADIUS_MM = 12.0
 BODY_COLOR = 0xB8B8B8
 BODY_THICKNESS_MM = 10.0
+OVERLAY_COLOR = 0xCC00CC
+OVERLAY_RADIUS_MM = 2.5
+COM_RADIUS_MM = 9.0
+ARROW_COLOR = 0xFF8800
 GRID_STEP_MM = 50.0
 GRID_MARGIN_MM = 150.0
 #: walk_html keeps at most this many frames by default (every k-th increment).
@@ -159,6 +170,53 @@ def rigid_frames(points_t):
     }
 
 
+def triangles_from_support(support_t, triangles=None):
+    """``(T, 3)`` int foot triples to draw: ``triangles`` where given, else the three feet when exactly
+    three support the robot; ``-1`` rows where no triangle is known (more or fewer feet down)."""
+    support_t = np.asarray(support_t, dtype=bool)
+    if triangles is not None:
+        return check_array("triangles", triangles, (support_t.shape[0], 3), dtype=int)
+    out = np.full((support_t.shape[0], 3), -1, dtype=int)
+    three = support_t.sum(axis=1) == 3
+    out[three] = np.nonzero(support_t[three])[1].reshape(-1, 3)
+    return out
+
+
+def overlay_frames(frames, triangles):
+    """Poses of the overlay objects (support triangle edges, centre-of-mass projection), batched.
+
+    Args:
+        frames: :func:`rigid_frames` of ``T`` frames.
+        triangles: ``(T, 3)`` int foot indices, ``-1`` rows for none (:func:`triangles_from_support`).
+
+    Returns:
+        dict in metres: ``edge_pos (T, 3, 3)``, ``edge_quat (T, 3, 4)``, ``edge_len (T, 3)`` (0 for no
+        triangle), ``com_pos (T, 3)`` on the ground, ``drop_pos (T, 3)``, ``drop_quat (T, 4)``, ``drop_len (T,)``.
+    """
+    feet = frames["foot_pos"]
+    n = feet.shape[0]
+    known = triangles[:, 0] >= 0
+    idx = np.where(known[:, None], triangles, 0)
+    a = np.take_along_axis(feet, idx[:, :, None], axis=1)  # (T, 3, 3) triangle corners
+    b = np.roll(a, -1, axis=1)
+    vec = b - a
+    length = np.where(known[:, None], np.linalg.norm(vec, axis=-1), 0.0)
+    unit = np.where(length[..., None] > 1e-12, vec / np.maximum(length, 1e-12)[..., None], (0.0, 1.0, 0.0))
+    centre = frames["body_pos"]
+    com = np.c_[centre[:, :2], np.zeros(n)]
+    down = np.tile((0.0, 0.0, -1.0), (n, 1))
+    return {"edge_pos": (a + b) / 2, "edge_quat": _quat_y_to(unit), "edge_len": length,
+            "com_pos": com, "drop_pos": (centre + com) / 2, "drop_quat": _quat_y_to(down),
+            "drop_len": np.maximum(centre[:, 2], 0.0)}
+
+
+def _scaled(pos, quat, length_y):
+    """A 4x4 transform: rotation ``quat``, the local y axis scaled to ``length_y``, at ``pos``."""
+    m = _matrix(pos, quat)
+    m[:3, 1] *= max(float(length_y), 1e-6)
+    return m
+
+
 # ----------------------------------------------------------------------------- meshcat
 @functools.lru_cache(maxsize=1)
 def _meshcat_js() -> str:
@@ -186,8 +244,8 @@ def _matrix(pos, quat=None):
     return m
 
 
-def _build(vis, frames, support, animated):
-    """Send the objects of one scene (frame 0 of ``frames``) to ``vis``; returns the hexlab view."""
+def _build(vis, frames, support, animated, overlay=None):
+    """Send the objects of one scene (frame 0 of ``frames``, ``overlay``) to ``vis``; returns the hexlab view."""
     import meshcat.geometry as g
 
     lo = frames["foot_pos"][..., :2].min(axis=(0, 1)) / _M - GRID_MARGIN_MM
@@ -211,7 +269,23 @@ def _build(vis, frames, support, animated):
     body["disc"].set_transform(np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]]))
     body["nose"].set_object(g.Box([0.03, 0.03, 0.012]), g.MeshLambertMaterial(color=0x222222))
     body["nose"].set_transform(_matrix([0.0, 0.75 * radius, BODY_THICKNESS_MM * _M / 2]))
+    body["arrow"]["shaft"].set_object(g.Cylinder(0.6 * radius, 0.004), g.MeshLambertMaterial(color=ARROW_COLOR))
+    body["arrow"]["shaft"].set_transform(_matrix([0.0, 0.3 * radius, BODY_THICKNESS_MM * _M]))
+    body["arrow"]["head"].set_object(g.Cylinder(0.25 * radius, radiusTop=0.0, radiusBottom=0.014),
+                                     g.MeshLambertMaterial(color=ARROW_COLOR))
+    body["arrow"]["head"].set_transform(_matrix([0.0, 0.725 * radius, BODY_THICKNESS_MM * _M]))
     body.set_transform(_matrix(frames["body_pos"][0], frames["body_quat"][0]))
+
+    if overlay is not None:
+        layer = root["overlay"]
+        for k in range(3):
+            edge = layer[f"edge{k}"]
+            edge.set_object(g.Cylinder(1.0, OVERLAY_RADIUS_MM * _M), g.MeshLambertMaterial(color=OVERLAY_COLOR))
+            edge.set_transform(_scaled(overlay["edge_pos"][0, k], overlay["edge_quat"][0, k], overlay["edge_len"][0, k]))
+        layer["com"].set_object(g.Cylinder(0.002, COM_RADIUS_MM * _M), g.MeshLambertMaterial(color=0x111111))
+        layer["com"].set_transform(_com_matrix(overlay["com_pos"][0]))
+        layer["drop"].set_object(g.Cylinder(1.0, 0.0015), g.MeshLambertMaterial(color=0x111111))
+        layer["drop"].set_transform(_scaled(overlay["drop_pos"][0], overlay["drop_quat"][0], overlay["drop_len"][0]))
 
     for i, leg in enumerate(LEG_NAMES):
         for j, link in enumerate(LINK_NAMES):
@@ -232,6 +306,13 @@ def _build(vis, frames, support, animated):
     return root
 
 
+def _com_matrix(pos):
+    """The centre-of-mass disc (a cylinder along y) laid flat on the ground at ``pos``."""
+    m = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
+    m[:3, 3] = pos
+    return m
+
+
 def _set_camera(vis, frames):
     """Behind-right and above the robot, far enough to see the whole scene."""
     xy = frames["foot_pos"][..., :2].reshape(-1, 2)
@@ -249,10 +330,12 @@ def _page(commands, height_px):
     return f"""<!DOCTYPE html>
 <html>
 <head><meta charset="utf-8"><title>hexlab scene</title>
-<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100%; height: {int(height_px)}px; overflow: hidden; }}</style>
+<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100%; height: {int(height_px)}px; overflow: hidden; }}
+{LEGEND_CSS}</style>
 </head>
 <body>
 <div id="meshcat-pane"></div>
+{LEGEND_HTML}
 <script>
 {_meshcat_js()}
 </script>
@@ -273,6 +356,18 @@ hexlabCommands.forEach(function (b64) {{
 """
 
 
+#: The colour key shown in a corner of every 3-D page (and the app's persistent viewer).
+LEGEND_ITEMS = (("#22aa22", "pelvis link"), ("#dd2222", "femur"), ("#2255dd", "tibia"),
+                ("#ff00ff", "supporting foot"), ("#555555", "lifted foot"), ("#cc00cc", "support triangle"),
+                ("#111111", "centre of mass, on the ground"), ("#ff8800", "ahead (body front)"))
+LEGEND_CSS = ("#hexlab-legend { position: absolute; left: 6px; bottom: 6px; background: rgba(255,255,255,0.85); "
+              "columns: 2; column-gap: 12px; font: 11px sans-serif; padding: 4px 8px; border-radius: 4px; pointer-events: none; } "
+              "#hexlab-legend span { display: inline-block; width: 10px; height: 10px; margin-right: 4px; "
+              "border-radius: 5px; vertical-align: middle; }")
+LEGEND_HTML = '<div id="hexlab-legend">' + "".join(
+    f'<div><span style="background: {colour}"></span>{label}</div>' for colour, label in LEGEND_ITEMS) + "</div>"
+
+
 def _points(name, value, batched):
     shape = (None, 6, 4, 3) if batched else (6, 4, 3)
     return check_array(name, value, shape)
@@ -286,12 +381,15 @@ def _support(name, value, shape):
 
 
 # ----------------------------------------------------------------------------- public
-def pose_html(points, support, *, height_px=480) -> str:
+def pose_html(points, support, *, triangle=None, height_px=480) -> str:
     """One pose as a self-contained interactive 3-D page.
 
     Args:
         points: ``(6, 4, 3)`` mm, pelvis/hip/knee/foot of legs FR, MR, RR, FL, ML, RL.
         support: ``(6,)`` bool, True for the feet supporting the robot (drawn magenta).
+        triangle: ``(3,)`` int, the support triangle's feet (``StaticPose.triangle``), drawn on
+            the ground with the centre of mass's projection; default: the supporting feet if
+            exactly three.
         height_px: height of the viewer pane in CSS pixels.
 
     Returns:
@@ -299,7 +397,8 @@ def pose_html(points, support, *, height_px=480) -> str:
     """
     points = _points("points", points, batched=False)
     support = _support("support", support, (6,))
-    return _scene_html(points[None], support[None], None, height_px)
+    tri = None if triangle is None else np.asarray(triangle)[None]
+    return _scene_html(points[None], support[None], None, height_px, triangles_from_support(support[None], tri))
 
 
 def walk_html(points_t, support_t, *, fps=30, height_px=480, max_frames=MAX_FRAMES) -> str:
@@ -325,23 +424,26 @@ def walk_html(points_t, support_t, *, fps=30, height_px=480, max_frames=MAX_FRAM
         raise InvalidInputError(f"fps: expected a positive number, got {fps!r}")
     step = -(-points_t.shape[0] // max(int(max_frames), 2))
     keep = np.unique(np.r_[np.arange(0, points_t.shape[0], step), points_t.shape[0] - 1])
-    return _scene_html(points_t[keep], support_t[keep], (keep, float(fps)), height_px)
+    return _scene_html(points_t[keep], support_t[keep], (keep, float(fps)), height_px,
+                       triangles_from_support(support_t[keep]))
 
 
-def _scene_html(points_t, support_t, timing, height_px):
+def _scene_html(points_t, support_t, timing, height_px, triangles):
     import meshcat
 
     recorder = _Recorder()
     vis = meshcat.Visualizer(window=recorder)
     frames = rigid_frames(points_t)
-    root = _build(vis, frames, support_t, animated=timing is not None)
+    overlay = overlay_frames(frames, triangles)
+    root = _build(vis, frames, support_t, animated=timing is not None, overlay=overlay)
     _set_camera(vis, frames)
     if timing is not None:
-        vis.set_animation(_animation(root, frames, support_t, *timing), play=True, repetitions=float("inf"))
+        vis.set_animation(_animation(root, frames, support_t, *timing, overlay=overlay), play=True,
+                          repetitions=float("inf"))
     return _page(recorder.commands, height_px)
 
 
-def _animation(root, frames, support_t, keys, fps):
+def _animation(root, frames, support_t, keys, fps, overlay):
     import umsgpack
     from meshcat.animation import Animation, AnimationClip, AnimationTrack
 
@@ -385,6 +487,17 @@ def _animation(root, frames, support_t, keys, fps):
         clip(foot, [track("position", "vector3", frames["foot_pos"][:, i])])
         clip(foot["support"], [track("visible", "bool", support_t[:, i])])
         clip(foot["free"], [track("visible", "bool", ~support_t[:, i])])
+
+    def scaled_clip(node, pos, quat, length):
+        ones = np.ones_like(length)
+        clip(node, [track("position", "vector3", pos), track("quaternion", "quaternion", quat),
+                    track("scale", "vector3", np.stack([ones, np.maximum(length, 1e-6), ones], 1))])
+
+    layer = root["overlay"]
+    for k in range(3):
+        scaled_clip(layer[f"edge{k}"], overlay["edge_pos"][:, k], overlay["edge_quat"][:, k], overlay["edge_len"][:, k])
+    clip(layer["com"], [track("position", "vector3", overlay["com_pos"])])
+    scaled_clip(layer["drop"], overlay["drop_pos"], overlay["drop_quat"], overlay["drop_len"])
     return anim
 
 

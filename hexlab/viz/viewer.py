@@ -42,6 +42,9 @@ scene ``link_len`` (6, 3) m            link lengths the cylinders were built wit
 update ``scene``   str or None         id of the scene the matrices are scaled for
 update ``matrices`` (25, 16) m         column-major 4x4 (three.js ``fromArray``)
 update ``support`` (6,) bool           True: the foot supports the robot (magenta)
+scene ``overlay``  list of 5 str       support triangle edges, centre-of-mass disc, plumb line
+scene ``legend``   {"html", "css"}     the colour key to show over the viewer
+update ``overlay`` (5, 16) m           their column-major 4x4 (an edge of length 0: no triangle)
 =================  ==================  =========================================
 """
 
@@ -54,17 +57,19 @@ import os
 import numpy as np
 
 from hexlab.errors import InvalidInputError
-from hexlab.viz.scene import (LEG_NAMES, LINK_NAMES, _build, _matrix_from_quat, _points, _Recorder, _set_camera,
-                              _support, rigid_frames)
+from hexlab.viz.scene import (LEG_NAMES, LEGEND_CSS, LEGEND_HTML, LINK_NAMES, _build, _com_matrix, _matrix_from_quat, _points, _Recorder,
+                              _scaled, _set_camera, _support, overlay_frames, rigid_frames, triangles_from_support)
 
 #: meshcat path of the scene's root node (``/meshcat`` + the ``hexlab`` node of the scene).
 SCENE_ROOT = "/meshcat/hexlab"
 #: Paths (under SCENE_ROOT) of the objects a pose moves, in the order of ``matrices``.
 OBJECT_PATHS = ("body", *(f"legs/{leg}/{link}" for leg in LEG_NAMES for link in LINK_NAMES),
                 *(f"legs/{leg}/foot" for leg in LEG_NAMES))
+#: Paths of the overlay objects (support triangle, centre of mass), in the order of ``overlay``.
+OVERLAY_PATHS = ("overlay/edge0", "overlay/edge1", "overlay/edge2", "overlay/com", "overlay/drop")
 FOOT_SPHERES = tuple((f"legs/{leg}/foot/support", f"legs/{leg}/foot/free") for leg in LEG_NAMES)
 _DECIMALS = 6  # metres: 1 micrometre
-_SCENE_VERSION = b"hexlab-viewer-1"  # bump when the scene's drawing changes
+_SCENE_VERSION = b"hexlab-viewer-2"  # bump when the scene's drawing changes
 
 
 def viewer_scene(points, support) -> dict:
@@ -87,7 +92,8 @@ def viewer_scene(points, support) -> dict:
     recorder = _Recorder()
     vis = meshcat.Visualizer(window=recorder)
     frames = rigid_frames(points[None])
-    _build(vis, frames, support[None], animated=True)  # both foot spheres, switched by visibility
+    overlay = overlay_frames(frames, triangles_from_support(support[None]))
+    _build(vis, frames, support[None], animated=True, overlay=overlay)  # both foot spheres, switched by visibility
     n_objects = len(recorder.commands)
     _set_camera(vis, frames)
     packed = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in recorder.commands]
@@ -96,7 +102,8 @@ def viewer_scene(points, support) -> dict:
     key = np.round(points, 3).astype("<f8").tobytes() + support.astype("u1").tobytes() + _SCENE_VERSION
     digest = hashlib.sha1(key).hexdigest()[:16]
     return {"id": digest, "root": SCENE_ROOT, "commands": commands, "camera": camera, "paths": list(OBJECT_PATHS),
-            "feet": [list(f) for f in FOOT_SPHERES], "link_len": frames["link_len"][0].round(_DECIMALS).tolist()}
+            "feet": [list(f) for f in FOOT_SPHERES], "overlay": list(OVERLAY_PATHS),
+            "legend": {"html": LEGEND_HTML, "css": LEGEND_CSS}, "link_len": frames["link_len"][0].round(_DECIMALS).tolist()}
 
 
 def viewer_bundle_path() -> str:
@@ -110,7 +117,7 @@ def viewer_bundle_path() -> str:
     return os.path.join(meshcat.viewer_assets_path(), "dist", "main.min.js")
 
 
-def pose_updates(points_t, support_t, *, scene=None) -> list[dict]:
+def pose_updates(points_t, support_t, *, scene=None, triangles=None) -> list[dict]:
     """Per-pose updates for a viewer built by :func:`viewer_scene`, batched over poses.
 
     Args:
@@ -119,10 +126,13 @@ def pose_updates(points_t, support_t, *, scene=None) -> list[dict]:
         scene: the :func:`viewer_scene` dict the updates are for; its link lengths scale
             each link cylinder along its axis when a pose's link is longer or shorter.
             ``None``: no scaling (the links keep the reference lengths, as for one robot).
+        triangles: ``(T, 3)`` int, each pose's support triangle (``StaticPose.triangle``);
+            default: the supporting feet where exactly three.
 
     Returns:
-        ``T`` dicts ``{"scene": id or None, "matrices": (25, 16) list, "support": (6,) list}``;
-        matrices are column-major 4x4 in metres for the objects of ``OBJECT_PATHS``.
+        ``T`` dicts ``{"scene": id or None, "matrices": (25, 16) list, "support": (6,) list,
+        "overlay": (5, 16) list}``; matrices are column-major 4x4 in metres for the objects of
+        ``OBJECT_PATHS`` and ``OVERLAY_PATHS``.
     """
     points_t = _points("points_t", points_t, batched=True)
     support_t = _support("support_t", support_t, (points_t.shape[0], 6))
@@ -149,22 +159,31 @@ def pose_updates(points_t, support_t, *, scene=None) -> list[dict]:
     m[:, 19:, :3, :3] = np.eye(3)
     m[:, 19:, :3, 3] = frames["foot_pos"]
     flat = np.swapaxes(m, -1, -2).reshape(n, len(OBJECT_PATHS), 16).round(_DECIMALS) + 0.0  # column-major; no -0.0
+    over = overlay_frames(frames, triangles_from_support(support_t, triangles))
+    extra = np.stack([np.stack([*(_scaled(over["edge_pos"][t, k], over["edge_quat"][t, k], over["edge_len"][t, k])
+                                  for k in range(3)), _com_matrix(over["com_pos"][t]),
+                                _scaled(over["drop_pos"][t], over["drop_quat"][t], over["drop_len"][t])])
+                      for t in range(n)])
+    extra = np.swapaxes(extra, -1, -2).reshape(n, len(OVERLAY_PATHS), 16).round(_DECIMALS) + 0.0
     scene_id = scene["id"] if scene is not None else None
-    return [{"scene": scene_id, "matrices": flat[t].tolist(), "support": support_t[t].tolist()} for t in range(n)]
+    return [{"scene": scene_id, "matrices": flat[t].tolist(), "support": support_t[t].tolist(),
+             "overlay": extra[t].tolist()} for t in range(n)]
 
 
-def pose_update(points, support, *, scene=None) -> dict:
+def pose_update(points, support, *, scene=None, triangle=None) -> dict:
     """One pose's update (the batch of one of :func:`pose_updates`).
 
     Args:
         points: ``(6, 4, 3)`` mm.
         support: ``(6,)`` bool.
         scene: as in :func:`pose_updates`.
+        triangle: ``(3,)`` int, the support triangle (default as in :func:`pose_updates`).
 
     Returns:
         ``{"scene": id or None, "matrices": (25, 16) list, "support": (6,) list}``.
     """
     points = _points("points", points, batched=False)
     support = _support("support", support, (6,))
-    return pose_updates(points[None], support[None], scene=scene)[0]
+    tri = None if triangle is None else np.asarray(triangle)[None]
+    return pose_updates(points[None], support[None], scene=scene, triangles=tri)[0]
 

@@ -199,10 +199,11 @@ def test_pose_page_slider_updates_view_and_readouts(page, images_dir, record_pro
     angles[1, 1] = -18.0  # MR hip
     final, neutral = hexlab.static_pose(robot, angles), hexlab.static_pose(robot, np.zeros((6, 3)))
     scene = viewer_scene(neutral.points, neutral.support)
-    expected = pose_update(final.points, final.support, scene=scene)
+    expected = pose_update(final.points, final.support, scene=scene, triangle=final.triangle)
     assert state["pose"]["scene"] == scene["id"]
     assert state["pose"]["support"] == expected["support"]
     np.testing.assert_allclose(state["pose"]["matrices"], expected["matrices"], atol=1e-6)
+    np.testing.assert_allclose(state["pose"]["overlay"], expected["overlay"], atol=1e-6)  # triangle, centre of mass
 
     stats = assert_canvas_rendered(page, frames=VIEWER_FRAMES)  # WebGL pixels, magenta support feet
     readout, view = statistics.median(latencies_readout), statistics.median(latencies_view)

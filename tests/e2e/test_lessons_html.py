@@ -36,9 +36,9 @@ def test_lesson_page_renders_offline(browser, lesson_page):
     page = context.new_page()
     requests = []
     page.on("request", lambda request: requests.append(request.url))
-    page.goto(lesson_page.as_uri())
+    page.goto(lesson_page.as_uri(), wait_until="domcontentloaded", timeout=180_000)  # ~15 MB of inlined JS
     # Equations: MathJax typesets every $...$ and $$...$$ into SVG (its fonts are built in).
-    page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=60_000)
+    page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=180_000)
     page.evaluate("() => MathJax.startup.promise")
     maths = page.evaluate("() => document.querySelectorAll('mjx-container svg').length")
     raw = page.evaluate("() => document.body.innerText.includes('$$') || document.body.innerText.includes('\\\\varphi')")
