@@ -133,12 +133,16 @@ viz.display_html(walk_html(tr.points, tr.support, fps=20, height_px=380), height
 # Browse the map: pick a row (elites are sorted by cell) and read its behaviour and quality.
 
 # %%
+from explore import explore  # notebooks/explore.py: interact that redraws in place
+
+
 def describe(row=0):
-    values = ", ".join(f"{k} {v:.1f}" for k, v in zip(d.labels, elites.measures[row]))
-    print(f"cell {elites.cell[row]}: quality {elites.objective[row]:.2f} ({values})")
+    values = {k: round(float(v), 2) for k, v in zip(d.labels, elites.measures[row])}
+    return pd.DataFrame([{"cell": int(elites.cell[row]), "quality": round(float(elites.objective[row]), 2), **values}])
 
 
-widgets.interact(describe, row=widgets.IntSlider(value=int(elites.best()), min=0, max=len(elites) - 1));
+explore(describe, row=widgets.IntSlider(value=int(elites.best()), min=0, max=len(elites) - 1,
+                                        continuous_update=False))
 
 # %% [markdown]
 # ## 3. A broken leg
