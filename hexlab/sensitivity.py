@@ -136,25 +136,60 @@ def arm_runs(folder: str | Path, arm: str, robot=None):
                 **{f"reading_{k}": v for k, v in readings.items()},
             })
     frame = pd.DataFrame(out)
+    if not len(frame):
+        return frame
     order = {n: i for i, n in enumerate(STRATEGY_ORDER)}
     return frame.sort_values(["strategy", "seed"], key=lambda c: c.map(order) if c.name == "strategy" else c,
                              ignore_index=True)
 
 
+def affected(arm: Arm) -> tuple[str, ...]:
+    """The built-in strategies whose runs an arm's changes can alter (a fitness reading: those having it)."""
+    from hexlab.fitness import get_strategy
+
+    out = []
+    for strategy in STRATEGY_ORDER:
+        if any(READINGS[k].kind != "fitness" or k in get_strategy(strategy).defaults for k in arm.changes):
+            out.append(strategy)
+    return tuple(out) if arm.changes else STRATEGY_ORDER
+
+
 def study_runs(arms: Sequence[Arm] = ARMS, root: str | Path = ".", robot=None):
-    """:func:`arm_runs` of every arm whose folder exists under ``root``, concatenated."""
+    """:func:`arm_runs` of every arm whose folder exists under ``root``, concatenated.
+
+    A strategy an arm's reading cannot alter (``beta_unit`` and ``distance``, say)
+    is not re-run: its rows are the first arm's (the defaults') runs, which are
+    identical by construction; ``shared`` marks them.
+    """
     import pandas as pd
 
-    frames = [arm_runs(Path(root) / a.folder, a.name, robot) for a in arms
-              if (Path(root) / a.folder / "runs.parquet").is_file()]
-    return pd.concat(frames, ignore_index=True)
+    frames = {a.name: arm_runs(Path(root) / a.folder, a.name, robot) for a in arms
+              if (Path(root) / a.folder / "runs.parquet").is_file()}
+    frames = {k: v for k, v in frames.items() if len(v)}  # an arm with no finished run yet
+    base = frames.get(arms[0].name)
+    out = []
+    for a in arms:
+        if a.name not in frames:
+            continue
+        own = frames[a.name].assign(shared=False)
+        own = own[own["strategy"].isin(affected(a))]
+        if base is not None and a is not arms[0]:
+            same = base[~base["strategy"].isin(affected(a))].assign(arm=a.name, shared=True)
+            own = pd.concat([same, own], ignore_index=True)
+        out.append(own)
+    frame = pd.concat(out, ignore_index=True)
+    order = {n: i for i, n in enumerate(STRATEGY_ORDER)}
+    arm_order = {a.name: i for i, a in enumerate(arms)}
+    return frame.sort_values(["arm", "strategy", "seed"], ignore_index=True,
+                             key=lambda c: c.map(arm_order) if c.name == "arm" else
+                             c.map(order) if c.name == "strategy" else c)
 
 
 def reading_table(runs):
     """Medians per (arm, strategy): the table of docs/readings.md.
 
-    Columns: ``runs``, ``best fitness`` (own strategy), ``|direction|`` (deg from
-    straight ahead), ``|heading change|`` (deg/cycle), ``mm/cycle``, ``steps``,
+    Columns: ``runs``, ``best fitness`` (own strategy), ``abs direction`` (deg from
+    straight ahead), ``abs heading change`` (deg/cycle), ``mm/cycle``, ``steps``,
     ``slide`` (mm/cycle), ``reached 61.06`` (runs whose own best reached it, of all),
     ``generation to 61.06`` (median over the runs that reached it).
     """
@@ -166,9 +201,9 @@ def reading_table(runs):
         rows.append({
             "arm": arm, "strategy": strategy, "runs": len(g),
             "best fitness": g["best_fitness"].median(),
-            "|direction|": g["direction_deg"].abs().median(),
-            "|heading change|": g["heading_change_deg"].abs().median(),
-            "mm/cycle": g["rho_mm"].median(), "steps": g["steps"].median(), "slide": g["slide_mm"].median(),
+            "abs direction (deg)": g["direction_deg"].abs().median(),
+            "abs heading change (deg/cycle)": g["heading_change_deg"].abs().median(),
+            "mm/cycle": g["rho_mm"].median(), "steps": g["steps"].median(), "slide (mm/cycle)": g["slide_mm"].median(),
             "reached 61.06": f"{len(reached)}/{len(g)}",
             "generation to 61.06": reached.median() if len(reached) else float("nan"),
         })
@@ -361,4 +396,62 @@ def replace_block(text: str, block: str) -> str:
     if BEGIN not in text or END not in text:
         raise ValueError("the document has no generated-tables block")
     head, rest = text.split(BEGIN, 1)
+    return head + block + rest.split(END, 1)[1]
+
+
+def closeness(runs):
+    """Per arm: how far its ``paper`` runs are from the paper's own figures (0 = the paper exactly).
+
+    ``|median best - 61.06| / 61.06 + |log(median generation to 61.06 / 684)|`` (a run
+    that never reached 61.06 counts as reaching it at its last generation + 1) ``+ (1 -
+    share approximately straight) + (1 - share inefficient)``, with the criteria of
+    :data:`CLAIM_RULES`.
+    """
+    import pandas as pd
+
+    lift = tripod_mm_per_lift()
+    rows = []
+    for arm, a in runs.groupby("arm", sort=False):
+        g = a[a["strategy"] == "paper"]
+        if not len(g):
+            continue
+        reach = g["gen_to_paper_best"].fillna(g["generations"] + 1).clip(lower=1)
+        straight = (g["heading_change_deg"].abs() < 0.45).mean()
+        inefficient = (g["mm_per_lift"] < lift / 2).mean()
+        score = (abs(g["best_fitness"].median() - PAPER_BEST) / PAPER_BEST
+                 + abs(np.log(reach.median() / PAPER_GENERATIONS)) + (1 - straight) + (1 - inefficient))
+        rows.append({"arm": arm, "paper runs": len(g), "median best": g["best_fitness"].median(),
+                     "median generation to 61.06": reach.median(), "approximately straight": straight,
+                     "inefficient": inefficient, "distance to the paper": score})
+    return pd.DataFrame(rows)
+
+
+def closest_readings(runs, arms: Sequence[Arm] = ARMS) -> dict[str, Any]:
+    """Reading by reading, the value whose arm is closer to the paper's figures than the defaults.
+
+    Only readings varied by an arm with ``paper`` runs are considered; the rest keep
+    their defaults. Returns the changes from the defaults (a preset).
+    """
+    table = closeness(runs).set_index("arm")["distance to the paper"]
+    base = table.get(arms[0].name, np.inf)
+    return {k: v for a in arms[1:] if a.name in table.index and table[a.name] < base for k, v in a.changes.items()}
+
+
+README_BEGIN = "<!-- findings: generated by hexlab.sensitivity.render_readme; do not edit -->"
+
+
+def render_readme(runs, lift: float | None = None) -> str:
+    """The README's findings block: verdicts per reading, then the paper strategy's figures per arm."""
+    paper = closeness(runs)[["arm", "paper runs", "median best", "median generation to 61.06",
+                             "approximately straight", "inefficient"]]
+    return "\n".join([README_BEGIN, "", verdict_matrix(claim_verdicts(runs, lift)), "",
+                      "The `paper` strategy against the paper's 61.06 % after 684 generations (medians; "
+                      "shares of runs):", "", markdown(paper), "", END])
+
+
+def replace_readme_block(text: str, block: str) -> str:
+    """``text`` with its findings block replaced."""
+    if README_BEGIN not in text:
+        raise ValueError("the README has no findings block")
+    head, rest = text.split(README_BEGIN, 1)
     return head + block + rest.split(END, 1)[1]

@@ -1,0 +1,79 @@
+"""Rebuild the committed readings sensitivity study: tables, MuJoCo replay, and the docs block.
+
+    python docs/readings-study/make.py --tables-from STUDIES   # copy each arm's tables (after the sweeps)
+    python docs/readings-study/make.py --physics               # replay every best gait in MuJoCo (slow)
+    python docs/readings-study/make.py                          # re-render docs/readings.md's tables
+
+STUDIES holds one sweep folder per arm (named as in hexlab.sensitivity.ARMS), made by
+the `hexlab sweep` commands in docs/readings.md. Only study.json, runs.parquet and
+generations.parquet are committed (compact); the run folders are not.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+HERE = ROOT / "docs" / "readings-study"
+PHYSICS = HERE / "physics.parquet"
+
+
+def main() -> None:
+    from hexlab import sensitivity as S
+    from hexlab.study import build_tables
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tables-from", metavar="STUDIES", help="copy each arm's tables from STUDIES/<arm>/")
+    parser.add_argument("--physics", action="store_true", help="replay every best gait in MuJoCo")
+    args = parser.parse_args()
+    if args.tables_from:
+        for arm in S.ARMS[1:]:
+            src = Path(args.tables_from) / arm.name
+            if not (src / "study.json").is_file():
+                continue
+            build_tables(src)
+            dst = ROOT / arm.folder
+            dst.mkdir(parents=True, exist_ok=True)
+            for name in ("study.json", "runs.parquet", "generations.parquet"):
+                shutil.copyfile(src / name, dst / name)
+    runs = S.study_runs(S.ARMS, ROOT)
+    if args.physics:  # only the gaits not replayed yet, so a longer study adds to the table
+        import pandas as pd
+
+        own = runs[~runs["shared"]].drop_duplicates(["best_states", "reading_motion_rule"])
+        done = pd.read_parquet(PHYSICS) if PHYSICS.is_file() else None
+        if done is not None:
+            known = set(zip(done["arm"], done["run_id"]))
+            own = own[[(a, r) not in known for a, r in zip(own["arm"], own["run_id"])]]
+        for start in range(0, len(own), 10):  # saved every 10 gaits: an interrupted replay keeps its work
+            new = S.physics_replay(own.iloc[start:start + 10])
+            done = new if done is None else pd.concat([done, new], ignore_index=True)
+            done.to_parquet(PHYSICS, index=False)
+            print(f"replayed {start + len(new)}/{len(own)}", flush=True)
+    replay = _replay(runs)
+    doc = ROOT / "docs" / "readings.md"
+    doc.write_text(S.replace_block(doc.read_text(encoding="utf-8"), S.render(runs, replay)), encoding="utf-8")
+    readme = ROOT / "README.md"
+    readme.write_text(S.replace_readme_block(readme.read_text(encoding="utf-8"), S.render_readme(runs)),
+                      encoding="utf-8")
+
+
+def _replay(runs):
+    """The committed replay, one row per run of every arm (shared runs take their source's row)."""
+    import pandas as pd
+
+    if not PHYSICS.is_file():
+        return None
+    replay = pd.read_parquet(PHYSICS)
+    key = runs[["arm", "run_id", "strategy", "best_states", "reading_motion_rule"]]
+    source = runs.loc[~runs["shared"], ["arm", "run_id", "best_states", "reading_motion_rule"]]
+    found = replay.merge(source, on=["arm", "run_id"])[["best_states", "reading_motion_rule", "fell", "model_mm",
+                                                         "physics_mm", "ratio", "direction_error_deg"]]
+    found = found.drop_duplicates(["best_states", "reading_motion_rule"])
+    return key.merge(found, on=["best_states", "reading_motion_rule"]).drop(columns=["best_states"])
+
+
+if __name__ == "__main__":
+    main()

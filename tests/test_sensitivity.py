@@ -1,0 +1,110 @@
+"""The committed readings sensitivity study: the docs' tables are the data's, the rules do what they say."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hexlab import sensitivity as S
+from hexlab.readings import PRESETS
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _make():
+    spec = importlib.util.spec_from_file_location("readings_study_make", ROOT / "docs" / "readings-study" / "make.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return S.study_runs(S.ARMS, ROOT)
+
+
+def test_docs_tables_are_the_committed_data(runs):
+    block = S.render(runs, _make()._replay(runs))
+    text = (ROOT / "docs" / "readings.md").read_text(encoding="utf-8")
+    assert block in text, "docs/readings.md's tables differ from the committed study: run docs/readings-study/make.py"
+
+
+def test_committed_arm_folders_are_compact_and_complete_where_they_say():
+    for arm in S.ARMS[1:]:
+        folder = ROOT / arm.folder
+        if folder.is_dir():
+            assert sorted(p.name for p in folder.iterdir()) == ["generations.parquet", "runs.parquet", "study.json"]
+            table = pd.read_parquet(folder / "runs.parquet")
+            for key, value in arm.changes.items():
+                assert set(table[f"reading_{key}"]) == {value}, f"{arm.name}: every run used {key}={value}"
+
+
+def test_shared_rows_are_the_defaults_runs(runs):
+    beta = runs[runs["arm"] == "beta_unit=mm"]
+    if not len(beta):
+        pytest.skip("no beta arm committed")
+    assert set(beta.loc[beta["shared"], "strategy"]) <= {"distance", "target", "bounded"}
+    assert not beta.loc[beta["strategy"] == "paper", "shared"].any()
+    base = runs[runs["arm"] == "defaults"].set_index("run_id")
+    for _, row in beta[beta["shared"]].iterrows():
+        assert row["best_states"] == base.loc[row["run_id"], "best_states"]
+
+
+def _run(**values):
+    base = dict(arm="a", strategy="paper", heading_change_deg=0.0, direction_deg=0.0, best_fitness=61.0,
+                mm_per_lift=1.0, gen_to_paper_best=600.0, generations=700)
+    base.update(values)
+    return base
+
+
+def test_claim_rules_separate_what_they_should():
+    lift = 13.0
+    frame = pd.DataFrame([
+        _run(strategy="distance", heading_change_deg=0.0, direction_deg=90.0),    # diagonal
+        _run(strategy="distance", heading_change_deg=0.0, direction_deg=2.0),     # straight ahead: not diagonal
+        _run(strategy="target", heading_change_deg=1.0, best_fitness=99.0),        # one arc
+        _run(strategy="target", heading_change_deg=9.0, best_fitness=99.0),        # loops
+        _run(strategy="bounded", heading_change_deg=0.5, mm_per_lift=2.0),         # straighter, inefficient
+        _run(strategy="paper"),                                                    # the paper's gait
+        _run(strategy="paper", gen_to_paper_best=8.0),                             # 61 % far too early
+    ])
+    v = S.claim_verdicts(frame, lift).set_index("claim")
+    assert (v.loc["diagonal", "meet"], v.loc["arcs", "meet"]) == (1, 1)
+    assert v.loc["straighter but inefficient", "meet"] == 1
+    assert v.loc["approximately straight, inefficient, 61 %", "meet"] == 1
+    assert v.loc["diagonal", "verdict"] == "partly"
+    assert S.claim_verdicts(frame[frame["strategy"] != "paper"], lift).set_index("claim").loc[
+        "approximately straight, inefficient, 61 %", "verdict"] == "not run"
+
+
+def test_paper_closest_preset_is_what_the_study_measures(runs):
+    assert PRESETS["paper-closest"] == S.closest_readings(runs)
+
+
+def test_closeness_is_zero_for_the_paper_itself():
+    lift = S.tripod_mm_per_lift()
+    frame = pd.DataFrame([_run(best_fitness=S.PAPER_BEST, gen_to_paper_best=float(S.PAPER_GENERATIONS),
+                               mm_per_lift=lift / 4, heading_change_deg=0.1)])
+    assert S.closeness(frame)["distance to the paper"].iloc[0] == pytest.approx(0.0)
+
+
+def test_a_committed_replay_row_is_reproduced_by_mujoco(runs):
+    pytest.importorskip("mujoco")
+    path = ROOT / "docs" / "readings-study" / "physics.parquet"
+    if not path.is_file():
+        pytest.skip("no replay committed")
+    replay = pd.read_parquet(path)
+    row = replay.iloc[0]
+    one = runs[(runs["arm"] == row["arm"]) & (runs["run_id"] == row["run_id"])].head(1)
+    again = S.physics_replay(one).iloc[0]
+    assert bool(again["fell"]) == bool(row["fell"])
+    np.testing.assert_allclose([again["model_mm"], again["physics_mm"]], [row["model_mm"], row["physics_mm"]],
+                               rtol=1e-6, atol=1e-6)
+
+
+def test_readme_findings_are_the_committed_data(runs):
+    assert S.render_readme(runs) in (ROOT / "README.md").read_text(encoding="utf-8")
