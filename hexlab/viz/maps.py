@@ -46,6 +46,8 @@ def map_figure(measures, objective, labels, ranges, dims=None, *, selected: int 
     fig = go.Figure(go.Scatter(
         x=xy[:, 0], y=xy[:, 1], mode="markers", customdata=np.arange(len(objective)),
         marker=dict(symbol="square", size=size, color=objective, colorscale="Viridis",
+                    # colours span the gaits that score above zero; worse ones share the darkest colour
+                    cmin=0.0 if len(objective) and objective.max() > 0 else None,
                     colorbar=dict(title=quality), line=dict(width=0)),
         hovertemplate="x %{x:.2f}, y %{y:.2f}<br>" + quality + " %{marker.color:.2f}<extra>row %{customdata}</extra>",
         name="elites"))
