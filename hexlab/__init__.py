@@ -16,8 +16,8 @@ from hexlab.evolution import GAConfig, GAState, GeneticAlgorithm
 from hexlab.fitness import STRATEGIES, FitnessResult, get_strategy, register_strategy, strategy_names
 from hexlab.gait import Gait, load_gait, load_preset, parse_gait, preset_names, save_gait
 from hexlab.kinematics import leg_points
-from hexlab.ik import IKSolution, inverse_kinematics, snap_to_grid
-from hexlab.designer import GaitDesign, design_gait
+from hexlab.ik import IKSolution, body_pose_feet, inverse_kinematics, nearest_grid_pose, snap_to_grid
+from hexlab.designer import GaitDesign, design_gait, intended_motion, sweep_gait
 from hexlab.motion import Simulation, Trajectory, evaluate_gaits, simulate
 from hexlab.robot import JOINT_NAMES, LEG_NAMES, Robot, default_robot, load_robot
 from hexlab.static import StaticPose, static_pose
@@ -56,6 +56,10 @@ __all__ = [
     "snap_to_grid",
     "GaitDesign",
     "design_gait",
+    "intended_motion",
+    "sweep_gait",
+    "body_pose_feet",
+    "nearest_grid_pose",
     "load_gait",
     "load_preset",
     "load_robot",

@@ -28,6 +28,7 @@ EXPECTED = [
     "03_fitness_strategies.ipynb",
     "04_genetic_algorithm.ipynb",
     "05_ablation_study.ipynb",
+    "07_design_by_hand.ipynb",
 ]
 #: Run lengths for the tests (the notebooks' own defaults are for class).
 SHRINK = {
@@ -36,6 +37,7 @@ SHRINK = {
     "03_fitness_strategies.ipynb": {"GENERATIONS": 5, "N_RANDOM": 100},
     "04_genetic_algorithm.ipynb": {"GENERATIONS": 5, "SEEDS": 2},
     "05_ablation_study.ipynb": {"GENERATIONS": 3, "SEEDS": 3},
+    "07_design_by_hand.ipynb": {"N_DIRECTIONS": 4},
 }
 CELL_TIMEOUT_S = 90
 SOLUTION = re.compile(r"<details>.*?```python\n(.*?)\n```.*?</details>", re.S)
