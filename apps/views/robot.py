@@ -42,9 +42,10 @@ def draft_doc() -> dict:
     base = common.robot()
     doc = base.to_dict()
     doc["name"] = ss.get("robot_name", base.name)
-    doc["description"] = base.description if doc["name"] == base.name else f"{doc['name']} (edited in the hexlab app)"
     for table, key, _, _ in FIELDS:
         doc[table][key] = float(ss[field_key(key)])
+    if doc["name"] != base.name or doc != {**base.to_dict(), "name": doc["name"]}:
+        doc["description"] = f"{doc['name']} (edited in the hexlab app from {base.name})"
     if base.ssc32 is not None:
         doc["ssc32"] = base.ssc32.to_dict()
     return doc
@@ -114,7 +115,7 @@ with view:
         st.error(f"Not a valid robot: {err}")
     if draft is not None:
         pose = hexlab.static_pose(draft, np.zeros((6, 3)))
-        m = st.columns(4)
+        m = st.columns([1.4, 1, 1, 1])
         m[0].metric("Neutral height", f"{float(pose.height_mm):.1f} mm")
         m[1].metric("Tilt", f"{float(pose.tilt_deg):.1f}°")
         m[2].metric("Feet down", f"{int(pose.support.sum())}")
