@@ -14,13 +14,22 @@ def test_the_table_script_reproduces_the_committed_table(tmp_path):
     out = tmp_path / "table.csv"
     subprocess.run([sys.executable, str(DOCS / "make_table.py"), str(out)], check=True, capture_output=True)
     assert out.read_bytes() == (DOCS / "table.csv").read_bytes()
-    for name in ("table.md", "accuracy.csv", "accuracy.md"):
+    for name in ("table.md", "accuracy.csv", "accuracy.md", "readings.csv", "readings.md"):
         assert (tmp_path / name).read_text() == (DOCS / name).read_text(), name
 
 
 def test_docs_show_the_committed_table_and_its_claims():
     text = (ROOT / "docs" / "designer.md").read_text()
-    assert (DOCS / "table.md").read_text() in text and (DOCS / "accuracy.md").read_text() in text
+    for name in ("table.md", "accuracy.md", "readings.md"):
+        assert (DOCS / name).read_text() in text, name
+    readings = pd.read_csv(DOCS / "readings.csv").set_index("reading")
+    # "the ripple sweep keeps its 91.3 under paper in every reading shown"
+    assert (readings["paper_best_designed"] == 91.3).all()
+    assert (readings["paper_best_designed_gait"] == "ripple sweep 4.5°").all()
+    # "the evolved gaits lose most under beta_unit = mm and the rigid motion rule"
+    assert readings.loc["beta_unit", "paper_evolved_median"] < 60
+    assert (readings.loc["motion_rule", [f"{s}_evolved_median" for s in ("distance", "target", "bounded", "paper")]]
+            < 47.0).all()
     accuracy = pd.read_csv(DOCS / "accuracy.csv").set_index(["pattern", "duty_factor"])
     # "the 4/9 tripod walks within 6 degrees of the asked direction and 3 degrees of the asked turn, on 6 steps"
     best = accuracy.loc[("tripod", "4/9")]

@@ -61,15 +61,71 @@ def evolved_gaits() -> dict[str, list[hexlab.Gait]]:
     return by_strategy
 
 
-def score(robot, states: np.ndarray) -> pd.DataFrame:
-    """``(B, 18, 9)`` LUTs -> one row per gait: motion and fitness under every strategy."""
-    summary = hexlab.evaluate_gaits(robot, states)
+def score(robot, states: np.ndarray, readings=None) -> pd.DataFrame:
+    """``(B, 18, 9)`` LUTs -> one row per gait: motion and fitness under every strategy (and these readings)."""
+    from hexlab.readings import evaluate, reading_names, resolve
+
+    full = resolve(readings)
+    summary = evaluate(robot, states, full)
     table = pd.DataFrame({k: np.asarray(getattr(summary, k), dtype=float) for k in MOTION})
     for k in ("direction_deg", "heading_change_deg"):  # medians over seeds of unsigned values, as in the README
         table[k] = table[k].abs()
     for name in strategy_names():
-        table[f"fitness_{name}"] = np.asarray(get_strategy(name)(summary).total, dtype=float)
+        strategy = get_strategy(name)
+        params = {k: full[k] for k in reading_names("fitness") if k in strategy.defaults}
+        table[f"fitness_{name}"] = np.asarray(strategy(summary, **params).total, dtype=float)
     return table
+
+
+def reading_alternatives() -> list[tuple[str, object]]:
+    """Every categorical reading's other choices and every flag flipped (numbers stay at their defaults)."""
+    from hexlab.readings import READINGS
+
+    out = []
+    for name, r in READINGS.items():
+        if r.kind == "ga":
+            continue  # gene order changes how the GA searches, not how a gait scores
+        if r.choices:
+            out += [(name, v) for v in r.choices if v != r.default]
+        elif isinstance(r.default, bool):
+            out.append((name, not r.default))
+    return out
+
+
+def readings_table(robot=None) -> pd.DataFrame:
+    """Under the default readings and each alternative: the best designed gait's score and the
+    evolved median under every strategy (evolved gaits as found by the committed study)."""
+    robot = robot or hexlab.default_robot()
+    designed = designed_gaits(robot)
+    d_states = np.stack([g.states for g, _ in designed.values()])
+    evolved = evolved_gaits()
+    rows = []
+    for name, value in [("(defaults)", ""), *reading_alternatives()]:
+        readings = None if name == "(defaults)" else {name: value}
+        d = score(robot, d_states, readings)
+        row = {"reading": name, "value": str(value)}
+        for strategy in strategy_names():
+            col = f"fitness_{strategy}"
+            best = int(np.argmax(d[col].to_numpy()))
+            row[f"{strategy}_best_designed"] = float(d[col].iloc[best])
+            row[f"{strategy}_best_designed_gait"] = list(designed)[best]
+            if strategy in evolved:
+                e = score(robot, np.stack([g.states for g in evolved[strategy]]), readings)
+                row[f"{strategy}_evolved_median"] = float(e[col].median())
+        rows.append(row)
+    return pd.DataFrame(rows).round(2)
+
+
+def readings_markdown(table: pd.DataFrame) -> str:
+    names = [c.removesuffix("_best_designed") for c in table.columns if c.endswith("_best_designed")]
+    head = ["reading", *[f"{n}: best designed / evolved" for n in names]]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for _, r in table.iterrows():
+        label = r["reading"] if r["reading"] == "(defaults)" else f"{r['reading']} = {r['value']}"
+        cells = [f"{r[n + '_best_designed']:.1f} ({r[n + '_best_designed_gait']}) / {r[n + '_evolved_median']:.1f}"
+                 for n in names]
+        lines.append("| " + " | ".join([label, *cells]) + " |")
+    return "\n".join(lines) + "\n"
 
 
 def build_table(robot=None) -> pd.DataFrame:
@@ -154,5 +210,9 @@ if __name__ == "__main__":
     accuracy = accuracy_table()
     atomic_write_text(out.with_name("accuracy.csv"), accuracy.to_csv(index=False, lineterminator="\n"))
     atomic_write_text(out.with_name("accuracy.md"), accuracy_markdown(accuracy))
+    readings = readings_table()
+    atomic_write_text(out.with_name("readings.csv"), readings.to_csv(index=False, lineterminator="\n"))
+    atomic_write_text(out.with_name("readings.md"), readings_markdown(readings))
+    print(readings_markdown(readings))
     print(markdown(table))
     print(accuracy_markdown(accuracy))
