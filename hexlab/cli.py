@@ -11,7 +11,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from hexlab.errors import HexlabError
@@ -178,7 +180,7 @@ def _drive(run, quiet: bool) -> int:
 
     try:
         state = run.execute(update)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         bar.close()
         if run.saved_generation < 0:
             print(f"hexlab: interrupted before generation 0 was saved; restart it with: {run.resume_hint()}",
@@ -186,7 +188,7 @@ def _drive(run, quiet: bool) -> int:
         else:
             print(f"hexlab: interrupted; generations 0..{run.saved_generation} are saved in {run.run_dir}. "
                   f"Resume with: {run.resume_hint()}", file=sys.stderr)
-        return 130
+        return interrupt_exit_code(err)
     bar.close()
     print(f"{run.run_dir}: stopped ({state.stop_reason}) after {state.generation} generations; "
           f"best fitness {state.best_fitness:.4f} (generation {state.best_generation}); "
@@ -483,10 +485,10 @@ def cmd_sweep(args) -> int:
 
     try:
         result = run_study(args.out, spec, workers=args.workers, scheduler=args.scheduler, on_outcome=report)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         print(f"hexlab: interrupted; finished runs and checkpoints are kept in {args.out}. "
               f"Run the same command again to continue.", file=sys.stderr)
-        return 130
+        return interrupt_exit_code(err)
     print(f"{args.out}: {total} runs ({result.count('created')} new, {result.count('resumed')} resumed, "
           f"{result.count('skipped')} already finished) in {result.wall_time_s:.1f} s; "
           f"tables runs.parquet, generations.parquet")
@@ -529,18 +531,52 @@ def _add_study_commands(sub) -> None:
     p.set_defaults(func=cmd_report)
 
 
+class Signalled(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, handled like Ctrl-C (runs save and say how to resume); exit 128 + signal."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _signalled(signum, frame):
+    raise Signalled(signum)
+
+
+def interrupt_exit_code(err: BaseException) -> int:
+    """128 + the signal that interrupted: 130 for Ctrl-C, 143 for SIGTERM, 129 for SIGHUP."""
+    return 128 + int(getattr(err, "signum", signal.SIGINT))
+
+
+def _one_line(message: str) -> str:
+    from hexlab.fileio import printable
+
+    return printable(message, 2000)
+
+
 def main(argv: list[str] | None = None) -> int:
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        for name in ("SIGTERM", "SIGHUP"):
+            if hasattr(signal, name):
+                previous[name] = signal.signal(getattr(signal, name), _signalled)
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
     except HexlabError as err:
-        print(f"hexlab: error: {err}", file=sys.stderr)
+        print(f"hexlab: error: {_one_line(str(err))}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         print("hexlab: interrupted", file=sys.stderr)
-        return 130
+        return interrupt_exit_code(err)
     except BrokenPipeError:
         return 0
+    except OSError as err:  # an environment failure hexlab did not wrap: still one line, no traceback
+        print(f"hexlab: error: {_one_line(str(err))}", file=sys.stderr)
+        return 2
+    finally:
+        for name, handler in previous.items():
+            signal.signal(getattr(signal, name), handler)
 
 
 if __name__ == "__main__":

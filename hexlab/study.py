@@ -47,7 +47,7 @@ import numpy as np
 
 from hexlab.errors import InvalidInputError, RunRecordError
 from hexlab.evolution import GAConfig, GenerationStats
-from hexlab.fileio import atomic_write_bytes, atomic_write_json
+from hexlab.fileio import atomic_write_bytes, atomic_write_json, decode_text, folder_lock, read_limited, strict_json
 
 __all__ = [
     "RunSpec",
@@ -384,28 +384,77 @@ def _environ(**values: str):
 
 
 _WORKER_INTERRUPTED = False
+_IN_TASK = False
+_PARENT_PID: int | None = None
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", signal.SIGTERM))
 
 
-def _worker_sigint(signum, frame):
-    """SIGINT in a worker: stop the current run (it saves itself) and refuse queued ones.
+def _parent_gone() -> bool:
+    return _PARENT_PID is not None and os.getppid() != _PARENT_PID
 
-    A second SIGINT (the terminal's and the parent's forward) is ignored, so the
-    interrupted run's save is not itself interrupted.
+
+def _worker_signal(signum, frame):
+    """Ctrl-C, SIGTERM or SIGHUP in a worker: stop the current run (it saves itself), refuse queued ones.
+
+    A second signal (the terminal's and the parent's forward) is ignored, so the
+    interrupted run's save is not itself interrupted. An idle worker whose parent
+    died (or that is told to terminate) just exits.
     """
     global _WORKER_INTERRUPTED
+    if not _IN_TASK and (_parent_gone() or signum != signal.SIGINT):
+        os._exit(128 + signum)
     if not _WORKER_INTERRUPTED:
         _WORKER_INTERRUPTED = True
         raise KeyboardInterrupt
 
 
-def _worker_init() -> None:
-    signal.signal(signal.SIGINT, _worker_sigint)
+def _die_with_parent(parent_pid: int) -> None:
+    """Get SIGTERM when the sweep's process dies, even by SIGKILL: no orphan keeps running.
+
+    Linux: ``prctl(PR_SET_PDEATHSIG)``; elsewhere (and as a backstop) a thread that
+    watches the parent pid once a second.
+    """
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        pass
+
+    def watch() -> None:
+        while not _parent_gone():
+            time.sleep(1.0)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    import threading
+
+    threading.Thread(target=watch, name="hexlab-parent-watch", daemon=True).start()
+    if _parent_gone():  # the parent died before prctl took effect
+        os._exit(128 + signal.SIGTERM)
+
+
+def _worker_init(parent_pid: int | None = None) -> None:
+    global _PARENT_PID
+    _PARENT_PID = parent_pid
+    for signum in _STOP_SIGNALS:
+        signal.signal(signum, _worker_signal)
+    if parent_pid is not None:
+        _die_with_parent(parent_pid)
 
 
 def _worker_execute(*task) -> RunOutcome:
+    global _IN_TASK
     if _WORKER_INTERRUPTED:
         raise KeyboardInterrupt
-    return execute_run(*task)
+    _IN_TASK = True
+    try:
+        return execute_run(*task)
+    except KeyboardInterrupt:
+        if _parent_gone():  # the run saved itself; nobody is left to report to
+            os._exit(128 + signal.SIGTERM)
+        raise
+    finally:
+        _IN_TASK = False
 
 
 def _local(tasks, workers: int):
@@ -421,7 +470,7 @@ def _local(tasks, workers: int):
     # this environment, so each worker runs numba on one thread (no oversubscription).
     with _environ(NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1"):
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_worker_init)
+                                   initializer=_worker_init, initargs=(os.getpid(),))
         try:
             futures = [pool.submit(_worker_execute, *task) for task in tasks]
             for future in as_completed(futures):
@@ -483,6 +532,11 @@ def run_study(study_dir: str | os.PathLike, spec: StudySpec, *, workers: int | N
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InvalidInputError(f"workers must be an integer >= 1, got {workers!r}")
     runs = spec.runs()
+    with folder_lock(study_dir, "study"):  # one sweep per study folder (each run is locked by its writer too)
+        return _run_study_locked(study_dir, spec, runs, workers, scheduler, on_outcome, connect_timeout_s)
+
+
+def _run_study_locked(study_dir, spec, runs, workers, scheduler, on_outcome, connect_timeout_s) -> StudyResult:
     doc = {"format": _STUDY_FORMAT, "version": 1, **spec.to_dict(), "runs": [r.run_id for r in runs]}
     if (study_dir / STUDY_FILE).is_file():  # keep the record of earlier sessions
         doc["sessions"] = read_spec_doc(study_dir).get("sessions", [])
@@ -529,11 +583,9 @@ def read_spec_doc(study_dir: str | os.PathLike) -> dict[str, Any]:
     path = Path(study_dir) / STUDY_FILE
     if not path.is_file():
         raise RunRecordError(f"not a hexlab study (no {STUDY_FILE}): {study_dir}")
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as err:
-        raise RunRecordError(f"cannot read {path}: {err}") from None
-    if doc.get("format") != _STUDY_FORMAT:
+    data = read_limited(path, 16 << 20, "study description", RunRecordError)
+    doc = strict_json(decode_text(data, str(path), RunRecordError), str(path), RunRecordError)
+    if not isinstance(doc, dict) or doc.get("format") != _STUDY_FORMAT:
         raise RunRecordError(f"{path} is not a hexlab study description")
     return doc
 

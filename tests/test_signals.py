@@ -1,0 +1,137 @@
+"""Every exit saves: SIGTERM and SIGHUP like Ctrl-C, SIGKILL at any moment, a killed sweep leaves no orphans."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from hexlab.runs import CHECKPOINT, LOG, read_record
+
+pytestmark = pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
+EVOLVE = [sys.executable, "-m", "hexlab", "evolve", "--population", "10", "--seed", "6", "--quiet",
+          "--checkpoint-every", "3"]
+
+
+def checkpointed(out: Path) -> int:
+    try:
+        return json.loads((out / CHECKPOINT).read_text())["state"]["generation"]
+    except (FileNotFoundError, ValueError):
+        return -1
+
+
+def wait_for(predicate, timeout=120.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def deterministic_log(run_dir: Path):
+    return [{k: v for k, v in json.loads(line).items() if k != "wall_time_s"}
+            for line in (run_dir / LOG).read_text().splitlines()]
+
+
+@pytest.fixture(scope="module")
+def straight(tmp_path_factory):
+    out = tmp_path_factory.mktemp("straight") / "run"
+    subprocess.run([*EVOLVE, "--generations", "30", "--out", str(out)], check=True, capture_output=True)
+    return deterministic_log(out)
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129), (signal.SIGINT, 130)])
+def test_termination_signals_save_like_ctrl_c(tmp_path, straight, signum, code):
+    out = tmp_path / "run"
+    proc = subprocess.Popen([*EVOLVE, "--generations", "100000", "--out", str(out)], stderr=subprocess.PIPE,
+                            text=True)
+    assert wait_for(lambda: checkpointed(out) >= 3)
+    time.sleep(0.2)
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == code, err
+    assert "Traceback" not in err and f"hexlab resume {out}" in err
+    record = read_record(out)
+    assert record["status"] == "interrupted"
+    assert f"generations 0..{record['generation']} are saved" in err
+    assert not list(out.glob(".*.tmp"))
+    resumed = subprocess.run([sys.executable, "-m", "hexlab", "resume", str(out), "--generations", "30", "--quiet"],
+                             capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert deterministic_log(out) == straight
+
+
+def test_repeated_ctrl_c_during_the_save_still_saves_consistently(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen([*EVOLVE, "--generations", "100000", "--out", str(out)], stderr=subprocess.PIPE,
+                            text=True)
+    assert wait_for(lambda: checkpointed(out) >= 3)
+    for _ in range(3):
+        proc.send_signal(signal.SIGINT)
+        time.sleep(0.002)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "Traceback" not in err
+    record = read_record(out)
+    if "are saved" in err:
+        assert f"generations 0..{record['generation']} are saved" in err
+    assert not list(out.glob(".*.tmp"))
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.6, 1.5])
+def test_sigkill_at_any_moment_then_resume_equals_a_straight_run(tmp_path, straight, delay):
+    """Killed before the first checkpoint (delay 0), or between checkpoints: one command continues it."""
+    out = tmp_path / "run"
+    proc = subprocess.Popen([*EVOLVE, "--generations", "30", "--out", str(out)], stderr=subprocess.PIPE)
+    assert wait_for(lambda: (out / "manifest.json").exists())
+    time.sleep(delay)
+    proc.kill()
+    proc.wait()
+    again = subprocess.run([sys.executable, "-m", "hexlab", "resume", str(out), "--quiet"], capture_output=True,
+                           text=True)
+    assert again.returncode == 0, again.stderr
+    assert deterministic_log(out) == straight
+
+
+def _children(pid: int) -> list[int]:
+    try:
+        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+    except OSError:
+        return []
+    return [int(p) for p in text.split()]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs /proc")
+def test_killed_sweep_leaves_no_orphan_workers_and_resumes(tmp_path):
+    out = tmp_path / "study"
+    args = [sys.executable, "-m", "hexlab", "sweep", "--strategies", "distance,paper", "--seeds", "1",
+            "--generations", "100000", "--set", "population_size=10", "--workers", "2", "--checkpoint-every", "5",
+            "--quiet", "--out", str(out)]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    runs = [out / "runs" / "distance-seed001", out / "runs" / "paper-seed001"]
+    assert wait_for(lambda: all(checkpointed(r) >= 5 for r in runs), timeout=180)
+    workers = [c for c in _children(proc.pid) if _alive(c)]
+    workers += [g for c in workers for g in _children(c)]
+    assert workers
+    proc.kill()  # SIGKILL: no handler runs in the parent
+    proc.wait()
+    assert wait_for(lambda: not any(_alive(w) for w in workers), timeout=60), "orphan workers left running"
+    for run in runs:  # the workers saved their runs on the way out
+        assert read_record(run)["status"] == "interrupted"
+    # the sweep continues with a small budget: the same command with --generations
+    again = subprocess.run([*args[:9], "12", *args[10:]], capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
