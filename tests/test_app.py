@@ -50,7 +50,7 @@ def viewer_args(at):
 
 
 def test_pose_slider_updates_readouts(app):
-    assert len(app.slider) == 18
+    assert len([s for s in app.slider if s.key.startswith("pose_")]) == 18
     assert metrics(app)["Height"] == "110.4 mm" and metrics(app)["Stable"] == "yes"
     view = viewer_args(app)
     assert view["scene"]["commands"] and view["pose"]["scene"] == view["scene"]["id"], "the 3-D viewer is embedded"
@@ -69,7 +69,7 @@ def test_pose_reset_preset_and_state_survives_page_switch(app):
     goto(app, "pose")
     assert app.slider(key="pose_MR_knee").value == -27.0
     app.button(key="pose_reset").click().run()
-    assert all(s.value == 0.0 for s in app.slider)
+    assert all(s.value == 0.0 for s in app.slider if s.key.startswith("pose_"))
     app.selectbox(key="pose_preset").set_value("tripod gait, position 2").run()
     app.button(key="pose_apply").click().run()
     angles = hexlab.default_robot().states_to_angles(hexlab.load_preset("tripod").states[:, 1]).reshape(6, 3)
@@ -92,6 +92,7 @@ def test_gait_page_simulates_and_scores_every_registered_strategy(app):
         goto(app, "gait")
         m = metrics(app)
         assert m["Feet lifted per cycle α"] == "6"
+        assert m["Stance-foot slide"] == "389 mm"  # the tripod, docs/model.md
         scores = [d for d in app.dataframe if "total" in d.value.columns][0].value
         assert set(STRATEGIES) == set(scores.index)
         assert scores.loc["app_test_forward", "total"] == pytest.approx(7.875, abs=0.01)
@@ -204,7 +205,8 @@ def test_compare_runs_strategies_side_by_side_and_loads_saved_runs(app):
     table = [d for d in app.dataframe if "strategy" in d.value.columns][0].value
     assert list(table.index) == ["distance s1", "distance s2", "paper s1", "paper s2"]
     for column in ("direction of travel vs ahead (°)", "heading change (°/cycle)",
-                   "lateral drift after 100 cycles (mm)", "feet lifted per cycle α", "height std (mm)"):
+                   "lateral drift after 100 cycles (mm)", "feet lifted per cycle α", "height std (mm)",
+                   "stance-foot slide (mm/cycle)"):
         assert np.isfinite(table[column].astype(float)).all()
     assert len(app.get("plotly_chart")) == 2
 
