@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from hexlab.errors import GaitFileError, InvalidInputError
-from hexlab.fileio import atomic_write_text
+from hexlab.fileio import atomic_write_text, decode_text, printable, read_limited, strict_json
 from hexlab.robot import JOINT_NAMES, LEG_NAMES, MIRROR_LEG, data_dir
 
 N_SERVOS = 18
@@ -37,7 +37,11 @@ N_STATES = 20
 ZERO_STATE = 10
 SERVO_NAMES: tuple[str, ...] = tuple(f"{leg}_{joint}" for leg in LEG_NAMES for joint in JOINT_NAMES)
 _FORMAT = "hexlab-gait"
+_VERSION = 1
 _MAX_BYTES = 1_000_000
+#: Longest gait name kept (longer names are cut).
+MAX_NAME = 120
+_MAX_CELL = 32  # characters in one CSV cell
 
 
 def check_states(states, *, name: str = "states", n_states: int = N_STATES) -> np.ndarray:
@@ -83,6 +87,10 @@ class Gait:
         arr = arr.copy()
         arr.setflags(write=False)
         object.__setattr__(self, "states", arr)
+        if not isinstance(self.name, str):
+            raise InvalidInputError(f"Gait.name must be a string, got {type(self.name).__name__}")
+        # one printable line: safe in a CSV comment, a terminal (no escapes) and a page
+        object.__setattr__(self, "name", printable(self.name, MAX_NAME))
 
     def __eq__(self, other) -> bool:
         return isinstance(other, Gait) and np.array_equal(self.states, other.states)
@@ -155,34 +163,80 @@ def save_gait(gait: Gait, path: str | Path) -> Path:
 
 def _parse_cell(text: str, where: str) -> int:
     cell = text.strip()
+    if len(cell) > _MAX_CELL:
+        raise GaitFileError(f"{where}: a {len(cell)}-character cell is not a state")
     try:
         value = float(cell)
     except ValueError:
-        raise GaitFileError(f"{where}: {cell!r} is not an integer state") from None
+        raise GaitFileError(f"{where}: {printable(cell, 20)!r} is not an integer state") from None
     if not math.isfinite(value):
         raise GaitFileError(f"{where}: {cell!r} is not a finite number")
     if value != int(value):
         raise GaitFileError(f"{where}: {cell!r} is not an integer state")
+    if not 0 <= value < N_STATES:
+        raise GaitFileError(f"{where}: state {cell} is outside 0..{N_STATES - 1}")
     return int(value)
 
 
+_LABELS = {name.lower(): i for i, name in enumerate(SERVO_NAMES)}
+_POSITIONS = [f"p{j}" for j in range(1, N_POSITIONS + 1)]
+
+
 def gait_from_csv(text: str, *, name: str = "", source: str = "gait") -> Gait:
-    rows = [r for r in csv.reader(io.StringIO(text)) if r and not r[0].lstrip().startswith("#")]
-    rows = [r for r in rows if any(c.strip() for c in r)]
+    """Parse a CSV gait: 18 rows of 9 states, with an optional header and optional row labels.
+
+    Labels are checked, not ignored: when rows carry labels (``FR_pelvis``, ...,
+    case-insensitive) every row must, each of the 18 exactly once, and **rows are
+    read by their label**, so a file sorted by label reads the same. A header must be
+    ``servo,p1,...,p9`` (or ``p1,...,p9`` without labels); its columns are read by
+    name as well. Any line ending and a BOM are accepted.
+    """
+    lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
+    text = "\n".join(line for line in lines if not line.lstrip().startswith("#"))  # comments before quoting
+    try:
+        rows = [r for r in csv.reader(io.StringIO(text)) if r]
+    except csv.Error as err:
+        raise GaitFileError(f"{source}: not a readable CSV file: {err}") from None
+    rows = [[c.strip() for c in r] for r in rows if any(c.strip() for c in r)]
     if not rows:
         raise GaitFileError(f"{source}: empty gait file (expected 18 rows of 9 states)")
+    columns = list(range(N_POSITIONS))
+    header = None
     if not _is_number(rows[0][-1]):
-        rows = rows[1:]  # header
+        header, rows = [c.lower() for c in rows[0]], rows[1:]
+        cells = header[1:] if len(header) == N_POSITIONS + 1 else header
+        if sorted(cells) != sorted(_POSITIONS) or (len(header) == N_POSITIONS + 1 and header[0] not in ("servo", "")):
+            raise GaitFileError(f"{source}: header must be servo,p1,...,p9 (or p1,...,p9), "
+                                f"got {printable(','.join(header), 80)!r}")
+        columns = [cells.index(p) for p in _POSITIONS]
     if len(rows) != N_SERVOS:
         raise GaitFileError(f"{source}: expected 18 rows (servos), got {len(rows)}")
-    table = []
+    labelled = [len(r) == N_POSITIONS + 1 and not _is_number(r[0]) for r in rows]
+    if any(labelled) and not all(labelled):
+        i = labelled.index(not labelled[0])
+        raise GaitFileError(f"{source}: row {i + 1} {'has' if labelled[i] else 'lacks'} a servo label; "
+                            f"label every row or none")
+    if header is not None and len(header) == N_POSITIONS + 1 and not all(labelled):
+        raise GaitFileError(f"{source}: the header has a servo column but the rows have no labels")
+    order = list(range(N_SERVOS))
+    if all(labelled):
+        order = []
+        for i, row in enumerate(rows):
+            label = row[0].lower()
+            if label not in _LABELS:
+                raise GaitFileError(f"{source}: row {i + 1}: unknown servo {printable(row[0], 24)!r}; "
+                                    f"expected {SERVO_NAMES[0]} ... {SERVO_NAMES[-1]}")
+            if _LABELS[label] in order:
+                raise GaitFileError(f"{source}: row {i + 1}: servo {SERVO_NAMES[_LABELS[label]]} appears twice")
+            order.append(_LABELS[label])
+        rows = [r[1:] for r in rows]
+    table = [[0] * N_POSITIONS for _ in range(N_SERVOS)]
     for i, row in enumerate(rows):
-        cells = [c for c in row]
-        if len(cells) == N_POSITIONS + 1 and not _is_number(cells[0]):
-            cells = cells[1:]  # row label
-        if len(cells) != N_POSITIONS:
-            raise GaitFileError(f"{source}: row {i + 1} ({SERVO_NAMES[i]}) has {len(cells)} values, expected 9")
-        table.append([_parse_cell(c, f"{source}: row {i + 1} ({SERVO_NAMES[i]}), column p{j + 1}") for j, c in enumerate(cells)])
+        servo = order[i]
+        if len(row) != N_POSITIONS:
+            raise GaitFileError(f"{source}: row {i + 1} ({SERVO_NAMES[servo]}) has {len(row)} values, expected 9")
+        for j, col in enumerate(columns):
+            table[servo][j] = _parse_cell(row[col], f"{source}: row {i + 1} ({SERVO_NAMES[servo]}), column p{j + 1}")
     return _checked(np.array(table), name, source)
 
 
@@ -195,34 +249,56 @@ def _is_number(cell: str) -> bool:
 
 
 def gait_from_json(text: str, *, name: str = "", source: str = "gait") -> Gait:
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise GaitFileError(f"{source}: not valid JSON: {err}") from None
+    """Parse a JSON gait strictly: known keys only, no duplicates, ``version`` 1, ``servos`` checked.
+
+    ``servos``, when present, must name the 18 servos once each; ``states`` rows are
+    then read by those names (as CSV rows are read by their labels).
+    """
+    doc = strict_json(text, source, GaitFileError)
     if not isinstance(doc, dict):
         raise GaitFileError(f"{source}: expected a JSON object with a 'states' key, got {type(doc).__name__}")
     if doc.get("format", _FORMAT) != _FORMAT:
-        raise GaitFileError(f"{source}: 'format' must be {_FORMAT!r}, got {doc.get('format')!r}")
+        raise GaitFileError(f"{source}: 'format' must be {_FORMAT!r}, got {printable(str(doc.get('format')), 40)!r}")
     unknown = sorted(set(doc) - {"format", "version", "name", "servos", "states"})
     if unknown:
-        raise GaitFileError(f"{source}: unknown key {unknown[0]!r}; expected format, version, name, servos, states")
+        raise GaitFileError(f"{source}: unknown key {printable(unknown[0], 40)!r}; "
+                            f"expected format, version, name, servos, states")
+    version = doc.get("version", _VERSION)
+    if isinstance(version, bool) or version != _VERSION:
+        raise GaitFileError(f"{source}: gait version {printable(repr(version), 20)} is not one this hexlab reads "
+                            f"({_VERSION})")
     if "states" not in doc:
         raise GaitFileError(f"{source}: missing key 'states' (18 lists of 9 states)")
     rows = doc["states"]
     if not isinstance(rows, list) or len(rows) != N_SERVOS:
         got = len(rows) if isinstance(rows, list) else type(rows).__name__
         raise GaitFileError(f"{source}: 'states' must be 18 lists (servos), got {got}")
+    order = list(range(N_SERVOS))
+    if "servos" in doc:
+        servos = doc["servos"]
+        if not isinstance(servos, list) or len(servos) != N_SERVOS or not all(isinstance(x, str) for x in servos) \
+                or sorted(_LABELS.get(x.lower(), -1) for x in servos) != list(range(N_SERVOS)):
+            raise GaitFileError(f"{source}: 'servos' must name the 18 servos once each "
+                                f"({SERVO_NAMES[0]} ... {SERVO_NAMES[-1]})")
+        order = [_LABELS[x.lower()] for x in servos]
+    table = [[0] * N_POSITIONS for _ in range(N_SERVOS)]
     for i, row in enumerate(rows):
+        servo = order[i]
         if not isinstance(row, list) or len(row) != N_POSITIONS:
             got = len(row) if isinstance(row, list) else type(row).__name__
-            raise GaitFileError(f"{source}: states row {i + 1} ({SERVO_NAMES[i]}) must list 9 states, got {got}")
+            raise GaitFileError(f"{source}: states row {i + 1} ({SERVO_NAMES[servo]}) must list 9 states, got {got}")
         for j, v in enumerate(row):
             if isinstance(v, bool) or not isinstance(v, int):
-                raise GaitFileError(f"{source}: states row {i + 1} ({SERVO_NAMES[i]}), column p{j + 1}: {v!r} is not an integer state")
+                raise GaitFileError(f"{source}: states row {i + 1} ({SERVO_NAMES[servo]}), column p{j + 1}: "
+                                    f"{printable(repr(v), 20)} is not an integer state")
+            if not 0 <= v < N_STATES:
+                raise GaitFileError(f"{source}: states row {i + 1} ({SERVO_NAMES[servo]}), column p{j + 1}: "
+                                    f"state {v} is outside 0..{N_STATES - 1}")
+            table[servo][j] = v
     label = doc.get("name", name)
     if not isinstance(label, str):
-        raise GaitFileError(f"{source}: 'name' must be a string, got {label!r}")
-    return _checked(np.array(rows, dtype=np.int64), label or name, source)
+        raise GaitFileError(f"{source}: 'name' must be a string, got {type(label).__name__}")
+    return _checked(np.array(table, dtype=np.int64), label or name, source)
 
 
 def _checked(table: np.ndarray, name: str, source: str) -> Gait:
@@ -237,15 +313,11 @@ def _checked(table: np.ndarray, name: str, source: str) -> Gait:
 
 def parse_gait(data: bytes | str, *, fmt: str, name: str = "", source: str = "gait") -> Gait:
     """Parse gait file contents (``fmt`` is ``"csv"`` or ``"json"``), e.g. from an upload."""
+    source = printable(source, 200)
+    if len(data) > _MAX_BYTES:
+        raise GaitFileError(f"{source}: file too large ({len(data):,} bytes; a gait is at most {_MAX_BYTES:,})")
     if isinstance(data, bytes):
-        if len(data) > _MAX_BYTES:
-            raise GaitFileError(f"{source}: file too large ({len(data)} bytes) for a gait")
-        if b"\x00" in data:
-            raise GaitFileError(f"{source}: binary file, expected a text CSV or JSON gait")
-        try:
-            data = data.decode("utf-8-sig")
-        except UnicodeDecodeError:
-            raise GaitFileError(f"{source}: not UTF-8 text, expected a CSV or JSON gait") from None
+        data = decode_text(data, source, GaitFileError)
     if not data.strip():
         raise GaitFileError(f"{source}: empty gait file")
     fmt = fmt.lower().lstrip(".")
@@ -267,12 +339,7 @@ def load_gait(path: str | Path) -> Gait:
     suffix = path.suffix.lower().lstrip(".")
     if suffix not in ("csv", "json"):
         raise GaitFileError(f"gait file must end in .csv or .json, got {path.name!r}")
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise GaitFileError(f"gait file not found: {path}") from None
-    except OSError as err:
-        raise GaitFileError(f"cannot read gait file {path}: {err.strerror or err}") from None
+    data = read_limited(path, _MAX_BYTES, "gait file", GaitFileError)  # regular files only, size checked first
     return parse_gait(data, fmt=suffix, name=path.stem, source=str(path))
 
 

@@ -227,17 +227,37 @@ def _number(value, field: str, *, positive: bool = False) -> float:
     return float(value)
 
 
+#: Physical bounds of a robot's geometry (inclusive): a hexapod that fits on a table, not 1e300 mm.
+BOUNDS: dict[str, tuple[float, float]] = {
+    "radius_mm": (1.0, 2000.0), "base_height_mm": (0.0, 2000.0), "coxa_mm": (0.0, 2000.0),
+    "femur_mm": (1.0, 2000.0), "tibia_mm": (1.0, 2000.0), "step_deg": (0.1, 45.0),
+    "pelvis_zero_deg": (-180.0, 180.0), "hip_zero_deg": (-180.0, 180.0), "knee_zero_deg": (-180.0, 180.0),
+    "leg_mount_deg": (-360.0, 360.0),
+}
+_MAX_FILE_BYTES = 64 * 1024
+_MAX_TEXT = {"name": 64, "description": 300}
+
+
+def _bounded(value, field: str) -> float:
+    low, high = BOUNDS[field.split("[")[0]]
+    number = _number(value, field)
+    if not low <= number <= high:
+        raise RobotFileError(f"{field} must be in {low:g}..{high:g}, got {number!r}")
+    return number
+
+
 def _validate(robot: Robot) -> None:
     for field in ("radius_mm", "base_height_mm", "coxa_mm", "femur_mm", "tibia_mm", "step_deg"):
         _number(getattr(robot, field), field, positive=True)
+        _bounded(getattr(robot, field), field)
     for field in ("pelvis_zero_deg", "hip_zero_deg", "knee_zero_deg"):
-        _number(getattr(robot, field), field)
+        _bounded(getattr(robot, field), field)
     mounts = robot.leg_mount_deg
     if not isinstance(mounts, (tuple, list)) or len(mounts) != 6:
         got = len(mounts) if isinstance(mounts, (tuple, list)) else type(mounts).__name__
         raise RobotFileError(f"leg_mount_deg must list 6 legs (FR, MR, RR, FL, ML, RL), got {got}")
     for i, angle in enumerate(mounts):
-        _number(angle, f"leg_mount_deg[{i}] ({LEG_NAMES[i]})")
+        _bounded(angle, f"leg_mount_deg[{i}] ({LEG_NAMES[i]})")
     for field in ("states", "zero_state"):
         value = getattr(robot, field)
         if isinstance(value, bool) or not isinstance(value, int):
@@ -248,9 +268,15 @@ def _validate(robot: Robot) -> None:
         raise RobotFileError(f"zero_state must be in 0..{robot.states - 1}, got {robot.zero_state}")
     if robot.ssc32 is not None and not isinstance(robot.ssc32, Ssc32Config):
         raise RobotFileError(f"ssc32 must be an Ssc32Config or None, got {type(robot.ssc32).__name__}")
+    from hexlab.fileio import printable
+
     for field in ("name", "description"):
-        if not isinstance(getattr(robot, field), str) or not getattr(robot, field):
-            raise RobotFileError(f"{field} must be a non-empty string, got {getattr(robot, field)!r}")
+        value = getattr(robot, field)
+        if not isinstance(value, str) or not value.strip():
+            raise RobotFileError(f"{field} must be a non-empty string, got {value!r}")
+        if len(value) > _MAX_TEXT[field] or printable(value, _MAX_TEXT[field]) != value:
+            raise RobotFileError(f"{field} must be at most {_MAX_TEXT[field]} printable characters on one line, "
+                                 f"got {printable(value, 40)!r}")
 
 
 def _check_keys(table: dict, section: str, where: str) -> None:
@@ -311,18 +337,18 @@ def load_robot(path: str | Path) -> Robot:
         RobotFileError: the file is missing, not TOML, or a field is missing,
             unknown or invalid; the message names the field.
     """
+    from hexlab.fileio import decode_text, read_limited
+
     path = Path(path)
+    data = read_limited(path, _MAX_FILE_BYTES, "robot file", RobotFileError)  # regular files only, size first
+    text = decode_text(data, str(path), RobotFileError)  # a BOM and any line ending are fine
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise RobotFileError(f"robot file not found: {path}") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise RobotFileError(f"cannot read robot file {path}: {err}") from None
-    try:
-        data = tomllib.loads(text)
+        table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise RobotFileError(f"{path}: not valid TOML: {err}") from None
-    return robot_from_dict(data, source=str(path))
+        raise RobotFileError(f"{path}: not valid TOML: {str(err).splitlines()[0]}") from None
+    except RecursionError:
+        raise RobotFileError(f"{path}: TOML nested too deeply") from None
+    return robot_from_dict(table, source=str(path))
 
 
 @cache

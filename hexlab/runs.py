@@ -526,6 +526,14 @@ def _snapshot_v1(run_dir: Path, out: dict[str, Any]) -> dict[str, Any]:
     if out.get("generation") is None:
         out.update(status="created", best_states=None, history=())
         return out
+    for key in ("generation", "best_generation"):
+        if isinstance(out.get(key), bool) or not isinstance(out.get(key), int) or out[key] < 0:
+            raise RunRecordError(f"{run_dir / MANIFEST}: {key} must be a non-negative integer, got {out.get(key)!r}")
+    best = out.get("best_fitness")
+    if isinstance(best, bool) or not isinstance(best, (int, float)) or not math.isfinite(best):
+        raise RunRecordError(f"{run_dir / MANIFEST}: best_fitness must be a finite number, got {best!r}")
+    if not isinstance(out.get("timings", {}), dict):
+        raise RunRecordError(f"{run_dir / MANIFEST}: timings must be an object")
     candidates = [run_dir / str(out.get("best_gait") or ""), run_dir / LEGACY_BEST]
     gait_file = next((p for p in candidates if p.is_file() and p.suffix == ".json"), None)
     if gait_file is None:
