@@ -12,6 +12,9 @@ key                value
 ``pose_deg``       ``(6, 3)`` list of servo angles (deg) shown on the Pose page
 ``gait``           the :class:`hexlab.Gait` open on the Gait page
 ``gait_version``   int, bumped whenever ``gait`` is replaced (resets the editor)
+``gait_undo``      list of earlier :class:`hexlab.Gait` (newest last), for the Gait page's Undo
+``lut_base``       ``(gait_version, DataFrame)``: the grid editor's data, fixed while the version holds
+``grid_notice``    ``(kind, message)`` shown once above the grid editor, or absent
 ``gait_notice``    ``(kind, message)`` shown once on the Gait page, or absent
 ``physics_result`` ``{"key", "result", "wall_s"}``: the Gait page's last MuJoCo cross-check
                    (``key`` is the gait's states and cycles it was run for)
@@ -48,6 +51,26 @@ RUNS_ENV = "HEXLAB_RUNS_DIR"
 UPDATE_EVERY_S = 0.25
 
 
+# ------------------------------------------------------------------ start-up
+
+
+@st.cache_resource(show_spinner="Preparing the model (once per server start)…")
+def warm_up() -> float:
+    """Run each compiled kernel once (static pose, a walk, a batch evaluation and its scores); seconds taken.
+
+    numba compiles (or loads from its cache) on first use; doing it here keeps the first slider
+    move or Start press as fast as the later ones.
+    """
+    start = time.perf_counter()
+    model = hexlab.default_robot()
+    hexlab.static_pose(model, np.zeros((6, 3)))
+    hexlab.simulate(model, hexlab.load_preset("tripod"), cycles=1)
+    summary = hexlab.evaluate_gaits(model, np.random.default_rng(0).integers(0, model.states, size=(8, 18, 9)))
+    for name in hexlab.fitness.strategy_names():
+        hexlab.fitness.get_strategy(name)(summary)
+    return time.perf_counter() - start
+
+
 # ------------------------------------------------------------------ robot and gait
 
 
@@ -82,13 +105,35 @@ def current_gait() -> hexlab.Gait:
     return ss["gait"]
 
 
-def set_gait(gait: hexlab.Gait, notice: str | None = None) -> None:
+#: Gaits kept for Undo (each change pushes the gait it replaces).
+UNDO_DEPTH = 100
+
+
+def remember(gait: hexlab.Gait) -> None:
+    """Push ``gait`` (about to be replaced) onto the Undo history."""
+    history = st.session_state.setdefault("gait_undo", [])
+    history.append(gait)
+    del history[:-UNDO_DEPTH]
+
+
+def set_gait(gait: hexlab.Gait, notice: str | None = None, *, undoable: bool = True) -> None:
     """Replace the session's gait (and reset the grid editor, whose edits are relative to it)."""
     ss = st.session_state
+    if undoable and "gait" in ss and ss["gait"] != gait:
+        remember(ss["gait"])
     ss["gait"] = gait
     ss["gait_version"] = ss.get("gait_version", 0) + 1
     if notice:
         ss["gait_notice"] = ("success", notice)
+
+
+def undo_gait() -> bool:
+    """Go back to the gait before the last change; False if there is nothing to undo."""
+    history = st.session_state.get("gait_undo", [])
+    if not history:
+        return False
+    set_gait(history.pop(), undoable=False)
+    return True
 
 
 def notify(kind: str, message: str) -> None:
@@ -194,11 +239,49 @@ class EvolutionJob:
         return self.state.stop_reason if self.done and self.state is not None else "running"
 
 
+def readings() -> dict:
+    """The paper's readings chosen in the sidebar (the defaults until changed); kept across pages."""
+    from hexlab.readings import resolve
+
+    return resolve(st.session_state.get("readings", {}))
+
+
+def readings_control() -> dict:
+    """Sidebar expander choosing the paper's open readings (docs/readings.md); returns the full set."""
+    from hexlab.readings import PRESETS, READINGS, resolve
+
+    ss = st.session_state
+    chosen = ss.setdefault("readings", {})
+
+    def apply_preset() -> None:
+        ss["readings"] = dict(PRESETS[ss["readings_preset"]])
+        for name in READINGS:
+            ss.pop(f"reading_{name}", None)
+
+    with st.sidebar.expander("Readings of the paper"):
+        st.caption("Where the paper can be read two ways (docs/readings.md). Used by the Gait page's scores, "
+                   "Evolve and Compare.")
+        st.selectbox("Preset", list(PRESETS), key="readings_preset", on_change=apply_preset)
+        st.button("Reset to the preset", key="readings_reset", on_click=apply_preset)
+        for r in READINGS.values():
+            key, value, tip = f"reading_{r.name}", chosen.get(r.name, r.default), f"{r.where}: {r.quote}"
+            if r.choices:
+                chosen[r.name] = st.selectbox(r.name, r.choices, index=r.choices.index(value), key=key, help=tip)
+            elif isinstance(r.default, bool):
+                chosen[r.name] = st.checkbox(r.name, value=value, key=key, help=tip)
+            elif isinstance(r.default, int):
+                chosen[r.name] = int(st.number_input(r.name, min_value=0, value=int(value), step=1, key=key, help=tip))
+            else:
+                chosen[r.name] = float(st.number_input(f"{r.name} ({r.unit})", min_value=1.0, value=float(value),
+                                                       step=100.0, key=key, help=tip))
+    return resolve(chosen)
+
+
 def start_job(strategy: str, seed: int, population: int, generations: int, label: str | None = None) -> EvolutionJob:
-    """Create a run record and its GA loop (nothing is evaluated yet)."""
+    """Create a run record and its GA loop (nothing is evaluated yet), under the sidebar's readings."""
     config = GAConfig(population_size=int(population), generations=int(generations))
     run = Run.create(new_run_folder(strategy, seed), strategy=strategy, config=config, seed=int(seed),
-                     robot=robot(), checkpoint_every=25, command=["hexlab app"])
+                     robot=robot(), checkpoint_every=25, command=["hexlab app"], readings=readings())
     return EvolutionJob(label=label or f"{strategy} s{seed}", strategy=strategy, seed=int(seed), run=run,
                         generations=run.generations(), started_at=time.perf_counter())
 

@@ -70,10 +70,14 @@ from hexlab.evolution import STOP_REASONS, STREAMS, GAConfig, GAState, Generatio
 from hexlab.fileio import (acquire_lock, atomic_write_bytes, atomic_write_json, compact_json, decode_text,
                            fsync_folder, read_limited, release_lock, strict_json)
 from hexlab.fitness import get_strategy
+from hexlab.readings import READINGS, from_manifest, reading_names, split_readings
+from hexlab.readings import evaluate as evaluate_readings
+from hexlab.readings import resolve as resolve_readings
 
 __all__ = [
     "Run",
     "make_evaluator",
+    "apply_readings",
     "read_manifest",
     "read_record",
     "read_state",
@@ -130,15 +134,51 @@ def _default_summarize(robot, states):
     return evaluate_gaits(robot, states)
 
 
-def make_evaluator(robot, strategy: str, params: Mapping[str, Any] | None = None, summarize: Summarize | None = None):
+def _summarizer(readings: Mapping[str, Any]) -> Summarize:
+    """``(robot, states) -> CycleSummary`` under the readings' motion rule."""
+    if all(readings[k] == READINGS[k].default for k in reading_names("model")):
+        return _default_summarize
+    return lambda robot, states: evaluate_readings(robot, states, readings)
+
+
+def apply_readings(strategy: str, params: Mapping[str, Any] | None = None, readings: Mapping[str, Any] | None = None,
+                   config: GAConfig | None = None) -> tuple[dict[str, Any], dict[str, Any], GAConfig]:
+    """Put one set of readings where each is consumed: ``(full readings, strategy params, GA config)``.
+
+    ``params`` may hold readings too (``--param target_mm=10000``); a reading given
+    both in ``params`` and ``readings`` with different values is an error. Readings
+    not given anywhere come from ``config`` (``gene_order``) or are the defaults.
+    The returned strategy parameters are resolved (defaults filled) and carry the
+    readings of the strategy's own parameters; the config carries ``gene_order``.
+    """
+    strat = get_strategy(strategy)
+    config = config or GAConfig()
+    in_params, others = split_readings(params or {})
+    readings = dict(readings or {})
+    for key in set(in_params) & set(readings):
+        if READINGS[key].check(in_params[key]) != READINGS[key].check(readings[key]):
+            raise InvalidInputError(f"reading {key!r} given twice with different values: "
+                                    f"{in_params[key]!r} and {readings[key]!r}")
+    given = {**{k: getattr(config, k) for k in reading_names("ga")}, **in_params, **readings}
+    full = resolve_readings(given)
+    own = {k: v for k, v in full.items() if k in strat.defaults}
+    resolved = strat.resolve({**others, **own})
+    config = config.replace(**{k: full[k] for k in reading_names("ga")})
+    return full, resolved, config
+
+
+def make_evaluator(robot, strategy: str, params: Mapping[str, Any] | None = None, summarize: Summarize | None = None,
+                   readings: Mapping[str, Any] | None = None):
     """``evaluate((B, 18, 9) LUTs) -> (B,)`` fitness: simulate with ``robot``, score with ``strategy``.
 
-    Unknown strategy names or parameters raise :class:`InvalidInputError` here,
+    ``readings`` (see :mod:`hexlab.readings`) set the strategy's reading parameters
+    and the motion rule of the simulation (unless ``summarize`` is given). Unknown
+    strategy names, parameters or readings raise :class:`InvalidInputError` here,
     before any run starts.
     """
     strat = get_strategy(strategy)
-    resolved = strat.resolve(params)
-    summarize = summarize or _default_summarize
+    full, resolved, _ = apply_readings(strategy, params, readings)
+    summarize = summarize or _summarizer(full)
 
     def evaluate(states: np.ndarray) -> np.ndarray:
         return strat(summarize(robot, states), **resolved).total
@@ -637,16 +677,21 @@ def archive_run(run_dir: str | Path) -> bytes:
 
 
 def reproduce_command(out: str | Path, config: GAConfig, strategy: str, params: Mapping[str, Any],
-                      seed: int, robot_file: str | None, checkpoint_every: int, plugins: Sequence[str] = ()) -> str:
-    """The ``hexlab evolve`` command line that repeats a run (strategy parameters included)."""
+                      seed: int, robot_file: str | None, checkpoint_every: int, plugins: Sequence[str] = (),
+                      readings: Mapping[str, Any] | None = None) -> str:
+    """The ``hexlab evolve`` command line that repeats a run (strategy parameters and readings included)."""
     default = GAConfig()
     args = ["hexlab", "evolve", "--strategy", strategy]
     for plugin in plugins:
         args += ["--plugin", plugin]
     defaults = get_strategy(strategy).defaults
+    readings = resolve_readings({**{k: getattr(config, k) for k in reading_names("ga")}, **(readings or {})})
     for key, value in params.items():
-        if defaults.get(key) != value:
-            args += ["--param", f"{key}={value}"]
+        if defaults.get(key) != value and key not in READINGS:
+            args += ["--param", f"{key}={json.dumps(value) if isinstance(value, bool) else value}"]
+    for key, value in readings.items():
+        if value != READINGS[key].default:
+            args += ["--param", f"{key}={json.dumps(value) if isinstance(value, bool) else value}"]
     flags = {
         "population_size": "--population", "crossover_rate": "--crossover-rate", "mutants": "--mutants",
         "genes_per_mutant": "--genes-per-mutant", "target_fitness": "--target-fitness",
@@ -732,11 +777,16 @@ class Run:
         overwrite: bool = False,
         summarize: Summarize | None = None,
         plugins: Sequence[str] = (),
+        readings: Mapping[str, Any] | None = None,
     ) -> "Run":
         """Start a new run in folder ``out`` (which must not already hold a run unless ``overwrite``).
 
         Args:
-            strategy, strategy_params: registered fitness strategy and its parameters.
+            strategy, strategy_params: registered fitness strategy and its parameters
+                (readings among them are treated as ``readings``).
+            readings: the paper's open readings (:mod:`hexlab.readings`); the rest are
+                the defaults, except ``gene_order`` which defaults to ``config``'s. The
+                manifest records all of them under ``"readings"``.
             config: GA settings (default: the paper's).
             seed: run seed; ``None`` draws one and records it.
             robot: a :class:`hexlab.robot.Robot`; else ``robot_file`` is loaded, else the default robot.
@@ -762,8 +812,8 @@ class Run:
         robot = cls._robot(robot, robot_file)
         if config.n_states != robot.states:
             raise InvalidInputError(f"GAConfig.n_states ({config.n_states}) must equal the robot's states ({robot.states})")
-        params = get_strategy(strategy).resolve(strategy_params)
-        evaluate = make_evaluator(robot, strategy, params, summarize)
+        readings, params, config = apply_readings(strategy, strategy_params, readings, config)
+        evaluate = make_evaluator(robot, strategy, params, summarize, readings)
         ga = GeneticAlgorithm(config, evaluate, seed)
         robot_file = str(robot_file) if robot_file else None  # None: the default robot
         manifest = {
@@ -775,12 +825,14 @@ class Run:
             "platform": platform.platform(),
             "config": config.to_dict(),
             "strategy": {"name": strategy, "params": params},
+            "readings": readings,
             "robot": {"name": robot.name, "file": robot_file, "source": robot.source, "geometry": robot.to_dict()},
             "seed": ga.seed,
             "plugins": plugins,
             "checkpoint_every": checkpoint_every,
             "command": list(command) if command is not None else list(sys.argv),
-            "reproduce": reproduce_command(out, config, strategy, params, ga.seed, robot_file, checkpoint_every, plugins),
+            "reproduce": reproduce_command(out, config, strategy, params, ga.seed, robot_file, checkpoint_every, plugins,
+                                           readings),
             "sessions": [{"started_at": _now(), "from_generation": 0, "hexlab_version": hexlab.__version__}],
         }
         manifest["run_sha256"] = run_sha256(manifest)
@@ -862,7 +914,8 @@ class Run:
         try:
             if robot is None:
                 robot = cls._robot(None, robot_file)
-            evaluate = make_evaluator(robot, strategy, params, summarize)
+            readings = from_manifest(manifest)
+            evaluate = make_evaluator(robot, strategy, params, summarize, readings)
         except InvalidInputError as err:
             raise RunRecordError(f"{run_dir / MANIFEST}: {err}") from None
         if robot.to_dict() != manifest["robot"]["geometry"]:
@@ -878,8 +931,9 @@ class Run:
         manifest = {k: v for k, v in manifest.items() if k not in _PROGRESS}  # a version-1 manifest held progress
         manifest["version"] = VERSION
         manifest["config"] = config.to_dict()
+        manifest["readings"] = readings
         manifest["reproduce"] = reproduce_command(run_dir, config, strategy, params, seed, robot_file, every,
-                                                  manifest.get("plugins", []))
+                                                  manifest.get("plugins", []), readings)
         manifest.setdefault("sessions", []).append({"started_at": _now(), "hexlab_version": hexlab.__version__,
                                                     "from_generation": state.generation if state else 0})
         manifest["run_sha256"] = run_sha256(manifest)
@@ -1058,6 +1112,7 @@ def summarize_run(run_dir: str | Path) -> dict[str, Any]:
     out.update(
         strategy=record["strategy"]["name"],
         strategy_params=record["strategy"]["params"],
+        readings=from_manifest(record),
         robot=record["robot"]["name"],
         population_size=record["config"]["population_size"],
         generations_budget=record["config"]["generations"],
@@ -1071,19 +1126,24 @@ def summarize_run(run_dir: str | Path) -> dict[str, Any]:
 
 def score_report(robot, states, strategies: Sequence[str] | None = None,
                  params: Mapping[str, Mapping[str, Any]] | None = None,
-                 summarize: Summarize | None = None) -> dict[str, dict[str, Any]]:
+                 summarize: Summarize | None = None,
+                 readings: Mapping[str, Any] | None = None) -> dict[str, dict[str, Any]]:
     """Score one LUT ``(18, 9)`` under several strategies (default: every registered one).
+
+    ``readings`` (:mod:`hexlab.readings`) apply to every strategy and to the motion
+    rule; ``params`` are per-strategy overrides on top.
 
     Returns:
         strategy name -> ``{"total": float, "params": {...}, "components": {name: float}}``.
     """
     from hexlab.fitness import strategy_names
 
-    summary = (summarize or _default_summarize)(robot, np.asarray(states)[None])
+    full = resolve_readings(readings)
+    summary = (summarize or _summarizer(full))(robot, np.asarray(states)[None])
     report = {}
     for name in strategies or strategy_names():
         strat = get_strategy(name)
-        resolved = strat.resolve((params or {}).get(name))
+        _, resolved, _ = apply_readings(name, (params or {}).get(name), readings)
         result = strat(summary, **resolved)
         report[name] = {
             "total": float(result.total[0]),
