@@ -47,6 +47,8 @@ from hexlab.runs import Run, archive_run, list_runs, read_record
 
 #: Folder for run records written by the app (override with HEXLAB_RUNS_DIR).
 RUNS_ENV = "HEXLAB_RUNS_DIR"
+#: Smallest population the GA accepts with its default 5 mutants (the widgets' minimum).
+MIN_POPULATION = GAConfig().mutants
 #: The GA is advanced in slices of about this long between screen updates (s).
 UPDATE_EVERY_S = 0.25
 

@@ -328,3 +328,42 @@ def test_readings_control_rescores_the_gait_and_reaches_evolve_records(app):
     app.button(key="readings_reset").click().run()
     assert app.number_input(key="reading_target_mm").value == 1000.0
     assert app.selectbox(key="reading_gene_order").value == "servo"
+
+
+# ------------------------------------------------------------------ bad neighbours
+
+
+def test_corrupt_records_in_the_runs_folder_are_skipped_with_a_notice(app, tmp_path):
+    """A manifest with best_fitness null, an edited checkpoint, junk: every page still works for everyone."""
+    from hexlab.evolution import GAConfig
+    from hexlab.runs import Run
+
+    runs = tmp_path / "runs"
+    good = runs / "good"
+    Run.create(good, config=GAConfig(population_size=6, generations=2), seed=1).execute()
+    (runs / "v1-null").mkdir()
+    (runs / "v1-null" / "manifest.json").write_text(json.dumps({
+        "format": "hexlab-run", "version": 1, "config": {"population_size": 6}, "seed": 1,
+        "strategy": {"name": "paper", "params": {}}, "robot": {"file": None, "geometry": {}},
+        "generation": 3, "best_fitness": None, "best_generation": 1}))
+    edited = runs / "edited"
+    Run.create(edited, config=GAConfig(population_size=6, generations=2), seed=2).execute()
+    checkpoint = edited / "checkpoint.json"
+    checkpoint.write_text(checkpoint.read_text().replace('"generation":2', '"generation":-5'))
+    (runs / "junk").mkdir()
+    (runs / "junk" / "manifest.json").write_bytes(b"\x00\xff" * 100)
+    for page in ("gait", "compare"):
+        goto(app, page)
+        assert any("Skipped" in c.value and "unreadable run record" in c.value for c in app.caption), page
+    goto(app, "gait")
+    assert [o for o in app.selectbox(key="gait_run").options if o.startswith("good")]
+    assert not [o for o in app.selectbox(key="gait_run").options if o.startswith(("v1-null", "edited"))]
+
+
+def test_smallest_population_the_widget_allows_works(app):
+    goto(app, "evolve")
+    app.number_input(key="evo_population").set_value(app.number_input(key="evo_population").min)
+    app.number_input(key="evo_generations").set_value(2)
+    app.button(key="evo_start").click().run()
+    assert not app.exception
+    assert app.session_state["evolve_job"].done

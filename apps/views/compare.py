@@ -72,11 +72,12 @@ st.caption("Evolve under several fitness strategies (and seeds) and put the winn
 c = st.columns([2.4, 1, 1, 1])
 c[0].multiselect("Strategies", names, default=names, key="cmp_strategies", disabled=running)
 c[1].text_input("Seeds (comma-separated)", value="1", key="cmp_seeds", disabled=running)
-c[2].number_input("Population", min_value=4, max_value=200, value=40, step=10, key="cmp_population",
-                  disabled=running)
+c[2].number_input("Population", min_value=common.MIN_POPULATION, max_value=200, value=40, step=10,
+                  key="cmp_population", disabled=running)
 c[3].number_input("Generations", min_value=1, max_value=300, value=60, step=10, key="cmp_generations",
                   disabled=running)
 runs = common.saved_runs()
+common.skipped_runs_notice()
 st.multiselect("Add saved runs", list(runs), key="cmp_loaded", disabled=running,
                placeholder="run records from the Evolve page or `hexlab evolve`" if runs else "no saved runs yet")
 b = st.columns([1, 1, 1, 3])

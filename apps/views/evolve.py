@@ -46,8 +46,8 @@ c = st.columns([1.4, 1, 1, 1])
 c[0].selectbox("Fitness strategy", names, index=names.index("paper") if "paper" in names else 0, key="evo_strategy",
                help="; ".join(f"{n}: {get_strategy(n).description}" for n in names), disabled=running)
 c[1].number_input("Seed", min_value=0, value=1, step=1, key="evo_seed", disabled=running)
-c[2].number_input("Population", min_value=4, max_value=400, value=100, step=10, key="evo_population",
-                  disabled=running)
+c[2].number_input("Population", min_value=common.MIN_POPULATION, max_value=400, value=100, step=10,
+                  key="evo_population", disabled=running)
 c[3].number_input("Generations", min_value=1, max_value=MAX_GENERATIONS, value=100, step=10,
                   key="evo_generations", disabled=running)
 b = st.columns([1, 1, 4])

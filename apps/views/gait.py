@@ -175,6 +175,7 @@ with load[0]:
     st.button("Load preset", key="gait_load_preset", on_click=load_preset)
 with load[1]:
     runs = common.saved_runs()
+    common.skipped_runs_notice()
     st.selectbox("Best gait of a saved run", list(runs), key="gait_run", placeholder="no saved runs yet",
                  index=0 if runs else None)
     st.button("Load from run", key="gait_load_run", on_click=load_run_best, disabled=not runs)
