@@ -50,11 +50,75 @@ def first_call_seconds() -> float:
     return float(out.stdout.strip())
 
 
+def _median_us(fn, n: int) -> float:
+    times = []
+    for _ in range(n):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times)) * 1e6
+
+
+def _burners(n: int) -> list[subprocess.Popen]:
+    """``n`` processes that keep a core busy each (the loaded-server case)."""
+    return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
+
+
+def versus_baseline(rev: str, repeats: int, busy: int) -> dict[str, float]:
+    """Today's kernels against those of git revision ``rev``, alternating in one process."""
+    from baseline import load_baseline
+
+    base = load_baseline(rev)
+    rng = np.random.default_rng(1)
+    population = rng.integers(0, 20, size=(100, 18, 9))
+    angles = hexlab.default_robot().states_to_angles(rng.integers(0, 20, size=(200_000, 18)))
+    versions = {"baseline": base, "today": hexlab}
+    robots = {name: mod.default_robot() for name, mod in versions.items()}
+    best: dict[str, float] = {}
+    for name, mod in versions.items():  # compile / load caches
+        mod.evaluate_gaits(robots[name], population)
+        mod.static_pose(robots[name], angles[:1000])
+        mod.simulate(robots[name], mod.Gait(population[0]))
+    for _ in range(repeats):
+        for name, mod in versions.items():
+            robot = robots[name]
+            t = best_of(lambda: [mod.evaluate_gaits(robot, population) for _ in range(10)], 1)
+            best[f"{name}_evaluations_per_s_pop100"] = max(best.get(f"{name}_evaluations_per_s_pop100", 0), 1000 / t)
+            t = best_of(lambda: mod.static_pose(robot, angles), 1)
+            best[f"{name}_static_poses_per_s"] = max(best.get(f"{name}_static_poses_per_s", 0), len(angles) / t)
+    burners = _burners(busy)
+    try:
+        for name, mod in versions.items():
+            robot, gait = robots[name], mod.Gait(population[0])
+            mod.evaluate_gaits(robot, population)  # as in an app: a population was just evaluated
+            best[f"{name}_one_static_pose_us_median"] = _median_us(lambda: mod.static_pose(robot, angles[0]), 300)
+            best[f"{name}_one_gait_simulate_us_median"] = _median_us(lambda: mod.simulate(robot, gait), 100)
+    finally:
+        for proc in burners:
+            proc.kill()
+            proc.wait()
+    for key in ("evaluations_per_s_pop100", "static_poses_per_s"):
+        best[f"ratio_{key}"] = best[f"today_{key}"] / best[f"baseline_{key}"]
+    best["busy_processes"] = busy
+    return best
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--json", type=Path, help="also write the figures to this JSON file")
     parser.add_argument("--quick", action="store_true", help="fewer repeats and a 100-generation GA")
+    parser.add_argument("--baseline", metavar="REV", help="only compare today's kernels with git revision REV "
+                        "(e.g. 33768eb, before the issue-12 work), alternating in one process")
+    parser.add_argument("--busy", type=int, default=2, help="CPU-burning processes during the latency figures")
     args = parser.parse_args()
+    if args.baseline:
+        sys.path.insert(0, str(ROOT / "benchmarks"))
+        results = versus_baseline(args.baseline, 3 if args.quick else 7, args.busy)
+        for key, value in results.items():
+            print(f"{key:<40}  {value:,.2f}")
+        if args.json:
+            args.json.write_text(json.dumps({"results": results, "uptime": os.getloadavg()}, indent=2) + "\n")
+        return
     repeats = 3 if args.quick else 5
     robot = hexlab.default_robot()
     rng = np.random.default_rng(0)

@@ -60,6 +60,49 @@ def _leg_points_batch(angles_rad, geom, out):
         leg_points_kernel(angles_rad[b], geom, out[b])
 
 
+@njit(cache=True)
+def _foot_table_kernel(geom, grid_rad, out):
+    angles = np.empty(18)
+    body = np.empty((6, 4, 3))
+    n = grid_rad.shape[0]
+    for a in range(n):
+        for b in range(n):
+            for c in range(n):
+                for leg in range(6):
+                    angles[3 * leg], angles[3 * leg + 1], angles[3 * leg + 2] = grid_rad[a], grid_rad[b], grid_rad[c]
+                leg_points_kernel(angles, geom, body)
+                for leg in range(6):
+                    for q in range(3):
+                        out[leg, a, b, c, q] = body[leg, 3, q]
+
+
+_FOOT_TABLES: dict = {}  # geometry -> table, the few most recent robots
+_FOOT_TABLES_KEPT = 8
+
+
+def foot_table(robot) -> np.ndarray:
+    """``(6, S, S, S, 3)`` mm: body-frame foot of each leg for every (pelvis, hip, knee) state.
+
+    ``S = robot.states``. The walk looks feet up here instead of evaluating eqs.
+    1-2 per increment; the entries are computed by :func:`leg_points_kernel` from
+    the same angles the walk uses (``step * (state - zero)`` in rad), so a
+    looked-up foot is bit for bit the computed one. About 1.2 MB for 20 states,
+    built once per robot geometry (a few ms).
+    """
+    step = math.radians(robot.step_deg)
+    key = (robot.kernel_params.tobytes(), robot.states, step, robot.zero_state)
+    table = _FOOT_TABLES.get(key)
+    if table is None:
+        grid = step * (np.arange(robot.states, dtype=np.int64) - robot.zero_state)
+        table = np.empty((6, robot.states, robot.states, robot.states, 3))
+        _foot_table_kernel(robot.kernel_params, grid, table)
+        table.setflags(write=False)
+        if len(_FOOT_TABLES) >= _FOOT_TABLES_KEPT:
+            del _FOOT_TABLES[next(iter(_FOOT_TABLES))]
+        _FOOT_TABLES[key] = table
+    return table
+
+
 def as_angle_batch(angles, name: str = "angles") -> tuple[np.ndarray, tuple[int, ...]]:
     """Validate servo angles; return ``(B, 18)`` radians and the caller's batch shape.
 

@@ -53,14 +53,16 @@ from numba import njit, prange
 
 from hexlab.errors import InvalidInputError
 from hexlab.gait import Gait, check_states
-from hexlab.kinematics import leg_points_kernel
-from hexlab.static import _TRIANGLES, solve_support_kernel
+from hexlab.kinematics import foot_table, leg_points_kernel
+from hexlab.static import _TRIANGLES, CONTACT_TOL_MM, choose_support, ground_rotation, to_ground
 from hexlab.summary import CycleSummary
 
 #: A supporting foot that moved less than this between increments did not move (mm).
 MOVE_TOL_MM = 1e-6
 #: How the body turns between increments: name -> kernel code (see the module docstring).
 MOTION_RULES: dict[str, int] = {"paper": 0, "rigid": 1}
+#: Populations smaller than this are walked on the calling thread (no worker threads to wake).
+SERIAL_BELOW_GAITS = 4
 _N_REC = 8  # recorded scalars: x, y, psi, height, nx, ny, nz, stable
 
 
@@ -87,11 +89,50 @@ def count_increments(states, start):
 
 
 @njit(cache=True)
-def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_height, cycles, rule,
+def _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record, angles, body, feet, loc, sup, local):
+    """Static model of the pose ``cur (18,)`` states: fill ``loc (6, 3)`` ground-frame feet and ``sup``.
+
+    The feet come from the per-leg table (:func:`hexlab.kinematics.foot_table`);
+    only when recording are all the leg points computed and turned, into
+    ``local (6, 4, 3)``. Returns ``(h, nx, ny, nz, stable)`` as
+    :func:`hexlab.static.solve_support_kernel`.
+    """
+    for leg in range(6):
+        for q in range(3):
+            feet[leg, q] = feet_table[leg, cur[3 * leg], cur[3 * leg + 1], cur[3 * leg + 2], q]
+    best, nx, ny, nz, c, ok = choose_support(feet, triangles)
+    h = -c
+    rot = ground_rotation(nx, ny, nz)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    for leg in range(6):
+        fx, fy, fz = feet[leg, 0], feet[leg, 1], feet[leg, 2]
+        loc[leg, 0] = r00 * fx + r01 * fy + r02 * fz
+        loc[leg, 1] = r10 * fx + r11 * fy + r12 * fz
+        loc[leg, 2] = r20 * fx + r21 * fy + r22 * fz + h
+        sup[leg] = abs(loc[leg, 2]) <= CONTACT_TOL_MM
+    if record:
+        for s in range(18):
+            angles[s] = step_rad * (cur[s] - zero_state)
+        leg_points_kernel(angles, geom, body)
+        to_ground(body, rot, h, local)
+    return h, nx, ny, nz, ok
+
+
+@njit(cache=True)
+def _foot_angles(loc, sup, out):
+    """Eqs. 13-14: ``out[leg] = atan2(y, x)`` of every supporting foot about the centre (rad)."""
+    for leg in range(6):
+        if sup[leg]:
+            out[leg] = math.atan2(loc[leg, 1], loc[leg, 0])
+
+
+@njit(cache=True)
+def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, cycles, rule,
                 rec_states, rec_points, rec_support, rec_scalars, rec_target):
     """Walk one gait: lead-in, then ``cycles`` cycles; return the first cycle's summary.
 
-    ``rule`` is a :data:`MOTION_RULES` code. Recording is on when ``rec_points``
+    ``rule`` is a :data:`MOTION_RULES` code; ``feet_table`` the robot's
+    :func:`hexlab.kinematics.foot_table`. Recording is on when ``rec_points``
     has a first dimension > 0 (``T`` poses). Returns ``(dx, dy, dpsi,
     height_mean, height_std, slide, steps, increments, unstable)`` with the
     displacement in the frame of the first cycle's start.
@@ -101,11 +142,14 @@ def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_heigh
     cur = start.copy()
     angles = np.empty(18)
     body = np.empty((6, 4, 3))
-    loc_a = np.empty((6, 4, 3))
-    loc_b = np.empty((6, 4, 3))
+    feet = np.empty((6, 3))
+    local = np.empty((6, 4, 3))
+    loc_a = np.empty((6, 3))
+    loc_b = np.empty((6, 3))
+    ang_a = np.zeros(6)
+    ang_b = np.zeros(6)
     sup_a = np.empty(6, dtype=np.bool_)
     sup_b = np.empty(6, dtype=np.bool_)
-    tri = np.empty(3, dtype=np.int64)
     c0 = lead
     c1 = lead + per_cycle
     x = y = psi = 0.0
@@ -117,13 +161,13 @@ def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_heigh
     steps = 0
     unstable = 0
     slide = 0.0
-    for s in range(18):
-        angles[s] = step_rad * (cur[s] - zero_state)
-    leg_points_kernel(angles, geom, body)
-    h, nx, ny, nz, ok = solve_support_kernel(body, triangles, loc_a, sup_a, tri)
+    h, nx, ny, nz, ok = _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record,
+                              angles, body, feet, loc_a, sup_a, local)
+    if rule == 0:
+        _foot_angles(loc_a, sup_a, ang_a)
     height = base_height + h
     if record:
-        _record(0, cur, loc_a, sup_a, x, y, psi, height, nx, ny, nz, ok, -1,
+        _record(0, cur, local, sup_a, x, y, psi, height, nx, ny, nz, ok, -1,
                 rec_states, rec_points, rec_support, rec_scalars, rec_target)
     if c0 == 0 and per_cycle == 0:
         h_n, h_mean, unstable = 1, height, 0 if ok else 1
@@ -142,18 +186,18 @@ def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_heigh
                     moving = True
             if not moving:
                 break
-            for s in range(18):
-                angles[s] = step_rad * (cur[s] - zero_state)
-            leg_points_kernel(angles, geom, body)
-            h, nx, ny, nz, ok = solve_support_kernel(body, triangles, loc_b, sup_b, tri)
+            h, nx, ny, nz, ok = _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record,
+                                      angles, body, feet, loc_b, sup_b, local)
+            if rule == 0:
+                _foot_angles(loc_b, sup_b, ang_b)
             height = base_height + h
             n_common = 0
             n_moved = 0
             for leg in range(6):
                 if sup_a[leg] and sup_b[leg]:
                     n_common += 1
-                    ddx = loc_b[leg, 3, 0] - loc_a[leg, 3, 0]
-                    ddy = loc_b[leg, 3, 1] - loc_a[leg, 3, 1]
+                    ddx = loc_b[leg, 0] - loc_a[leg, 0]
+                    ddy = loc_b[leg, 1] - loc_a[leg, 1]
                     if ddx * ddx + ddy * ddy > MOVE_TOL_MM * MOVE_TOL_MM:
                         n_moved += 1
             dpsi = 0.0
@@ -163,9 +207,7 @@ def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_heigh
                 else:
                     for leg in range(6):
                         if sup_a[leg] and sup_b[leg]:
-                            a1 = math.atan2(loc_a[leg, 3, 1], loc_a[leg, 3, 0])  # eq. 13
-                            a2 = math.atan2(loc_b[leg, 3, 1], loc_b[leg, 3, 0])  # eq. 14
-                            dpsi += _wrap(a1 - a2)  # eq. 15
+                            dpsi += _wrap(ang_a[leg] - ang_b[leg])  # eqs. 13-15
                     dpsi /= n_common  # step 5: the mean
                 c_a, s_a = math.cos(psi), math.sin(psi)
                 c_b, s_b = math.cos(psi + dpsi), math.sin(psi + dpsi)
@@ -173,8 +215,8 @@ def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_heigh
                 my = 0.0
                 for leg in range(6):
                     if sup_a[leg] and sup_b[leg]:
-                        fax, fay = loc_a[leg, 3, 0], loc_a[leg, 3, 1]
-                        fbx, fby = loc_b[leg, 3, 0], loc_b[leg, 3, 1]
+                        fax, fay = loc_a[leg, 0], loc_a[leg, 1]
+                        fbx, fby = loc_b[leg, 0], loc_b[leg, 1]
                         mx += (c_a * fax - s_a * fay) - (c_b * fbx - s_b * fby)
                         my += (s_a * fax + c_a * fay) - (s_b * fbx + c_b * fby)
                 x += mx / n_common
@@ -196,10 +238,11 @@ def walk_kernel(states, start, geom, triangles, step_rad, zero_state, base_heigh
             if k == c0 and per_cycle == 0:
                 h_n, h_mean, unstable = 1, height, 0 if ok else 1
             if record:
-                _record(k, cur, loc_b, sup_b, x, y, psi, height, nx, ny, nz, ok, col,
+                _record(k, cur, local, sup_b, x, y, psi, height, nx, ny, nz, ok, col,
                         rec_states, rec_points, rec_support, rec_scalars, rec_target)
             loc_a, loc_b = loc_b, loc_a
             sup_a, sup_b = sup_b, sup_a
+            ang_a, ang_b = ang_b, ang_a
             if k == c0:
                 x0, y0, psi0 = x, y, psi
             if k == c1:
@@ -224,10 +267,10 @@ def _foot_sums(loc_a, loc_b, sup_a, sup_b):
     for leg in range(6):
         if sup_a[leg] and sup_b[leg]:
             n += 1
-            ax += loc_a[leg, 3, 0]
-            ay += loc_a[leg, 3, 1]
-            bx += loc_b[leg, 3, 0]
-            by += loc_b[leg, 3, 1]
+            ax += loc_a[leg, 0]
+            ay += loc_a[leg, 1]
+            bx += loc_b[leg, 0]
+            by += loc_b[leg, 1]
     return n, ax, ay, bx, by
 
 
@@ -243,8 +286,8 @@ def _rigid_turn(loc_a, loc_b, sup_a, sup_b):
     dot = 0.0
     for leg in range(6):
         if sup_a[leg] and sup_b[leg]:
-            pax, pay = loc_a[leg, 3, 0] - ax, loc_a[leg, 3, 1] - ay
-            pbx, pby = loc_b[leg, 3, 0] - bx, loc_b[leg, 3, 1] - by
+            pax, pay = loc_a[leg, 0] - ax, loc_a[leg, 1] - ay
+            pbx, pby = loc_b[leg, 0] - bx, loc_b[leg, 1] - by
             cross += pbx * pay - pby * pax
             dot += pbx * pax + pby * pay
     return math.atan2(cross, dot)
@@ -267,33 +310,45 @@ def _slide(loc_a, loc_b, sup_a, sup_b, dpsi, moved):
     total = 0.0
     for leg in range(6):
         if sup_a[leg] and sup_b[leg]:
-            fbx, fby = loc_b[leg, 3, 0], loc_b[leg, 3, 1]
-            ex = c * fbx - s * fby + tx - loc_a[leg, 3, 0]
-            ey = s * fbx + c * fby + ty - loc_a[leg, 3, 1]
+            fbx, fby = loc_b[leg, 0], loc_b[leg, 1]
+            ex = c * fbx - s * fby + tx - loc_a[leg, 0]
+            ey = s * fbx + c * fby + ty - loc_a[leg, 1]
             total += math.sqrt(ex * ex + ey * ey)
     return total
 
 
+@njit(cache=True)
+def _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+                  out_f, out_i):
+    dx, dy, dpsi, hm, hs, sl, steps, inc, unst = walk_kernel(
+        states[b], start, feet_table, geom, triangles, step_rad, zero_state, base_height, 1, rule,
+        np.empty((0, 18), dtype=np.int64), np.empty((0, 6, 4, 3)), np.empty((0, 6), dtype=np.bool_),
+        np.empty((0, _N_REC)), np.empty(0, dtype=np.int64))
+    out_f[b, 0] = dx
+    out_f[b, 1] = dy
+    out_f[b, 2] = dpsi
+    out_f[b, 3] = hm
+    out_f[b, 4] = hs
+    out_f[b, 5] = sl
+    out_i[b, 0] = steps
+    out_i[b, 1] = inc
+    out_i[b, 2] = unst
+
+
+@njit(cache=True)
+def _evaluate_serial(states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+                     out_f, out_i):
+    for b in range(states.shape[0]):
+        _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+                      out_f, out_i)
+
+
 @njit(cache=True, parallel=True)
-def _evaluate_batch(states, start, geom, triangles, step_rad, zero_state, base_height, rule, out_f, out_i):
-    no_states = np.empty((0, 18), dtype=np.int64)
-    no_points = np.empty((0, 6, 4, 3))
-    no_support = np.empty((0, 6), dtype=np.bool_)
-    no_scalars = np.empty((0, 8))
-    no_target = np.empty(0, dtype=np.int64)
+def _evaluate_parallel(states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+                       out_f, out_i):
     for b in prange(states.shape[0]):
-        dx, dy, dpsi, hm, hs, sl, steps, inc, unst = walk_kernel(
-            states[b], start, geom, triangles, step_rad, zero_state, base_height, 1, rule,
-            no_states, no_points, no_support, no_scalars, no_target)
-        out_f[b, 0] = dx
-        out_f[b, 1] = dy
-        out_f[b, 2] = dpsi
-        out_f[b, 3] = hm
-        out_f[b, 4] = hs
-        out_f[b, 5] = sl
-        out_i[b, 0] = steps
-        out_i[b, 1] = inc
-        out_i[b, 2] = unst
+        _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+                      out_f, out_i)
 
 
 @njit(cache=True)
@@ -322,7 +377,9 @@ def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col,
 
 def _kernel_args(robot):
     start = np.full(18, robot.zero_state, dtype=np.int64)
-    return start, robot.kernel_params, _TRIANGLES, math.radians(robot.step_deg), robot.zero_state, robot.base_height_mm
+    step = math.radians(robot.step_deg)
+    return (start, foot_table(robot), robot.kernel_params, _TRIANGLES, step, robot.zero_state,
+            robot.base_height_mm)
 
 
 def motion_rule_code(motion_rule: str) -> int:
@@ -371,8 +428,8 @@ def evaluate_gaits(robot, states, motion_rule: str = "paper") -> CycleSummary:
     arr = np.ascontiguousarray(arr.reshape(-1, 18, 9))
     out_f = np.empty((arr.shape[0], 6))
     out_i = np.empty((arr.shape[0], 3), dtype=np.int64)
-    start, geom, tris, step, zero, base = _kernel_args(robot)
-    _evaluate_batch(arr, start, geom, tris, step, zero, base, rule, out_f, out_i)
+    batch_kernel = _evaluate_serial if arr.shape[0] < SERIAL_BELOW_GAITS else _evaluate_parallel
+    batch_kernel(arr, *_kernel_args(robot), rule, out_f, out_i)
     return _summary(out_f, out_i)
 
 
@@ -462,7 +519,7 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     if not isinstance(gait, Gait):
         gait = Gait(np.asarray(gait))
     states = np.ascontiguousarray(check_states(gait.states, n_states=robot.states))
-    start, geom, tris, step, zero, base = _kernel_args(robot)
+    start, table, geom, tris, step, zero, base = _kernel_args(robot)
     lead, per_cycle = count_increments(states, start)
     T = 1 + lead + cycles * per_cycle
     rec_states = np.empty((T, 18), dtype=np.int64)
@@ -470,7 +527,7 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     rec_support = np.empty((T, 6), dtype=np.bool_)
     rec_scalars = np.empty((T, _N_REC))
     rec_target = np.empty(T, dtype=np.int64)
-    result = walk_kernel(states, start, geom, tris, step, zero, base, int(cycles), rule,
+    result = walk_kernel(states, start, table, geom, tris, step, zero, base, int(cycles), rule,
                          rec_states, rec_points, rec_support, rec_scalars, rec_target)
     out_f = np.array([result[:6]], dtype=np.float64)
     out_i = np.array([result[6:]], dtype=np.int64)

@@ -55,24 +55,58 @@ BARY_TOL = 1e-9
 _KEY_TOL = 1e-6
 _TIE_TOL = 1e-12
 _DEGENERATE = 1e-9
+#: Batches smaller than this run on the calling thread: starting the worker threads costs
+#: more than the work, and on a busy machine waiting for them costs milliseconds.
+SERIAL_BELOW_POSES = 256
 
 _TRIANGLES = np.array([(i, j, k) for i in range(6) for j in range(i + 1, 6) for k in range(j + 1, 6)], dtype=np.int64)
 
 
 @njit(cache=True)
-def solve_support_kernel(body, triangles, out_local, support, tri):
-    """Static model for one pose.
+def _candidate(feet, i, j, k):
+    """The plane through feet ``i, j, k`` of ``feet (6, 3)`` mm.
 
-    Args:
-        body: ``(6, 4, 3)`` body-frame points, mm.
-        triangles: ``(20, 3)`` int candidate foot triples.
-        out_local: ``(6, 4, 3)`` filled with ground-frame points, mm.
-        support: ``(6,)`` bool filled: feet on the support plane.
-        tri: ``(3,)`` int filled: the chosen triangle.
+    Returns ``(admissible, nx, ny, nz, c, depth)``: whether the plane is a
+    non-degenerate, non-vertical lower-hull facet (no foot below it), its upward
+    unit normal, its offset ``n . foot`` and the smallest barycentric coordinate
+    of the centre's projection ``c n`` (eq. 3; ``>= -BARY_TOL`` is stable).
+    """
+    ax, ay, az = feet[i, 0], feet[i, 1], feet[i, 2]
+    ux, uy, uz = feet[j, 0] - ax, feet[j, 1] - ay, feet[j, 2] - az
+    vx, vy, vz = feet[k, 0] - ax, feet[k, 1] - ay, feet[k, 2] - az
+    nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if norm < _DEGENERATE:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0
+    if nz < 0.0:
+        nx, ny, nz = -nx, -ny, -nz
+    nx, ny, nz = nx / norm, ny / norm, nz / norm
+    if nz < _DEGENERATE:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0
+    c = nx * ax + ny * ay + nz * az
+    for m in range(6):
+        if m != i and m != j and m != k:
+            if nx * feet[m, 0] + ny * feet[m, 1] + nz * feet[m, 2] - c < -CONTACT_TOL_MM:
+                return False, 0.0, 0.0, 0.0, 0.0, 0.0
+    # Barycentric coordinates of the centre's projection P = c n (eq. 3).
+    wx, wy, wz = c * nx - ax, c * ny - ay, c * nz - az
+    d00 = ux * ux + uy * uy + uz * uz
+    d01 = ux * vx + uy * vy + uz * vz
+    d11 = vx * vx + vy * vy + vz * vz
+    d20 = wx * ux + wy * uy + wz * uz
+    d21 = wx * vx + wy * vy + wz * vz
+    den = d00 * d11 - d01 * d01
+    v = (d11 * d20 - d01 * d21) / den
+    w = (d00 * d21 - d01 * d20) / den
+    return True, nx, ny, nz, c, min(1.0 - v - w, min(v, w))
 
-    Returns:
-        ``(h, nx, ny, nz, stable)``: centre height above the plane (mm), the
-        body-frame unit normal, and whether the chosen triangle contains the centre.
+
+@njit(cache=True)
+def choose_support(feet, triangles):
+    """The support plane of ``feet (6, 3)`` mm by the module's rules 1-5, over all candidates in order.
+
+    Returns ``(t, nx, ny, nz, c, stable)`` with ``t`` the triangle index, or -1
+    for the level plane through the lowest foot (no admissible triangle).
     """
     best = -1
     best_key = 1e300
@@ -90,41 +124,12 @@ def solve_support_kernel(body, triangles, out_local, support, tri):
     fc = 0.0
     for t in range(triangles.shape[0]):
         i, j, k = triangles[t, 0], triangles[t, 1], triangles[t, 2]
-        ax, ay, az = body[i, 3, 0], body[i, 3, 1], body[i, 3, 2]
-        ux, uy, uz = body[j, 3, 0] - ax, body[j, 3, 1] - ay, body[j, 3, 2] - az
-        vx, vy, vz = body[k, 3, 0] - ax, body[k, 3, 1] - ay, body[k, 3, 2] - az
-        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
-        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
-        if norm < _DEGENERATE:
-            continue
-        if nz < 0.0:
-            nx, ny, nz = -nx, -ny, -nz
-        nx, ny, nz = nx / norm, ny / norm, nz / norm
-        if nz < _DEGENERATE:
-            continue
-        c = nx * ax + ny * ay + nz * az
-        ok = True
-        for m in range(6):
-            if m != i and m != j and m != k:
-                if nx * body[m, 3, 0] + ny * body[m, 3, 1] + nz * body[m, 3, 2] - c < -CONTACT_TOL_MM:
-                    ok = False
-                    break
+        ok, nx, ny, nz, c, depth = _candidate(feet, i, j, k)
         if not ok:
             continue
-        # Barycentric coordinates of the centre's projection P = c n (eq. 3).
-        wx, wy, wz = c * nx - ax, c * ny - ay, c * nz - az
-        d00 = ux * ux + uy * uy + uz * uz
-        d01 = ux * vx + uy * vy + uz * vz
-        d11 = vx * vx + vy * vy + vz * vz
-        d20 = wx * ux + wy * uy + wz * uz
-        d21 = wx * vx + wy * vy + wz * vz
-        den = d00 * d11 - d01 * d01
-        v = (d11 * d20 - d01 * d21) / den
-        w = (d00 * d21 - d01 * d20) / den
-        depth = min(1.0 - v - w, min(v, w))
         if depth >= -BARY_TOL:
-            key = body[i, 3, 2] + body[j, 3, 2] + body[k, 3, 2]
-            ahead = body[i, 3, 1] + body[j, 3, 1] + body[k, 3, 1]
+            key = feet[i, 2] + feet[j, 2] + feet[k, 2]
+            ahead = feet[i, 1] + feet[j, 1] + feet[k, 1]
             better = best < 0 or key < best_key - _KEY_TOL
             if not better and key <= best_key + _KEY_TOL:
                 if depth > best_depth + _TIE_TOL:
@@ -137,45 +142,92 @@ def solve_support_kernel(body, triangles, out_local, support, tri):
         elif depth > fall_depth:
             fall, fall_depth = t, depth
             fnx, fny, fnz, fc = nx, ny, nz, c
-    stable = best >= 0
-    if not stable:
-        best, bnx, bny, bnz, bc = fall, fnx, fny, fnz, fc
+    if best >= 0:
+        return best, bnx, bny, bnz, bc, True
+    if fall >= 0:
+        return fall, fnx, fny, fnz, fc, False
+    low = 0
+    for m in range(1, 6):
+        if feet[m, 2] < feet[low, 2]:
+            low = m
+    return -1, 0.0, 0.0, 1.0, feet[low, 2], False
+
+
+@njit(cache=True)
+def ground_rotation(nx, ny, nz):
+    """Smallest rotation taking ``n`` to ``+z``, row-major 9-tuple: ``R = I + [v]x + [v]x^2 / (1 + n.z)``, ``v = n x z``."""
+    vx, vy = ny, -nx
+    f = 1.0 / (1.0 + nz)
+    return (1.0 - f * vy * vy, f * vx * vy, vy,
+            f * vx * vy, 1.0 - f * vx * vx, -vx,
+            -vy, vx, 1.0 - f * (vx * vx + vy * vy))
+
+
+@njit(cache=True)
+def to_ground(body, rot, h, out):
+    """``out (6, 4, 3)`` = ``rot`` (a :func:`ground_rotation`) applied to ``body (6, 4, 3)``, lifted by ``h`` mm."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    for leg in range(6):
+        for p in range(4):
+            x, y, z = body[leg, p, 0], body[leg, p, 1], body[leg, p, 2]
+            out[leg, p, 0] = r00 * x + r01 * y + r02 * z
+            out[leg, p, 1] = r10 * x + r11 * y + r12 * z
+            out[leg, p, 2] = r20 * x + r21 * y + r22 * z + h
+
+
+@njit(cache=True)
+def solve_support_kernel(body, triangles, out_local, support, tri):
+    """Static model for one pose.
+
+    Args:
+        body: ``(6, 4, 3)`` body-frame points, mm.
+        triangles: ``(20, 3)`` int candidate foot triples.
+        out_local: ``(6, 4, 3)`` filled with ground-frame points, mm.
+        support: ``(6,)`` bool filled: feet on the support plane.
+        tri: ``(3,)`` int filled: the chosen triangle.
+
+    Returns:
+        ``(h, nx, ny, nz, stable)``: centre height above the plane (mm), the
+        body-frame unit normal, and whether the chosen triangle contains the centre.
+    """
+    feet = body[:, 3, :]
+    best, bnx, bny, bnz, bc, stable = choose_support(feet, triangles)
     if best < 0:
         low = 0
         for m in range(1, 6):
-            if body[m, 3, 2] < body[low, 3, 2]:
+            if feet[m, 2] < feet[low, 2]:
                 low = m
-        bnx, bny, bnz, bc = 0.0, 0.0, 1.0, body[low, 3, 2]
         tri[0], tri[1], tri[2] = low, low, low
     else:
         tri[0], tri[1], tri[2] = triangles[best, 0], triangles[best, 1], triangles[best, 2]
     h = -bc
-    # Smallest rotation taking n to +z: R = I + [v]x + [v]x^2 / (1 + n.z), v = n x z.
-    vx, vy = bny, -bnx
-    f = 1.0 / (1.0 + bnz)
-    r00, r01, r02 = 1.0 - f * vy * vy, f * vx * vy, vy
-    r10, r11, r12 = f * vx * vy, 1.0 - f * vx * vx, -vx
-    r20, r21, r22 = -vy, vx, 1.0 - f * (vx * vx + vy * vy)
+    to_ground(body, ground_rotation(bnx, bny, bnz), h, out_local)
     for leg in range(6):
-        for p in range(4):
-            x, y, z = body[leg, p, 0], body[leg, p, 1], body[leg, p, 2]
-            out_local[leg, p, 0] = r00 * x + r01 * y + r02 * z
-            out_local[leg, p, 1] = r10 * x + r11 * y + r12 * z
-            out_local[leg, p, 2] = r20 * x + r21 * y + r22 * z + h
         support[leg] = abs(out_local[leg, 3, 2]) <= CONTACT_TOL_MM
     return h, bnx, bny, bnz, stable
 
 
+@njit(cache=True)
+def _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable):
+    leg_points_kernel(angles_rad[b], geom, body[b])
+    h, nx, ny, nz, ok = solve_support_kernel(body[b], triangles, local[b], support[b], tri[b])
+    scalars[b, 0] = h
+    scalars[b, 1] = nx
+    scalars[b, 2] = ny
+    scalars[b, 3] = nz
+    stable[b] = ok
+
+
+@njit(cache=True)
+def _static_serial(angles_rad, geom, triangles, body, local, support, tri, scalars, stable):
+    for b in range(angles_rad.shape[0]):
+        _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable)
+
+
 @njit(cache=True, parallel=True)
-def _static_batch(angles_rad, geom, triangles, body, local, support, tri, scalars, stable):
+def _static_parallel(angles_rad, geom, triangles, body, local, support, tri, scalars, stable):
     for b in prange(angles_rad.shape[0]):
-        leg_points_kernel(angles_rad[b], geom, body[b])
-        h, nx, ny, nz, ok = solve_support_kernel(body[b], triangles, local[b], support[b], tri[b])
-        scalars[b, 0] = h
-        scalars[b, 1] = nx
-        scalars[b, 2] = ny
-        scalars[b, 3] = nz
-        stable[b] = ok
+        _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable)
 
 
 @dataclass(frozen=True)
@@ -234,7 +286,8 @@ def static_pose(robot, angles) -> StaticPose:
     tri = np.empty((n, 3), dtype=np.int64)
     scalars = np.empty((n, 4))
     stable = np.empty(n, dtype=np.bool_)
-    _static_batch(rad, robot.kernel_params, _TRIANGLES, body, local, support, tri, scalars, stable)
+    batch_kernel = _static_serial if n < SERIAL_BELOW_POSES else _static_parallel
+    batch_kernel(rad, robot.kernel_params, _TRIANGLES, body, local, support, tri, scalars, stable)
     normal = scalars[:, 1:4]
     tilt = np.rad2deg(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
     direction = np.where(tilt > 0.0, np.rad2deg(np.arctan2(-normal[:, 0], normal[:, 1])), 0.0)

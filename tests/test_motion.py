@@ -114,9 +114,10 @@ def test_batch_equals_one_at_a_time_and_is_deterministic():
     batch = hexlab.evaluate_gaits(ROBOT, states)
     again = hexlab.evaluate_gaits(ROBOT, states)
     one = CycleSummary.concatenate([hexlab.simulate(ROBOT, hexlab.Gait(s)).summary for s in states[:5]])
+    few = hexlab.evaluate_gaits(ROBOT, states[:2])  # walked on the calling thread
     for key, value in batch.to_dict().items():
         assert value == again.to_dict()[key]
-        np.testing.assert_allclose(value[:5], one.to_dict()[key], atol=1e-9)
+        assert value[:5] == one.to_dict()[key] and value[:2] == few.to_dict()[key]  # bit for bit
 
 
 @settings(max_examples=25, deadline=None)

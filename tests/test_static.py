@@ -155,3 +155,28 @@ def test_leg_points_follow_eq_1_and_2():
     lengths = [np.linalg.norm(points[:, i + 1] - points[:, i], axis=-1) for i in range(3)]
     for length, expected in zip(lengths, (29.0, 57.0, 141.0)):
         np.testing.assert_allclose(length, expected)
+
+
+def test_the_per_leg_foot_table_is_the_forward_kinematics_bit_for_bit():
+    from hexlab.kinematics import _leg_points_batch, foot_table
+
+    table = foot_table(ROBOT)
+    assert table.shape == (6, 20, 20, 20, 3) and foot_table(ROBOT) is table  # built once per robot
+    states = np.random.default_rng(1).integers(0, 20, size=(500, 18))
+    rad = math.radians(ROBOT.step_deg) * (states - ROBOT.zero_state)  # the walk's angles
+    body = np.empty((500, 6, 4, 3))
+    _leg_points_batch(np.ascontiguousarray(rad, dtype=np.float64), ROBOT.kernel_params, body)
+    legs = states.reshape(500, 6, 3)
+    looked_up = table[np.arange(6), legs[..., 0], legs[..., 1], legs[..., 2]]
+    np.testing.assert_array_equal(looked_up, body[:, :, 3])
+
+
+def test_small_batches_on_the_calling_thread_equal_the_parallel_batch():
+    from hexlab.static import SERIAL_BELOW_POSES
+
+    angles = ROBOT.states_to_angles(np.random.default_rng(2).integers(0, 20, size=(SERIAL_BELOW_POSES + 5, 18)))
+    batch = hexlab.static_pose(ROBOT, angles)
+    for k in (1, 7):
+        small = hexlab.static_pose(ROBOT, angles[:k])
+        np.testing.assert_array_equal(small.points, batch.points[:k])
+        np.testing.assert_array_equal(small.height_mm, batch.height_mm[:k])
