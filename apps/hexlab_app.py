@@ -10,12 +10,17 @@ import streamlit as st
 # No page or page_icon icons: Streamlit fetches a Material icon used as favicon from fonts.gstatic.com,
 # and the app must not reach the internet (tests/e2e checks every request).
 st.set_page_config(page_title="hexlab", layout="wide")
+import common  # noqa: E402  (after set_page_config)
+
+common.warm_up()  # once per server: the compiled model is ready before the first slider or Start
 
 pages = [
     st.Page("views/pose.py", title="Pose", default=True),
     st.Page("views/gait.py", title="Gait"),
     st.Page("views/evolve.py", title="Evolve"),
     st.Page("views/compare.py", title="Compare"),
+    st.Page("views/design.py", title="Design"),
+    st.Page("views/robot.py", title="Robot"),
 ]
 # The page scripts live in views/, not pages/: a pages/ folder would also be picked up by Streamlit's
 # older folder-based navigation, and opening e.g. /gait in a new tab would skip this script.

@@ -9,12 +9,15 @@ mistake.
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import os
+import re
+import socket
 import sys
 from pathlib import Path
 
-from hexlab.errors import HexlabError
+from hexlab.errors import HexlabError, InvalidInputError
 
 
 def _robot(args):
@@ -72,11 +75,22 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def _check_port_free(port: int) -> None:
+    """HexlabError if ``127.0.0.1:port`` cannot be listened on (taken, or not allowed)."""
+    with socket.socket() as sock:
+        try:
+            sock.bind(("127.0.0.1", port))
+        except OSError as err:
+            taken = "already in use" if err.errno in (98, 48) else err.strerror
+            raise HexlabError(f"port {port} on 127.0.0.1: {taken}; choose another with --port N") from None
+
+
 def cmd_app(args) -> int:
     root = Path(__file__).resolve().parent.parent
     entry = root / "apps" / "hexlab_app.py"
     if not entry.is_file():
         raise HexlabError(f"the app is not installed here (no {entry}); run from a clone of the hexlab repository")
+    _check_port_free(args.port)
     command = [
         sys.executable, "-m", "streamlit", "run", str(entry),
         "--server.address", "127.0.0.1", "--server.port", str(args.port),
@@ -107,9 +121,51 @@ _positive_int = _int_at_least(1, "positive")
 _nonnegative_int = _int_at_least(0, "non-negative")
 
 
+def _port(text: str) -> int:
+    """An argparse type: a TCP port 1..65535."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"expected a port 1..65535, got {text!r}")
+    return value
+
+
+class UsageError(HexlabError):
+    """A command line argparse refused; ``usage`` is the usage line(s) to print before it (or empty)."""
+
+    def __init__(self, message: str, usage: str = ""):
+        super().__init__(message)
+        self.usage = usage
+
+
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line, exit 2, no usage dump
-        raise HexlabError(f"{self.prog}: {message}")
+    def error(self, message: str):  # one line (usage before it when it helps), exit 2
+        where = self.prog.removeprefix("hexlab").strip()
+        choice = re.match(r"argument (\S+): invalid choice: '(.*?)' \(choose from (.*)\)$", message)
+        if choice:
+            options = re.findall(r"'([^']*)'", choice.group(3)) or [o.strip() for o in choice.group(3).split(",")]
+            what = {"COMMAND": "command", "TARGET": "target"}.get(choice.group(1), choice.group(1))
+            close = difflib.get_close_matches(choice.group(2), options, n=1, cutoff=0.6)
+            message = (f"unknown {what} {choice.group(2)!r}" + (f"; did you mean {close[0]!r}?" if close else "")
+                       + f" (choose from {', '.join(options)})")
+            raise UsageError(f"{where}: {message}" if where else message)
+        unknown = re.match(r"unrecognized arguments: (\S+)", message)
+        if unknown and unknown.group(1).startswith("-"):
+            close = difflib.get_close_matches(unknown.group(1), sorted(self._all_options()), n=1, cutoff=0.6)
+            message += f"; did you mean {close[0]!r}?" if close else ""
+        usage = self.format_usage().strip() if "required" in message else ""
+        raise UsageError(f"{where}: {message}" if where else message, usage)
+
+    def _all_options(self) -> set[str]:
+        """Option strings of this parser and of every sub-command's parser."""
+        found = set(self._option_string_actions)
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for parser in action.choices.values():
+                    found |= parser._all_options()
+        return found
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -128,12 +184,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("app", help="launch the Streamlit app on http://127.0.0.1 (local only)")
-    p.add_argument("--port", type=_positive_int, default=8501, help="port (default 8501)")
+    p.add_argument("--port", type=_port, default=8501, help="port 1..65535 (default 8501)")
     p.set_defaults(func=cmd_app)
     _add_evolution_commands(sub)
     _add_robot_commands(sub)
     _add_study_commands(sub)
     _add_design_command(sub)
+    _add_illumination_commands(sub)
+    _add_lesson_commands(sub)
     return parser
 
 
@@ -164,6 +222,8 @@ def _drive(run, quiet: bool) -> int:
     """Run to the end with a progress bar on stderr; Ctrl-C saves and says how to resume."""
     from tqdm import tqdm
 
+    from hexlab.evolution import stop_text
+
     start = run.state.generation if run.state is not None else 0
     bar = tqdm(total=run.ga.config.generations, initial=start, unit="gen", file=sys.stderr,
                disable=quiet, dynamic_ncols=True, desc="evolve")
@@ -189,18 +249,27 @@ def _drive(run, quiet: bool) -> int:
                   f"Resume with: {run.resume_hint()}", file=sys.stderr)
         return 130
     bar.close()
-    print(f"{run.run_dir}: stopped ({state.stop_reason}) after {state.generation} generations; "
+    print(f"{run.run_dir}: {stop_text(state.stop_reason)} after {state.generation} generations; "
           f"best fitness {state.best_fitness:.4f} (generation {state.best_generation}); "
           f"{state.elapsed_s:.1f} s, {state.evaluations / max(state.elapsed_s, 1e-9):,.0f} evaluations/s")
     return 0
 
 
+def _readings(args) -> dict:
+    """``--readings PRESET`` overlaid with the readings among ``--param`` (validated)."""
+    from hexlab.readings import resolve, split_readings
+
+    return resolve(split_readings(dict(getattr(args, "param", [])))[0], args.readings)
+
+
 def cmd_evolve(args) -> int:
+    from hexlab.readings import split_readings
     from hexlab.runs import Run
 
-    run = Run.create(args.out, strategy=args.strategy, strategy_params=dict(args.param), config=_ga_config(args),
-                     seed=args.seed, robot_file=args.robot, checkpoint_every=args.checkpoint_every,
-                     command=["hexlab", *sys.argv[1:]], overwrite=args.force, plugins=args.plugin)
+    run = Run.create(args.out, strategy=args.strategy, strategy_params=split_readings(dict(args.param))[1],
+                     config=_ga_config(args), seed=args.seed, robot_file=args.robot,
+                     checkpoint_every=args.checkpoint_every, command=["hexlab", *sys.argv[1:]], overwrite=args.force,
+                     plugins=args.plugin, readings=_readings(args))
     if not args.quiet:
         print(f"run {args.out}: strategy {args.strategy}, seed {run.ga.seed}", file=sys.stderr)
     return _drive(run, args.quiet)
@@ -219,6 +288,10 @@ def cmd_show(args) -> int:
     from hexlab.runs import score_report, summarize_run
 
     load_plugins(args.plugin)  # only what the user names: the record's plugin list is never imported
+    from hexlab.illumination_record import is_illumination
+
+    if is_illumination(args.run_dir):
+        return cmd_show_illumination(args)
     info = summarize_run(args.run_dir)  # one snapshot: summary and best gait from the same checkpoint
     if info["best_states"] is None:
         raise HexlabError(f"{args.run_dir}: no generation saved yet; continue it with: hexlab resume {args.run_dir}")
@@ -250,9 +323,15 @@ def cmd_score(args) -> int:
     from hexlab.fitness import load_plugins
     from hexlab.runs import score_report
 
+    from hexlab.readings import split_readings
+
     load_plugins(args.plugin)
     gait = _gait_arg(args.gait)
-    report = score_report(_robot(args), gait.states, args.strategy or None)
+    readings, params = _readings(args), split_readings(dict(args.param))[1]
+    names = args.strategy or None
+    if params and not names:
+        raise InvalidInputError("--param with a strategy parameter needs --strategy (readings apply to all)")
+    report = score_report(_robot(args), gait.states, names, {n: params for n in names or ()}, readings=readings)
     if args.json:
         print(json.dumps({"gait": gait.name or args.gait, "strategies": report}, indent=2))
         return 0
@@ -263,13 +342,41 @@ def cmd_score(args) -> int:
     return 0
 
 
+def _readings_option() -> dict:
+    from hexlab.readings import PRESETS
+
+    return dict(metavar="PRESET", choices=list(PRESETS),
+                help=f"a named set of the paper's readings ({', '.join(PRESETS)}; default: hexlab's)")
+
+
+def cmd_readings(args) -> int:
+    from hexlab.readings import PRESETS, READINGS
+
+    if args.json:
+        print(json.dumps({"readings": {n: {"default": r.default, "kind": r.kind, "unit": r.unit,
+                                             "choices": list(r.choices), "where": r.where, "quote": r.quote,
+                                             "meaning": r.meaning, "why": r.why} for n, r in READINGS.items()},
+                          "presets": {n: dict(p) for n, p in PRESETS.items()}}, indent=2))
+        return 0
+    for r in READINGS.values():
+        print(f"{r.describe()}  [{r.kind}; {r.where}]")
+        print(f"    paper: {r.quote}")
+        print(f"    values: {r.meaning}")
+        print(f"    why the default: {r.why}")
+    for name, preset in PRESETS.items():
+        print(f"preset {name}: " + (", ".join(f"{k}={v}" for k, v in preset.items()) or "the defaults"))
+    return 0
+
+
 def _add_evolution_commands(sub) -> None:
     plugin = dict(action="append", default=[], metavar="MODULE_OR_FILE",
                   help="import a module or .py file that registers fitness strategies (repeatable)")
     p = sub.add_parser("evolve", help="evolve a gait with the paper's GA and record the run")
     p.add_argument("--strategy", default="paper", help="fitness strategy (default paper; see `hexlab score`)")
     p.add_argument("--param", type=_param, action="append", default=[], metavar="KEY=VALUE",
-                   help="strategy parameter, e.g. --param target_mm=1500 (repeatable)")
+                   help="strategy parameter or reading of the paper, e.g. --param target_mm=10000 "
+                        "--param gene_order=position (repeatable; readings: `hexlab readings`)")
+    p.add_argument("--readings", **_readings_option())
     p.add_argument("--generations", type=_nonnegative_int, help="generation budget (default 700)")
     p.add_argument("--population", type=_positive_int, help="population size (default 100)")
     p.add_argument("--mutants", type=_nonnegative_int, help="offspring mutated per generation (default 5)")
@@ -295,6 +402,10 @@ def _add_evolution_commands(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.set_defaults(func=cmd_resume)
 
+    p = sub.add_parser("readings", help="list the paper's open readings: names, defaults, the paper's sentences, presets")
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.set_defaults(func=cmd_readings)
+
     p = sub.add_parser("show", help="summarise a recorded run and print its best gait")
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("--plugin", **plugin)
@@ -302,6 +413,9 @@ def _add_evolution_commands(sub) -> None:
     p.set_defaults(func=cmd_show)
 
     p = sub.add_parser("score", help="score a gait under every registered fitness strategy")
+    p.add_argument("--param", type=_param, action="append", default=[], metavar="KEY=VALUE",
+                   help="reading (all strategies) or strategy parameter (with --strategy), repeatable")
+    p.add_argument("--readings", **_readings_option())
     p.add_argument("gait", metavar="GAIT_FILE", help="a .csv/.json gait file, or preset:NAME")
     p.add_argument("--strategy", action="append", default=[], help="only these strategies (repeatable)")
     p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
@@ -470,7 +584,7 @@ def cmd_sweep(args) -> int:
     strategies = [s.strip() for s in args.strategies.split(",") if s.strip()]
     spec = StudySpec.build(strategies, parse_seeds(args.seeds), generations=args.generations,
                            settings=[parse_setting(s) for s in args.set], checkpoint_every=args.checkpoint_every,
-                           plugins=args.plugin, robot_file=args.robot)
+                           plugins=args.plugin, robot_file=args.robot, preset=args.readings)
     total = len(spec.runs())
     workers = args.workers or os.cpu_count() or 1
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{min(workers, total)} local worker process(es)"
@@ -509,8 +623,10 @@ def _add_study_commands(sub) -> None:
     p.add_argument("--seeds", default="1-10", help="seeds, e.g. 1-10 or 1,3,5-7; the same for every strategy")
     p.add_argument("--generations", type=_nonnegative_int, help="generation budget of every run (default 700)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=V1[,V2...]",
-                   help="GA setting or strategy parameter, a grid axis if several values: population_size=50, "
-                        "paper.target_weight=0.5,0.75, target_mm=1500 (repeatable)")
+                   help="GA setting, strategy parameter or reading, a grid axis if several values: "
+                        "population_size=50, paper.target_weight=0.5,0.75, target_mm=1000,10000, "
+                        "motion_rule=paper,rigid (repeatable)")
+    p.add_argument("--readings", **_readings_option())
     p.add_argument("--out", required=True, metavar="STUDY_DIR", help="study folder (re-run to resume)")
     p.add_argument("--workers", type=_positive_int, help="local worker processes (default: all CPUs)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler, e.g. tcp://10.0.0.5:8786")
@@ -530,11 +646,220 @@ def _add_study_commands(sub) -> None:
     p.set_defaults(func=cmd_report)
 
 
+# ---------------------------------------------------------------- classroom lessons (issue 14)
+
+
+def _lesson_selection(only: str | None):
+    from hexlab.lessons import find_lessons
+
+    lessons = find_lessons()
+    if not only:
+        return lessons
+    chosen = []
+    for item in (s.strip() for s in only.split(",") if s.strip()):
+        match = [p for p in lessons if p.stem == item or p.stem.split("_", 1)[0] == item.zfill(2)]
+        if not match:
+            close = difflib.get_close_matches(item, [p.stem for p in lessons], n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise HexlabError(f"no lesson {item!r}{hint} (lessons: {', '.join(p.stem for p in lessons)})")
+        chosen += [p for p in match if p not in chosen]
+    return chosen
+
+
+def cmd_lessons(args) -> int:
+    import time
+
+    from hexlab.lessons import export_html, parameter_names, read_lesson
+
+    lessons = _lesson_selection(args.only)
+    if not args.html:
+        for path in lessons:
+            nb = read_lesson(path)
+            title = next((c.source.splitlines()[0].lstrip("# ").strip() for c in nb.cells
+                          if c.cell_type == "markdown" and c.source.startswith("#")), "")
+            print(f"{path.stem:<26} {title}   (parameters: {', '.join(parameter_names(nb)) or 'none'})")
+        return 0
+    params = dict(args.param)
+    named = {p: parameter_names(read_lesson(p)) for p in lessons}
+    unused = [k for k in params if not any(k in names for names in named.values())]
+    if unused:
+        raise HexlabError(f"--param {unused[0]}: no chosen lesson has that parameter")
+    for path in lessons:
+        mine = {k: v for k, v in params.items() if k in named[path]}
+        print(f"lessons: running {path.name}" + (f" with {mine}" if mine else "") + " ...", file=sys.stderr, flush=True)
+        start = time.perf_counter()
+        out = export_html(path, args.html, parameters=mine, timeout_s=args.timeout)
+        print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB, {time.perf_counter() - start:.0f} s)", flush=True)
+    return 0
+
+
+def _add_lesson_commands(sub) -> None:
+    p = sub.add_parser("lessons", help="list the classroom lessons, or run them into offline HTML pages")
+    p.add_argument("--html", metavar="DIR", help="run each lesson and write DIR/NN_name.html: one self-contained "
+                                                 "page with its figures, equations and 3-D views (works offline)")
+    p.add_argument("--only", metavar="NN[,NN...]", help="only these lessons, by number or name (e.g. 01,03)")
+    p.add_argument("--param", type=_param, action="append", default=[], metavar="NAME=VALUE",
+                   help="set a lesson parameter (its parameters cell), e.g. GENERATIONS=20 (repeatable)")
+    p.add_argument("--timeout", type=float, default=600, metavar="SECONDS", help="limit per cell (default 600)")
+    p.set_defaults(func=cmd_lessons)
+
+
+# ---------------------------------------------------------------- illumination and damage recovery (issue 13)
+
+
+def _illumination_config(args):
+    from hexlab.illumination import IlluminationConfig
+
+    changes = {"descriptor": args.descriptor, "quality": args.quality, "quality_params": dict(args.param),
+               "evaluations": args.evaluations, "batch_size": args.batch_size,
+               "genes_per_child": args.genes_per_child, "cvt_cells": args.cvt_cells}
+    return IlluminationConfig(**{k: v for k, v in changes.items() if v is not None})
+
+
+def cmd_illuminate(args) -> int:
+    from tqdm import tqdm
+
+    from hexlab.illumination_record import IlluminationRun
+
+    if args.resume:
+        run = IlluminationRun.open(args.resume, evaluations=args.evaluations)
+    else:
+        if not args.out:
+            raise HexlabError("illuminate: give --out MAP_DIR for a new map, or --resume MAP_DIR")
+        run = IlluminationRun.create(args.out, _illumination_config(args), seed=args.seed, robot_file=args.robot,
+                                     damage=args.damage, checkpoint_every=args.checkpoint_every,
+                                     command=["hexlab", *sys.argv[1:]], overwrite=args.force)
+    ill = run.illumination
+    if not args.quiet:
+        print(f"map {run.run_dir}: {ill.descriptor.name} ({ill.cells} cells), quality {ill.config.quality}, "
+              f"seed {ill.seed}", file=sys.stderr)
+    bar = tqdm(total=ill.config.evaluations, initial=ill.evaluations, unit="eval", file=sys.stderr,
+               disable=args.quiet, dynamic_ncols=True, desc="illuminate")
+
+    def update(stats):
+        bar.n = stats.evaluations
+        bar.set_postfix_str(f"coverage {100 * stats.coverage:.1f}% | best {stats.best:.2f}", refresh=False)
+        bar.refresh()
+
+    try:
+        stats = run.execute(update)
+    except KeyboardInterrupt:
+        bar.close()
+        print(f"hexlab: interrupted; {ill.evaluations} evaluations are saved in {run.run_dir}. "
+              f"Resume with: {run.resume_hint()}", file=sys.stderr)
+        return 130
+    bar.close()
+    print(f"{run.run_dir}: {stats.evaluations} evaluations, {stats.filled} of {ill.cells} cells filled "
+          f"({100 * stats.coverage:.1f}%), QD-score {stats.qd_score:.1f}, best {stats.best:.4f}; "
+          f"{stats.elapsed_s:.1f} s, {stats.evaluations / max(stats.elapsed_s, 1e-9):,.0f} evaluations/s")
+    return 0
+
+
+def cmd_show_illumination(args) -> int:
+    from hexlab.gait import SERVO_NAMES
+    from hexlab.illumination_record import summarize_illumination
+
+    info = summarize_illumination(args.run_dir)
+    if args.json:
+        print(json.dumps(info, indent=2))
+        return 0
+    d, c = info["descriptor"], info["config"]
+    print(f"map {args.run_dir}: {info['status']}, {info['evaluations']} of {c['evaluations']} evaluations, "
+          f"seed {info['seed']}")
+    print(f"  descriptor {d['name']} ({', '.join(d['labels'])}), {d['cells']} cells; quality {c['quality']}; "
+          f"robot {info['robot']}" + (f", damage {info['damage']}" if info["damage"] else ""))
+    print(f"  filled {info['filled']} cells ({100 * info['coverage']:.1f}%), QD-score {info['qd_score']:.1f}, "
+          f"{info['elapsed_s'] or 0:.1f} s")
+    print(f"  reproduce: {info['reproduce']}")
+    best = info.get("best_elite")
+    if best:
+        measures = ", ".join(f"{k} {v:.3g}" for k, v in zip(d["labels"], best["measures"]))
+        print(f"  best elite: quality {best['objective']:.4f} in cell {best['cell']} ({measures})")
+        for label, row in zip(SERVO_NAMES, best["states"]):
+            print(f"    {label:<12} " + " ".join(f"{v:2d}" for v in row))
+    return 0
+
+
+def cmd_adapt(args) -> int:
+    from hexlab.adapt import AdaptConfig, adapt_steps
+    from hexlab.damage import damaged
+    from hexlab.gait import Gait, save_gait
+    from hexlab.illumination_record import read_elites, read_illumination
+
+    manifest = read_illumination(args.map_dir)
+    if manifest["robot"].get("damage"):
+        raise HexlabError(f"{args.map_dir} was illuminated on a damaged robot ({manifest['robot']['damage']}); "
+                          "adapt starts from a map of the intact robot")
+    robot = damaged(_robot(args), args.damage)
+    if robot.to_dict().get("damage") is None:
+        raise HexlabError("adapt: --damage names no damage; give e.g. --damage leg_removed:FR")
+    elites = read_elites(args.map_dir)
+    config = AdaptConfig(kappa=args.kappa, rho=args.rho, alpha=args.alpha, max_trials=args.max_trials)
+    quality, params = manifest["config"]["quality"], manifest["config"]["quality_params"]
+    trials = []
+    for trial in adapt_steps(elites, manifest["descriptor"]["ranges"], robot, quality, params, config):
+        trials.append(trial)
+        if not args.json:
+            print(f"trial {trial.trial:2d}: cell {trial.cell:5d}  map {trial.prior:8.3f}  predicted "
+                  f"{trial.predicted:8.3f}  observed {trial.observed:8.3f}  best {trial.best:8.3f}  "
+                  f"(stop at {args.alpha:.2f} x {trial.max_predicted:.3f})")
+    best = max(trials, key=lambda t: (t.observed, -t.trial))
+    report = {"map": str(args.map_dir), "damage": args.damage, "quality": quality, "trials": [vars(t) for t in trials],
+              "first_observed": trials[0].observed, "best_observed": best.observed, "best_trial": best.trial,
+              "best_states": elites.states[best.row].tolist()}
+    if args.out:
+        save_gait(Gait(elites.states[best.row], name=f"adapted to {args.damage} (trial {best.trial})"), args.out)
+        report["gait_file"] = str(args.out)
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return 0
+    print(f"{args.damage}: {len(trials)} trial(s); the intact best gait scores {trials[0].observed:.3f} on the "
+          f"damaged robot, the recovered gait (trial {best.trial}) {best.observed:.3f}"
+          + (f"; saved to {args.out}" if args.out else ""))
+    return 0
+
+
+def _add_illumination_commands(sub) -> None:
+    p = sub.add_parser("illuminate", help="MAP-Elites: the best gait for every kind of behaviour (a map)")
+    p.add_argument("--descriptor", help="behaviour space: travel (direction x heading change) or duty (default travel)")
+    p.add_argument("--quality", help="a fitness strategy, or rho (mm per cycle) (default paper)")
+    p.add_argument("--param", type=_param, action="append", default=[], metavar="KEY=VALUE",
+                   help="quality strategy parameter (repeatable)")
+    p.add_argument("--evaluations", type=_positive_int, help="evaluation budget (default 20000)")
+    p.add_argument("--batch-size", type=_positive_int, help="gaits per iteration (default 100)")
+    p.add_argument("--genes-per-child", type=_positive_int, help="genes each mutation changes (default 10)")
+    p.add_argument("--cvt-cells", type=_positive_int, help="cells of the duty CVT archive (default 1000)")
+    p.add_argument("--seed", type=_nonnegative_int, help="run seed (default: drawn and recorded)")
+    p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
+    p.add_argument("--damage", metavar="SPEC", help="illuminate a damaged robot, e.g. leg_removed:FR")
+    p.add_argument("--checkpoint-every", type=_positive_int, default=10, help="save every N iterations (default 10)")
+    p.add_argument("--out", metavar="MAP_DIR", help="record folder to create")
+    p.add_argument("--resume", metavar="MAP_DIR", help="continue a recorded map (optionally with --evaluations)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing record folder")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    p.set_defaults(func=cmd_illuminate)
+
+    p = sub.add_parser("adapt", help="recover from damage: Intelligent Trial and Error over a map")
+    p.add_argument("map_dir", metavar="MAP_DIR", help="a map recorded by `hexlab illuminate`")
+    p.add_argument("--damage", required=True, metavar="SPEC",
+                   help="leg_removed:LEG, short_tibia:LEG:FRACTION or stuck:LEG_JOINT:STATE (join with +)")
+    p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
+    p.add_argument("--kappa", type=float, default=0.05, help="UCB exploration weight (default 0.05)")
+    p.add_argument("--rho", type=float, default=0.4, help="GP length scale, range-scaled units (default 0.4)")
+    p.add_argument("--alpha", type=float, default=0.9, help="stop at this share of the best prediction (default 0.9)")
+    p.add_argument("--max-trials", type=_positive_int, default=20, help="trials at most (default 20)")
+    p.add_argument("--out", metavar="GAIT_FILE", help="save the recovered gait (.json or .csv)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.set_defaults(func=cmd_adapt)
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
     except HexlabError as err:
+        if getattr(err, "usage", ""):
+            print(err.usage, file=sys.stderr)
         print(f"hexlab: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

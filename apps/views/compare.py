@@ -6,6 +6,7 @@ import streamlit as st
 
 import hexlab
 from hexlab.fitness import get_strategy, strategy_names
+from hexlab.runs import apply_readings
 from hexlab.viz import fitness_figure, path_figure
 
 import common
@@ -58,6 +59,7 @@ def clear() -> None:
 
 jobs = ss.get("compare_jobs", [])
 running = any(not j.done for j in jobs)
+readings = common.readings_control()  # new runs use them; the table scores under them
 names = list(strategy_names())
 
 st.title("Compare")
@@ -130,7 +132,7 @@ if not entries:
     st.stop()
 
 states = np.stack([np.asarray(g.states) for *_, g in entries])  # (B, 18, 9)
-summary = hexlab.evaluate_gaits(robot, states)
+summary = hexlab.readings.evaluate(robot, states, readings)
 paths = hexlab.extrapolate_path(summary, PATH_CYCLES)  # (B, 100, 2) mm
 
 left, right = st.columns([1, 1], gap="medium")
@@ -144,7 +146,8 @@ with right:
 
 rows = []
 for i, (label, strategy, curve, _) in enumerate(entries):
-    own = get_strategy(strategy)(summary[i]).total[0] if strategy in names else float("nan")
+    own = (get_strategy(strategy)(summary[i], **apply_readings(strategy, None, readings)[1]).total[0]
+           if strategy in names else float("nan"))
     rows.append({
         "run": label,
         "strategy": strategy,
@@ -159,9 +162,16 @@ for i, (label, strategy, curve, _) in enumerate(entries):
         "stance-foot slide (mm/cycle)": summary.slide_mm[i],
     })
 st.markdown("**Each run's best gait**")
+# Short headers (the full name is each column's tooltip), so the table fits at 1280 px without scrolling.
+SHORT = {"fitness (own strategy)": ("fitness (%)", "%.1f"), "direction of travel vs ahead (°)": ("direction (°)", "%+.1f"),
+         "heading change (°/cycle)": ("turn (°/cycle)", "%+.2f"),
+         "lateral drift after 100 cycles (mm)": ("x at 100 (mm)", "%+.0f"),
+         "ahead after 100 cycles (mm)": ("y at 100 (mm)", "%+.0f"), "distance ρ (mm/cycle)": ("ρ (mm/cycle)", "%.1f"),
+         "feet lifted per cycle α": ("α", "%d"), "height std (mm)": ("height std (mm)", "%.1f"),
+         "stance-foot slide (mm/cycle)": ("slide (mm/cycle)", "%.0f")}
 st.dataframe(pd.DataFrame(rows).set_index("run"), width="stretch", key="cmp_table",
-             column_config={c: st.column_config.NumberColumn(format="%.1f") for c in rows[0]
-                            if c not in ("run", "strategy", "feet lifted per cycle α")})
+             column_config={c: st.column_config.NumberColumn(label, help=c, format=fmt)
+                            for c, (label, fmt) in SHORT.items() if c in rows[0]})
 st.caption("Direction of travel: the angle of one cycle's displacement from straight ahead (left +). Heading change: "
            "how far the robot turns per cycle; a non-zero value bends the path into an arc. Lateral drift: x after "
            "100 cycles (the boundaries are at ±300 mm). α: feet lifted per cycle (the paper's efficiency). Height "
