@@ -288,8 +288,24 @@ def start_job(strategy: str, seed: int, population: int, generations: int, label
                         generations=run.generations(), started_at=time.perf_counter())
 
 
+#: Evolutions advance one slice at a time across all sessions of this server: with several
+#: students evolving, their runs take turns instead of all fighting for the cores, so the
+#: other pages stay responsive.
+_GA_SLOT = threading.Lock()
+#: Most runs one Compare click may start (each is a run folder).
+MAX_COMPARE_RUNS = 24
+
+
 def advance(job: EvolutionJob, budget_s: float) -> None:
-    """Run generations for about ``budget_s`` seconds (at least one), unless a stop was requested."""
+    """Run generations for about ``budget_s`` seconds (at least one), unless a stop was requested.
+
+    Slices of all sessions are queued on one server-wide slot (:data:`_GA_SLOT`).
+    """
+    with _GA_SLOT:
+        _advance(job, budget_s)
+
+
+def _advance(job: EvolutionJob, budget_s: float) -> None:
     start = time.perf_counter()
     with job.lock:
         while not job.done:

@@ -367,3 +367,11 @@ def test_smallest_population_the_widget_allows_works(app):
     app.button(key="evo_start").click().run()
     assert not app.exception
     assert app.session_state["evolve_job"].done
+
+
+def test_compare_caps_the_number_of_runs(app, tmp_path):
+    goto(app, "compare")
+    app.text_input(key="cmp_seeds").set_value(",".join(str(i) for i in range(100)))
+    app.button(key="cmp_run").click().run()
+    assert any("at most 24 runs" in e.value for e in app.error)
+    assert not (tmp_path / "runs").exists() or not list((tmp_path / "runs").iterdir())

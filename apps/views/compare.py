@@ -38,6 +38,10 @@ def start() -> None:
     if not ss["cmp_strategies"]:
         ss["cmp_error"] = "choose at least one strategy"
         return
+    if len(seeds) * len(ss["cmp_strategies"]) > common.MAX_COMPARE_RUNS:
+        ss["cmp_error"] = (f"at most {common.MAX_COMPARE_RUNS} runs per comparison (strategies x seeds), "
+                           f"got {len(seeds) * len(ss['cmp_strategies'])}")
+        return
     for job in ss.get("compare_jobs", []):
         common.stop_job(job)
     ss["compare_jobs"] = [
