@@ -19,7 +19,7 @@ def slider(page, label):
     return page.locator('[data-testid="stSlider"]', has_text=label).locator('input[type="range"]')
 
 
-def wait_walk(page, timeout_ms=60_000):
+def wait_walk(page, timeout_ms=120_000):
     """Wait for the walk view's canvas (a ~1 MB self-contained page; slow on a loaded machine)."""
     frame = page.locator(MESHCAT_IFRAME).first.content_frame
     frame.locator("canvas").first.wait_for(state="visible", timeout=timeout_ms)
