@@ -354,6 +354,22 @@ def verdict_matrix(verdicts) -> str:
     return "\n".join(lines)
 
 
+def coverage(runs, arms: Sequence[Arm] = ARMS, seeds: int = 10):
+    """Per arm and affected strategy: finished runs of the designed ``seeds``, and which are missing."""
+    import pandas as pd
+
+    rows = []
+    for a in arms:
+        for strategy in affected(a):
+            own = ~runs["shared"] if "shared" in runs else True
+            have = runs[(runs["arm"] == a.name) & (runs["strategy"] == strategy) & own]
+            done = sorted(int(x) for x in have["seed"])
+            missing = [x for x in range(1, seeds + 1) if x not in done]
+            rows.append({"arm": a.name, "strategy": strategy, "finished": f"{len(done)}/{seeds}",
+                         "missing seeds": ",".join(map(str, missing)) or "none"})
+    return pd.DataFrame(rows)
+
+
 def preset_rules_table(robot=None):
     """The hand-made presets under both motion rules: mm/cycle, heading change, slide, and the rigid/paper ratio."""
     import pandas as pd
@@ -384,6 +400,8 @@ def render(runs, replay=None, lift: float | None = None) -> str:
     parts = [BEGIN, "", "#### Per reading (median over seeds of each run's best gait)", "",
              markdown(table), "", "#### Verdicts per reading for each §4 claim", "",
              verdict_matrix(claim_verdicts(runs, lift))]
+    parts += ["", "#### Missing runs (the design is 10 seeds x 700 generations per strategy and arm)", "",
+              markdown(coverage(runs))]
     parts += ["", "#### The presets under both motion rules", "", markdown(preset_rules_table())]
     if replay is not None and len(replay):
         parts += ["", "#### The reality gap: best gaits in MuJoCo (friction 1.0, servo kp 40 N m/rad, "
@@ -426,13 +444,15 @@ def closeness(runs):
     return pd.DataFrame(rows)
 
 
-def closest_readings(runs, arms: Sequence[Arm] = ARMS) -> dict[str, Any]:
+def closest_readings(runs, arms: Sequence[Arm] = ARMS, min_runs: int = 2) -> dict[str, Any]:
     """Reading by reading, the value whose arm is closer to the paper's figures than the defaults.
 
-    Only readings varied by an arm with ``paper`` runs are considered; the rest keep
-    their defaults. Returns the changes from the defaults (a preset).
+    Only readings varied by an arm with at least ``min_runs`` finished ``paper`` runs
+    are considered (one run is an anecdote); the rest keep their defaults. This is not
+    a joint search over combinations. Returns the changes from the defaults (a preset).
     """
-    table = closeness(runs).set_index("arm")["distance to the paper"]
+    table = closeness(runs)
+    table = table[table["paper runs"] >= min_runs].set_index("arm")["distance to the paper"]
     base = table.get(arms[0].name, np.inf)
     return {k: v for a in arms[1:] if a.name in table.index and table[a.name] < base for k, v in a.changes.items()}
 

@@ -227,3 +227,18 @@ def test_cli_sweep_set_reading_axis_and_tables(tmp_path):
     bad = _hexlab("sweep", "--seeds", "1", "--generations", "1", "--out", "x", "--set", "motion_rule=wobbly",
                   cwd=tmp_path)
     assert bad.returncode == 2 and "reading 'motion_rule' must be one of paper, rigid" in bad.stderr
+
+
+def test_cli_sweep_readings_preset_and_motion_rule_axis(tmp_path):
+    done = _hexlab("sweep", "--strategies", "paper", "--seeds", "1", "--generations", "1", "--workers", "1", "--quiet",
+                   "--readings", "paper-closest", "--set", "motion_rule=paper,rigid", "--set", "population_size=6",
+                   "--out", "st", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    import pandas as pd
+
+    runs = pd.read_parquet(tmp_path / "st" / "runs.parquet").set_index("run_id")
+    assert list(runs.index) == ["paper-motion_rule=paper-seed001", "paper-motion_rule=rigid-seed001"]
+    assert set(runs["reading_target_mm"]) == {PRESETS["paper-closest"]["target_mm"]}
+    assert runs.loc["paper-motion_rule=rigid-seed001", "reading_motion_rule"] == "rigid"
+    m = read_manifest(tmp_path / "st" / "runs" / "paper-motion_rule=rigid-seed001")
+    assert m["readings"] == resolve({**PRESETS["paper-closest"], "motion_rule": "rigid"})

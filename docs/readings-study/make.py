@@ -43,6 +43,9 @@ def main() -> None:
         import pandas as pd
 
         own = runs[~runs["shared"]].drop_duplicates(["best_states", "reading_motion_rule"])
+        priority = {"paper": 0, "bounded": 1, "target": 2, "distance": 3}  # the paper's own strategy first
+        own = own.sort_values(["strategy", "seed"], key=lambda c: c.map(priority) if c.name == "strategy" else c,
+                              kind="stable")
         done = pd.read_parquet(PHYSICS) if PHYSICS.is_file() else None
         if done is not None:
             known = set(zip(done["arm"], done["run_id"]))
