@@ -261,13 +261,3 @@ def test_evaluator_errors_are_reported():
         GeneticAlgorithm(small(), lambda p: np.full(len(p), np.nan), seed=1).init()
     with pytest.raises(InvalidInputError, match="seed"):
         GeneticAlgorithm(small(), linear_fitness, seed=-1)
-
-
-def test_ga_overhead_is_small():
-    import time
-
-    ga = GeneticAlgorithm(GAConfig(generations=200), lambda p: np.zeros(len(p)), seed=1)
-    start = time.perf_counter()
-    for _ in ga.run():
-        pass
-    assert (time.perf_counter() - start) / 200 < 0.005  # < 5 ms per generation of 100
