@@ -420,3 +420,56 @@ def paper(
     total = target_weight * comps["target_f"] + secondary_weight * (efficiency + stability)
     comps.update(efficiency=efficiency, stability=stability, alpha=alpha, beta=beta)
     return FitnessResult(total=total, components=comps)
+
+
+# --------------------------------------------------------------------- words for readers
+
+#: Label and unit of each built-in strategy's components, for tables a person reads
+#: (``"beta_unit"``: the unit is that reading's value, cm or mm).
+COMPONENT_LABELS: dict[str, tuple[str, str]] = {
+    "distance_f": ("Distance F", "%"),
+    "heading_penalty": ("heading penalty", "points"),
+    "covered_mm": ("distance covered", "mm"),
+    "target_f": ("Target F (eq. 17)", "%"),
+    "distance_to_target_mm": ("distance to the target", "mm"),
+    "x_mm": ("end point x (right +)", "mm"),
+    "y_mm": ("end point y (ahead)", "mm"),
+    "stop_cycle": ("scored at cycle", ""),
+    "efficiency": ("Efficiency (eq. 18)", "points"),
+    "stability": ("Stability (eq. 19)", "points"),
+    "alpha": ("steps α", ""),
+    "beta": ("height std β", "beta_unit"),
+}
+
+
+def component_label(name: str, params: Mapping[str, Any] | None = None) -> tuple[str, str]:
+    """``(label, unit)`` of a component (a registered user strategy's unknown name: its words)."""
+    label, unit = COMPONENT_LABELS.get(name, (name.replace("_", " "), ""))
+    if unit == "beta_unit":
+        unit = str((params or {}).get("beta_unit", _R["beta_unit"]))
+    return label, unit
+
+
+def explain_score(total: float, components: Mapping[str, float], params: Mapping[str, Any]) -> str | None:
+    """One line saying why a score is below zero (the surprise a reader meets first), else ``None``.
+
+    Built from the score's own components and parameters (``score_report``'s ``components``
+    and ``params``), so it holds for any readings.
+    """
+    if not total < 0:
+        return None
+    target_f, dist = components.get("target_f"), components.get("distance_to_target_mm")
+    if target_f is not None and dist is not None and target_f < 0 and "target_mm" in params:
+        target = float(params["target_mm"])
+        past = components.get("y_mm", 0.0) > target
+        return (f"Target F = 100 (1 − d / {target / 1000:g} m) (eq. 17) is below zero once the end point is farther "
+                f"than {target / 1000:g} m from the target: at cycle {int(components.get('stop_cycle', 0))} it is "
+                f"d = {dist / 1000:.2f} m away" + (", having walked past it" if past else "")
+                + " (the target_clamp reading would score it 0).")
+    if "heading_penalty" in components and components["heading_penalty"] > components.get("distance_f", 0.0):
+        return (f"the heading penalty ({components['heading_penalty']:.1f} points for turning) is larger "
+                f"than Distance F ({components.get('distance_f', 0.0):.1f} %).")
+    negative = [component_label(k, params)[0] for k in ("efficiency", "stability") if components.get(k, 0.0) < 0]
+    if negative:
+        return f"{' and '.join(negative)} below zero: the paper's linear penalties have no floor."
+    return None

@@ -93,9 +93,16 @@ def test_gait_page_simulates_and_scores_every_registered_strategy(app):
         m = metrics(app)
         assert m["Feet lifted per cycle α"] == "6" and m["Turn per cycle"] == "+0.00°"
         assert m["Stance-foot slide"] == "389 mm"  # the tripod, docs/model.md
-        scores = [d for d in app.dataframe if "total" in d.value.columns][0].value
-        assert set(STRATEGIES) == set(scores.index)
-        assert scores.loc["app_test_forward", "total"] == pytest.approx(7.875, abs=0.01)
+        scores = [d for d in app.dataframe if "fitness" in d.value.index][0].value
+        assert set(STRATEGIES) == set(scores.columns)
+        assert scores.loc["fitness", "app_test_forward"] == "7.9 %"
+        # Labels and units from hexlab.fitness, no internal names or empty cells; negative scores explained.
+        assert "Target F (eq. 17)" in scores.index and "stop_cycle" not in scores.index
+        assert scores.loc["distance to the target", "target"].endswith(" mm") and not scores.isna().any().any()
+        assert scores.loc["Target F (eq. 17)", "distance"] == "—"
+        assert float(scores.loc["fitness", "target"].split()[0]) < 0
+        why = [m.value for m in app.markdown if m.value.startswith("**target**")]
+        assert why and "Why below zero" in why[0] and "walked past it" in why[0], why
         assert app.get("plotly_chart"), "path and motion figures"
         goto(app, "evolve")
         assert "app_test_forward" in app.selectbox(key="evo_strategy").options

@@ -9,7 +9,7 @@ import pandas as pd
 import streamlit as st
 
 import hexlab
-from hexlab.fitness import get_strategy
+from hexlab.fitness import component_label, explain_score, get_strategy
 from hexlab.runs import score_report
 from hexlab.gait import SERVO_NAMES, gait_to_csv, gait_to_json
 from hexlab.physics import compare_physics
@@ -143,6 +143,26 @@ def random_gait() -> None:
                     f"Drew a random gait with seed {seed}.")
 
 
+def _number(value: float, unit: str) -> str:
+    if unit in ("", "steps") and float(value) == round(float(value)):
+        return f"{int(round(value))}"
+    if unit == "mm":
+        return f"{value:,.0f} mm"
+    return f"{value:.1f}" + (f" {unit}" if unit else "")
+
+
+def score_table(scores: dict) -> pd.DataFrame:
+    """Rows: the total and every component, with labels and units (``hexlab.fitness.component_label``);
+    columns: strategies; "—" where a strategy has no such component."""
+    rows = {"fitness": {name: f"{item['total']:.1f} %" for name, item in scores.items()}}
+    for name, item in scores.items():
+        for key, value in item["components"].items():
+            label, unit = component_label(key, item["params"])
+            rows.setdefault(label + (f" ({unit})" if unit and unit not in ("%", "points", "mm") else ""), {})[name] = (
+                _number(value, unit))
+    return pd.DataFrame(rows).T.reindex(columns=list(scores)).fillna("—")
+
+
 def mujoco_missing() -> bool:
     """True if the optional extra ``hexlab[physics]`` is not installed (checked without importing it)."""
     try:
@@ -253,11 +273,13 @@ st.plotly_chart(motion_figure(np.arange(len(tr)), tr.x_mm, tr.y_mm, tr.heading_d
                               cycle_starts=ends, title="Motion over the increments (Figures 4, 8)"), key="motion_fig")
 
 st.subheader("Score under every fitness strategy")
-rows = []
-for name, item in score_report(robot, gait.states, readings=common.readings_control()).items():
-    rows.append({"strategy": name, "total": item["total"], **item["components"],
-                 "about": get_strategy(name).description})
-st.dataframe(pd.DataFrame(rows).set_index("strategy"), width="stretch", key="scores")
+scores = score_report(robot, gait.states, readings=common.readings_control())
+st.dataframe(score_table(scores), width="stretch", key="scores",
+             height=35 * (len(score_table(scores)) + 1) + 3)
+for name, item in scores.items():
+    why = explain_score(item["total"], item["components"], item["params"])
+    line = f"**{name}** ({item['total']:.1f} %): {get_strategy(name).description}"
+    st.markdown(line + (f"  \n*Why below zero:* {why}" if why else ""))
 
 with st.expander("LUT heatmap and gait diagram"):
     st.plotly_chart(lut_figure(gait.states, title="LUT states"), key="lut_fig")
