@@ -41,9 +41,10 @@ def wait_idle(page, timeout_ms=60_000):
 
 
 def open_page(page, path=""):
+    """Open a page and wait for its first run (on a fresh server that includes warming the model)."""
     page.goto(f"{page.app_url}/{path}")
-    page.wait_for_selector("h1", timeout=60_000)
-    wait_idle(page)
+    page.wait_for_selector("h1", timeout=120_000)
+    wait_idle(page, timeout_ms=120_000)
 
 
 def assert_offline(page):
