@@ -320,11 +320,13 @@ def test_gait_physics_without_mujoco_says_how_to_install(app, monkeypatch):
 
 def test_readings_control_rescores_the_gait_and_reaches_evolve_records(app):
     goto(app, "gait")
-    scores = lambda: [d for d in app.dataframe if "total" in d.value.columns][0].value  # noqa: E731
-    assert scores().loc["paper", "total"] == pytest.approx(-415.75, abs=0.01)  # tripod, 7.9 m past a 1 m target
+    # The score table: rows are labelled numbers, columns strategies ("-415.7 %": rounded to 0.1).
+    paper = lambda: float([d for d in app.dataframe if "fitness" in d.value.index][0].value  # noqa: E731
+                          .loc["fitness", "paper"].split()[0])
+    assert paper() == pytest.approx(-415.75, abs=0.06)  # tripod, 7.9 m past a 1 m target
     app.number_input(key="reading_target_mm").set_value(10000.0).run()
     assert not app.exception
-    assert scores().loc["paper", "total"] == pytest.approx(84.04, abs=0.01)
+    assert paper() == pytest.approx(84.04, abs=0.06)
     goto(app, "evolve")  # the choice persists across pages and is recorded by new runs
     app.selectbox(key="reading_gene_order").set_value("position").run()
     app.number_input(key="evo_population").set_value(6)
