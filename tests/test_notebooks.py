@@ -32,6 +32,7 @@ SHRINK = {
     "03_fitness_strategies.py": {"GENERATIONS": 5, "N_RANDOM": 100},
     "04_genetic_algorithm.py": {"GENERATIONS": 5, "SEEDS": 2},
     "05_ablation_study.py": {"GENERATIONS": 3, "SEEDS": 3},
+    "06_illumination.py": {"EVALUATIONS": 600},
 }
 CELL_TIMEOUT_S = 300
 SOLUTION = re.compile(r"<details>.*?```python\n(.*?)\n```.*?</details>", re.S)
