@@ -93,9 +93,16 @@ def test_gait_page_simulates_and_scores_every_registered_strategy(app):
         m = metrics(app)
         assert m["Feet lifted per cycle α"] == "6" and m["Turn per cycle"] == "+0.00°"
         assert m["Stance-foot slide"] == "389 mm"  # the tripod, docs/model.md
-        scores = [d for d in app.dataframe if "total" in d.value.columns][0].value
-        assert set(STRATEGIES) == set(scores.index)
-        assert scores.loc["app_test_forward", "total"] == pytest.approx(7.875, abs=0.01)
+        scores = [d for d in app.dataframe if "fitness" in d.value.index][0].value
+        assert set(STRATEGIES) == set(scores.columns)
+        assert scores.loc["fitness", "app_test_forward"] == "7.9 %"
+        # Labels and units from hexlab.fitness, no internal names or empty cells; negative scores explained.
+        assert "Target F (eq. 17)" in scores.index and "stop_cycle" not in scores.index
+        assert scores.loc["distance to the target", "target"].endswith(" mm") and not scores.isna().any().any()
+        assert scores.loc["Target F (eq. 17)", "distance"] == "—"
+        assert float(scores.loc["fitness", "target"].split()[0]) < 0
+        why = [m.value for m in app.markdown if m.value.startswith("**target**")]
+        assert why and "Why below zero" in why[0] and "walked past it" in why[0], why
         assert app.get("plotly_chart"), "path and motion figures"
         goto(app, "evolve")
         assert "app_test_forward" in app.selectbox(key="evo_strategy").options
@@ -313,11 +320,13 @@ def test_gait_physics_without_mujoco_says_how_to_install(app, monkeypatch):
 
 def test_readings_control_rescores_the_gait_and_reaches_evolve_records(app):
     goto(app, "gait")
-    scores = lambda: [d for d in app.dataframe if "total" in d.value.columns][0].value  # noqa: E731
-    assert scores().loc["paper", "total"] == pytest.approx(-415.75, abs=0.01)  # tripod, 7.9 m past a 1 m target
+    # The score table: rows are labelled numbers, columns strategies ("-415.7 %": rounded to 0.1).
+    paper = lambda: float([d for d in app.dataframe if "fitness" in d.value.index][0].value  # noqa: E731
+                          .loc["fitness", "paper"].split()[0])
+    assert paper() == pytest.approx(-415.75, abs=0.06)  # tripod, 7.9 m past a 1 m target
     app.number_input(key="reading_target_mm").set_value(10000.0).run()
     assert not app.exception
-    assert scores().loc["paper", "total"] == pytest.approx(84.04, abs=0.01)
+    assert paper() == pytest.approx(84.04, abs=0.06)
     goto(app, "evolve")  # the choice persists across pages and is recorded by new runs
     app.selectbox(key="reading_gene_order").set_value("position").run()
     app.number_input(key="evo_population").set_value(6)
