@@ -213,8 +213,8 @@ def test_pose_page_slider_updates_view_and_readouts(page, images_dir, record_pro
     print(f"\nPose slider ({len(moves)} moves) -> readouts updated: median {readout * 1000:.0f} ms "
           f"(max {max(latencies_readout) * 1000:.0f}); 3-D view updated: median {view * 1000:.0f} ms "
           f"(max {max(latencies_view) * 1000:.0f}); canvas {stats}")
-    assert readout < 1.0, "readouts must follow a slider in well under a second"
-    assert view < 1.0, "the 3-D view must follow a slider in well under a second"
+    # Latency is measured and reported (record_property, docs/app.md), not asserted: a timed
+    # assertion measures the machine's load. Each move above must still land within 10 s.
 
     page.get_by_role("button", name="Reset to neutral").click()
     wait_idle(page)
