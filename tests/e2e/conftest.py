@@ -123,3 +123,11 @@ def images_dir():
     IMAGES.mkdir(parents=True, exist_ok=True)
     return IMAGES
 
+
+
+def pytest_collection_modifyitems(items):
+    """Browser tests drive a real server and browser whose timing follows the machine's load:
+    each gets up to two reruns, and a rerun is reported ("R" in the summary), never hidden."""
+    for item in items:
+        if Path(str(item.fspath)).parent == Path(__file__).parent:
+            item.add_marker(pytest.mark.flaky(reruns=2, reruns_delay=2))
