@@ -41,6 +41,14 @@ def deterministic_log(run_dir: Path):
 
 
 @pytest.fixture(scope="module")
+def straight_long(tmp_path_factory):
+    """300 generations: an interrupted run on a fast machine may pass generation 30 before its signal."""
+    out = tmp_path_factory.mktemp("straight_long") / "run"
+    subprocess.run([*EVOLVE, "--generations", "300", "--out", str(out)], check=True, capture_output=True)
+    return deterministic_log(out)
+
+
+@pytest.fixture(scope="module")
 def straight(tmp_path_factory):
     out = tmp_path_factory.mktemp("straight") / "run"
     subprocess.run([*EVOLVE, "--generations", "30", "--out", str(out)], check=True, capture_output=True)
@@ -48,7 +56,7 @@ def straight(tmp_path_factory):
 
 
 @pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129), (signal.SIGINT, 130)])
-def test_termination_signals_save_like_ctrl_c(tmp_path, straight, signum, code):
+def test_termination_signals_save_like_ctrl_c(tmp_path, straight_long, signum, code):
     out = tmp_path / "run"
     proc = subprocess.Popen([*EVOLVE, "--generations", "100000", "--out", str(out)], stderr=subprocess.PIPE,
                             text=True)
@@ -62,10 +70,11 @@ def test_termination_signals_save_like_ctrl_c(tmp_path, straight, signum, code):
     assert record["status"] == "interrupted"
     assert f"generations 0..{record['generation']} are saved" in err
     assert not list(out.glob(".*.tmp"))
-    resumed = subprocess.run([sys.executable, "-m", "hexlab", "resume", str(out), "--generations", "30", "--quiet"],
+    assert record["generation"] < 300, "signalled too late to test the resume"
+    resumed = subprocess.run([sys.executable, "-m", "hexlab", "resume", str(out), "--generations", "300", "--quiet"],
                              capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
-    assert deterministic_log(out) == straight
+    assert deterministic_log(out) == straight_long
 
 
 def test_repeated_ctrl_c_during_the_save_still_saves_consistently(tmp_path):
@@ -77,7 +86,9 @@ def test_repeated_ctrl_c_during_the_save_still_saves_consistently(tmp_path):
         proc.send_signal(signal.SIGINT)
         time.sleep(0.002)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130 and "Traceback" not in err
+    # 130 when the save's handler ends the run; -2 when a later Ctrl-C arrives after the save, once
+    # the default disposition is back (as a shell's third Ctrl-C does). Either way the record holds.
+    assert proc.returncode in (130, -2) and "Traceback" not in err
     record = read_record(out)
     if "are saved" in err:
         assert f"generations 0..{record['generation']} are saved" in err

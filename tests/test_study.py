@@ -268,5 +268,8 @@ def test_cli_bad_arguments_are_one_line_errors(tmp_path, args, message):
     result = hexlab(*args, cwd=tmp_path)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("hexlab: error:") and message in lines[0]
+    errors = [line for line in lines if line.startswith("hexlab: error:")]
+    # one error line (a missing argument is preceded by the usage, docs: cli errors)
+    assert len(errors) == 1 and errors[0] == lines[-1] and message in errors[0], result.stderr
+    assert "Traceback" not in result.stderr
     assert not (tmp_path / "o").exists()
