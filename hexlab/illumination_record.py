@@ -48,6 +48,7 @@ import hexlab
 from hexlab.errors import InvalidInputError, RunRecordError
 from hexlab.fileio import atomic_write_bytes, atomic_write_json, atomic_write_text
 from hexlab.illumination import Elites, Illumination, IlluminationConfig, IterationStats
+from hexlab.runs import _now  # one clock format for every record
 
 __all__ = ["IlluminationRun", "is_illumination", "read_illumination", "read_elites", "read_history",
            "summarize_illumination", "FORMAT"]
@@ -192,10 +193,6 @@ def reproduce_command(out, config: IlluminationConfig, seed: int, robot_file: st
         args += ["--checkpoint-every", str(checkpoint_every)]
     args += ["--seed", str(seed), "--out", str(out)]
     return shlex.join(args)
-
-
-def _now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
 def _robot(robot_file: str | None, damage: str | None):
