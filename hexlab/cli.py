@@ -745,11 +745,11 @@ def cmd_illuminate(args) -> int:
 
     try:
         stats = run.execute(update)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         bar.close()
         print(f"hexlab: interrupted; {ill.evaluations} evaluations are saved in {run.run_dir}. "
               f"Resume with: {run.resume_hint()}", file=sys.stderr)
-        return 130
+        return interrupt_exit_code(err)
     bar.close()
     print(f"{run.run_dir}: {stats.evaluations} evaluations, {stats.filled} of {ill.cells} cells filled "
           f"({100 * stats.coverage:.1f}%), QD-score {stats.qd_score:.1f}, best {stats.best:.4f}; "

@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -239,15 +240,47 @@ def test_full_disk_and_read_only_folder_keep_the_previous_save(tmp_path, monkeyp
     assert Run.open(out, generations=4).execute().generation == 4  # nothing was held locked
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
-def test_read_only_folder_is_a_one_line_error(tmp_path):
-    out = make(tmp_path / "run", generations=2)
-    out.chmod(0o555)
+@contextmanager
+def unwritable(folder: Path):
+    """Make ``folder`` refuse new entries (no file can be created or renamed into it), also for root.
+
+    A non-root owner gets ``chmod 0555``; root ignores permission bits, so it gets the immutable
+    attribute (``chattr +i``), which the kernel enforces for every user. Both leave the files already
+    in the folder writable (the run's ``.lock`` and its appended log), so the refusal comes where a
+    real read-only folder refuses: at the save's ``mkstemp`` for the next atomic write.
+    """
+    if os.geteuid() != 0:
+        folder.chmod(0o555)
+        undo = lambda: folder.chmod(0o755)  # noqa: E731
+    else:
+        done = subprocess.run(["chattr", "+i", str(folder)], capture_output=True, text=True)
+        if done.returncode != 0:
+            pytest.skip(f"root cannot make a folder unwritable here (chattr +i: {done.stderr.strip()})")
+        undo = lambda: subprocess.run(["chattr", "-i", str(folder)], check=True)  # noqa: E731
     try:
-        with pytest.raises((FileWriteError, RunRecordError)):
-            Run.open(out, generations=4).execute()
+        yield
     finally:
-        out.chmod(0o755)
+        undo()
+
+
+def test_read_only_folder_is_a_one_line_error_and_keeps_the_last_save(tmp_path):
+    out = make(tmp_path / "run", generations=2)
+    before = (out / CHECKPOINT).read_bytes()
+    with unwritable(out):  # read-only before the session: refused when the manifest's session is recorded
+        with pytest.raises(FileWriteError, match="cannot write .*manifest.json") as info:
+            Run.open(out, generations=4)
+        assert "\n" not in str(info.value)
+        proc = subprocess.run([sys.executable, "-m", "hexlab", "resume", str(out), "--generations", "4", "--quiet"],
+                              capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+        assert len(proc.stderr.strip().splitlines()) == 1 and str(out) in proc.stderr
+    run = Run.open(out, generations=6)
+    with unwritable(out):  # read-only in the middle of a session: refused at the next checkpoint
+        with pytest.raises(FileWriteError, match="cannot write .*checkpoint.json"):
+            run.execute()
+    assert (out / CHECKPOINT).read_bytes() == before and read_record(out)["generation"] == 2
+    assert not list(out.rglob("*.tmp"))
+    assert Run.open(out, generations=6).execute().generation == 6  # the lock was released, the record resumes
 
 
 def test_cli_full_disk_is_one_line(tmp_path):

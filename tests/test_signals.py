@@ -77,6 +77,22 @@ def test_termination_signals_save_like_ctrl_c(tmp_path, straight_long, signum, c
     assert deterministic_log(out) == straight_long
 
 
+@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129), (signal.SIGINT, 130)])
+def test_illuminate_saves_on_every_termination_signal_with_its_own_exit_code(tmp_path, signum, code):
+    from hexlab.illumination_record import read_illumination
+
+    out = tmp_path / "map"
+    proc = subprocess.Popen([sys.executable, "-m", "hexlab", "illuminate", "--evaluations", "100000000",
+                             "--batch-size", "20", "--checkpoint-every", "2", "--seed", "3", "--quiet",
+                             "--out", str(out)], stderr=subprocess.PIPE, text=True)
+    assert wait_for(lambda: (out / "checkpoint.json").exists())
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == code, err
+    assert "Traceback" not in err and f"Resume with: hexlab illuminate --resume {out}" in err
+    assert read_illumination(out)["status"] == "interrupted"
+
+
 def test_repeated_ctrl_c_during_the_save_still_saves_consistently(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.Popen([*EVOLVE, "--generations", "100000", "--out", str(out)], stderr=subprocess.PIPE,
