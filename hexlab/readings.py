@@ -201,9 +201,10 @@ _REGISTRY: dict[str, Reading] = {r.name: r for r in _ALL}
 READINGS: Mapping[str, Reading] = MappingProxyType(_REGISTRY)
 
 #: Named sets of readings (overrides of the defaults). ``hexlab`` is the defaults.
-#: ``paper-closest`` is measured, not chosen: reading by reading, the value whose arm of
-#: the committed sensitivity study came closer to the paper's own figures
-#: (:func:`hexlab.sensitivity.closest_readings`; a test recomputes it from the data).
+#: ``paper-closest`` is measured, not chosen: the combination of the joint search (every
+#: combination of target distance, beta unit, gene order and motion rule) whose ``paper``
+#: runs came closest to the paper's own figures (:func:`hexlab.sensitivity.closest_combination`;
+#: a test recomputes it from the committed data).
 PRESETS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
     "hexlab": MappingProxyType({}),
     "paper-closest": MappingProxyType({"target_mm": 10000.0, "beta_unit": "mm"}),

@@ -275,6 +275,50 @@ else:
     print(f"no committed study at {STUDY_DIR.resolve()} (run this notebook from notebooks/)")
 
 # %% [markdown]
+# ## 7. The paper as published, and as hexlab reads it
+#
+# The paper leaves eight choices open — the target distance (one metre or "1000 cm"?), the unit of
+# β in eq. 19, how crossover lays out the LUT's genes, how the body moves when its feet push, ... —
+# and hexlab makes each a named **reading** (`hexlab.readings`, docs/readings.md). Two named sets:
+# `hexlab` (the defaults: the equations as written) and `paper-closest` (the combination whose
+# evolved gaits came closest to the paper's own figures in the committed joint search). Here both
+# run side by side, on the same seeds.
+
+# %%
+from hexlab.readings import PRESETS, READINGS, resolve, evaluate as evaluate_under
+from hexlab.runs import apply_readings, make_evaluator
+
+display(pd.DataFrame([{"reading": name, "kind": r.kind, "hexlab": r.default,
+                       "paper-closest": PRESETS["paper-closest"].get(name, r.default), "where": r.where}
+                      for name, r in READINGS.items()]))
+
+reading_rows = []
+for preset in ("hexlab", "paper-closest"):
+    readings = resolve(preset=preset)
+    _, _, config = apply_readings("paper", None, readings, base)   # gene_order goes into the GA config
+    evaluate = make_evaluator(robot, "paper", readings=readings)  # the rest into the fitness and the model
+    tripod = float(evaluate(hexlab.load_preset("tripod").states[None])[0])
+    for seed in range(SEEDS):
+        for state in GeneticAlgorithm(config, evaluate, seed=seed).run():
+            pass
+        s = evaluate_under(robot, state.best_lut, readings)   # the best gait under its own motion rule
+        reached = [g.generation for g in state.history if g.best >= 61.06]
+        reading_rows.append({"readings": preset, "seed": seed, "tripod preset's score": tripod,
+                             "best fitness": state.best_fitness,
+                             "first generation >= 61.06": reached[0] if reached else None,
+                             "|turn| (deg/cycle)": abs(float(s.heading_change_deg[0])),
+                             "mm per cycle": float(s.rho_mm[0]), "steps": int(s.steps[0])})
+side_by_side = pd.DataFrame(reading_rows)
+side_by_side.groupby("readings", sort=False).median(numeric_only=True).drop(columns="seed").round(2)
+
+# %% [markdown]
+# Under the 1 m target the hand-made tripod overshoots the target eight times over and scores far
+# below zero; read as 10 m it scores well. docs/readings.md has the committed study behind the
+# preset: every reading varied alone (4 strategies × 10 seeds × 700 generations) and the joint search,
+# each judged against §4's claims by stated rules. With `GENERATIONS` this short the medians above are
+# only a first look: raise it to 700 to compare with those tables.
+
+# %% [markdown]
 # ## Exercises
 
 # %% [markdown]

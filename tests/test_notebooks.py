@@ -37,7 +37,8 @@ SHRINK = {
 CELL_TIMEOUT_S = 300
 SOLUTION = re.compile(r"<details>.*?```python\n(.*?)\n```.*?</details>", re.S)
 #: hexlab modules a lesson may import (their public names only).
-PUBLIC_MODULES = {"hexlab", "hexlab.viz", "hexlab.fitness", "hexlab.evolution", "hexlab.runs", "hexlab.study"}
+PUBLIC_MODULES = {"hexlab", "hexlab.viz", "hexlab.fitness", "hexlab.evolution", "hexlab.readings", "hexlab.runs",
+                  "hexlab.study"}
 
 
 def _code(nb) -> list[str]:

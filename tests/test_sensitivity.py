@@ -28,7 +28,7 @@ def runs():
 
 
 def test_docs_tables_are_the_committed_data(runs):
-    block = S.render(runs, _make()._replay(runs))
+    block = S.render(runs, _make()._replay(runs), combos=S.combination_runs(ROOT))
     text = (ROOT / "docs" / "readings.md").read_text(encoding="utf-8")
     assert block in text, "docs/readings.md's tables differ from the committed study: run docs/readings-study/make.py"
 
@@ -81,8 +81,41 @@ def test_claim_rules_separate_what_they_should():
         "approximately straight, inefficient, 61 %", "verdict"] == "not run"
 
 
-def test_paper_closest_preset_is_what_the_study_measures(runs):
-    assert PRESETS["paper-closest"] == S.closest_readings(runs)
+@pytest.fixture(scope="module")
+def combos():
+    found = S.combination_runs(ROOT)
+    if found is None:
+        pytest.skip("no joint search committed")
+    return found
+
+
+def test_paper_closest_preset_is_what_the_joint_search_measures(combos):
+    assert PRESETS["paper-closest"] == S.closest_combination(combos)
+
+
+def test_the_joint_search_covers_every_combination(combos):
+    assert combos["arm"].nunique() == 2 ** len(S.JOINT)
+    assert set(combos["strategy"]) == {"paper"} and (combos.groupby("arm").size() == 3).all()
+    assert (combos["generations"] == 700).all()
+
+
+def test_the_joint_search_repeats_the_one_reading_arms(runs, combos):
+    """The same seed under the same readings is the same run, whichever sweep made it."""
+    for name in ("defaults", "beta_unit=mm", "motion_rule=rigid"):
+        arm = runs[(runs["arm"] == name) & (runs["strategy"] == "paper") & ~runs["shared"]].set_index("seed")
+        joint = combos[combos["arm"] == name].set_index("seed")
+        for seed in joint.index.intersection(arm.index):
+            assert joint.loc[seed, "best_states"] == arm.loc[seed, "best_states"], (name, seed)
+            assert joint.loc[seed, "best_fitness"] == arm.loc[seed, "best_fitness"], (name, seed)
+
+
+def test_closest_combination_prefers_fewer_changes_on_a_tie():
+    rows = [dict(_run(arm=arm), seed=1, **{f"reading_{k}": v for k, v in values.items()})
+            for arm, values in [("target_mm=10000", {"target_mm": 10000.0, "beta_unit": "cm", "gene_order": "servo",
+                                                      "motion_rule": "paper"}),
+                                ("defaults", {"target_mm": 1000.0, "beta_unit": "cm", "gene_order": "servo",
+                                              "motion_rule": "paper"})]]
+    assert S.closest_combination(pd.DataFrame(rows)) == {}
 
 
 def test_closeness_is_zero_for_the_paper_itself():

@@ -4,7 +4,8 @@
     python docs/readings-study/make.py --physics               # replay every best gait in MuJoCo (slow)
     python docs/readings-study/make.py                          # re-render docs/readings.md's tables
 
-STUDIES holds one sweep folder per arm (named as in hexlab.sensitivity.ARMS), made by
+STUDIES holds one sweep folder per arm (named as in hexlab.sensitivity.ARMS) and the joint
+search's folder ``combinations``, made by
 the `hexlab sweep` commands in docs/readings.md. Only study.json, runs.parquet and
 generations.parquet are committed (compact); the run folders are not.
 """
@@ -29,12 +30,13 @@ def main() -> None:
     parser.add_argument("--physics", action="store_true", help="replay every best gait in MuJoCo")
     args = parser.parse_args()
     if args.tables_from:
-        for arm in S.ARMS[1:]:
-            src = Path(args.tables_from) / arm.name
+        folders = [(arm.name, arm.folder) for arm in S.ARMS[1:]] + [("combinations", S.COMBINATIONS)]
+        for name, folder in folders:
+            src = Path(args.tables_from) / name
             if not (src / "study.json").is_file():
                 continue
             build_tables(src)
-            dst = ROOT / arm.folder
+            dst = ROOT / folder
             dst.mkdir(parents=True, exist_ok=True)
             for name in ("study.json", "runs.parquet", "generations.parquet"):
                 shutil.copyfile(src / name, dst / name)
@@ -56,8 +58,10 @@ def main() -> None:
             done.to_parquet(PHYSICS, index=False)
             print(f"replayed {start + len(new)}/{len(own)}", flush=True)
     replay = _replay(runs)
+    combos = S.combination_runs(ROOT)
     doc = ROOT / "docs" / "readings.md"
-    doc.write_text(S.replace_block(doc.read_text(encoding="utf-8"), S.render(runs, replay)), encoding="utf-8")
+    doc.write_text(S.replace_block(doc.read_text(encoding="utf-8"), S.render(runs, replay, combos=combos)),
+                   encoding="utf-8")
     readme = ROOT / "README.md"
     readme.write_text(S.replace_readme_block(readme.read_text(encoding="utf-8"), S.render_readme(runs)),
                       encoding="utf-8")
