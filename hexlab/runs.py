@@ -67,8 +67,8 @@ import numpy as np
 import hexlab
 from hexlab.errors import FileWriteError, HexlabError, InvalidInputError, RunRecordError
 from hexlab.evolution import STOP_REASONS, STREAMS, GAConfig, GAState, GenerationStats, GeneticAlgorithm
-from hexlab.fileio import (acquire_lock, atomic_write_bytes, atomic_write_json, compact_json, decode_text,
-                           fsync_folder, read_limited, release_lock, strict_json)
+from hexlab.fileio import (acquire_lock, atomic_write_bytes, atomic_write_json, atomic_write_text, compact_json,
+                           decode_text, fsync_folder, read_limited, release_lock, strict_json)
 from hexlab.fitness import get_strategy
 from hexlab.readings import READINGS, from_manifest, reading_names, split_readings
 from hexlab.readings import evaluate as evaluate_readings
@@ -97,6 +97,10 @@ MANIFEST = "manifest.json"
 LOG = "generations.jsonl"
 CHECKPOINT = "checkpoint.json"
 BEST_DIR = "best"
+#: A robot given as an object (not a file) and not the default is copied into the run
+#: folder under this name (``"embedded": true`` in the manifest), so resume and the
+#: reproduce command find it.
+ROBOT_COPY = "robot.toml"
 #: Files of version-1 records (read, and migrated on resume).
 LEGACY_GENERATIONS = "generations.csv"
 LEGACY_POPULATION = "population.json"
@@ -352,6 +356,8 @@ def _check_manifest(doc: Mapping[str, Any], path: Path) -> None:
     if not isinstance(robot, dict) or not isinstance(robot.get("geometry"), dict) \
             or not isinstance(robot.get("file"), (str, type(None))):
         raise bad("robot must hold 'geometry' and 'file'")
+    if robot.get("embedded", False) not in (True, False) or (robot.get("embedded") and robot["file"] != ROBOT_COPY):
+        raise bad(f"robot: 'embedded' must be true or false, and an embedded robot's file must be {ROBOT_COPY!r}")
     plugins = doc.get("plugins", [])
     if not isinstance(plugins, list) or not all(isinstance(p, str) for p in plugins):
         raise bad("plugins must be a list of names")
@@ -815,7 +821,11 @@ class Run:
         readings, params, config = apply_readings(strategy, strategy_params, readings, config)
         evaluate = make_evaluator(robot, strategy, params, summarize, readings)
         ga = GeneticAlgorithm(config, evaluate, seed)
-        robot_file = str(robot_file) if robot_file else None  # None: the default robot
+        embedded = robot_file is None and robot.to_dict() != cls._robot(None, None).to_dict()
+        robot_file = ROBOT_COPY if embedded else str(robot_file) if robot_file else None  # None: the default robot
+        robot_entry = {"name": robot.name, "file": robot_file, "source": robot.source, "geometry": robot.to_dict()}
+        if embedded:
+            robot_entry["embedded"] = True
         manifest = {
             "format": _RUN_FORMAT,
             "version": VERSION,
@@ -826,13 +836,14 @@ class Run:
             "config": config.to_dict(),
             "strategy": {"name": strategy, "params": params},
             "readings": readings,
-            "robot": {"name": robot.name, "file": robot_file, "source": robot.source, "geometry": robot.to_dict()},
+            "robot": robot_entry,
             "seed": ga.seed,
             "plugins": plugins,
             "checkpoint_every": checkpoint_every,
             "command": list(command) if command is not None else list(sys.argv),
-            "reproduce": reproduce_command(out, config, strategy, params, ga.seed, robot_file, checkpoint_every, plugins,
-                                           readings),
+            "reproduce": reproduce_command(out, config, strategy, params, ga.seed,
+                                           str(out / ROBOT_COPY) if embedded else robot_file, checkpoint_every,
+                                           plugins, readings),
             "sessions": [{"started_at": _now(), "from_generation": 0, "hexlab_version": hexlab.__version__}],
         }
         manifest["run_sha256"] = run_sha256(manifest)
@@ -848,6 +859,10 @@ class Run:
             for stale in [out / CHECKPOINT, out / LOG, out / LEGACY_GENERATIONS, out / LEGACY_POPULATION,
                           *(out / BEST_DIR).glob("gen_*.json")]:
                 stale.unlink(missing_ok=True)
+            if embedded:
+                from hexlab.robot import robot_to_toml
+
+                atomic_write_text(out / ROBOT_COPY, robot_to_toml(robot))
             atomic_write_json(out / MANIFEST, manifest)
             log = _Log(out / LOG)
         except BaseException:
@@ -909,6 +924,8 @@ class Run:
         params = manifest["strategy"]["params"]
         seed = manifest["seed"]
         robot_file = manifest["robot"]["file"]
+        if manifest["robot"].get("embedded"):
+            robot_file = str(run_dir / ROBOT_COPY)
         changes = {k: v for k, v in (("generations", generations), ("wall_time_s", wall_time_s)) if v is not None}
         config = config.replace(**changes) if changes else config
         try:

@@ -205,6 +205,30 @@ def test_robot_geometry_mismatch_is_refused(tmp_path):
         Run.open(tmp_path / "run", robot=longer)
 
 
+def test_a_run_with_a_robot_object_keeps_a_copy_and_resumes_equal_to_straight(tmp_path):
+    """The app's Robot page hands Run a robot object, not a file: the run keeps the geometry it needs."""
+    import dataclasses
+
+    from hexlab.robot import default_robot, load_robot
+
+    short = dataclasses.replace(default_robot(), name="short tibia", tibia_mm=default_robot().tibia_mm - 20)
+    straight = Run.create(tmp_path / "a", config=cfg(12), seed=4, robot=short).execute()
+    Run.create(tmp_path / "b", config=cfg(6), seed=4, robot=short).execute()
+    manifest = read_manifest(tmp_path / "b")
+    assert manifest["robot"]["embedded"] is True and manifest["robot"]["file"] == "robot.toml"
+    assert load_robot(tmp_path / "b" / "robot.toml").to_dict() == short.to_dict()
+    assert f"--robot {tmp_path / 'b' / 'robot.toml'}" in manifest["reproduce"]
+    resumed = Run.open(tmp_path / "b", generations=12).execute()  # no robot passed: the copy is used
+    np.testing.assert_array_equal(resumed.population, straight.population)
+    Run.create(tmp_path / "c", config=cfg(1), seed=4).execute()
+    assert "embedded" not in read_manifest(tmp_path / "c")["robot"]
+
+    (tmp_path / "b" / "robot.toml").write_text(
+        (tmp_path / "b" / "robot.toml").read_text().replace("tibia_mm = ", "tibia_mm = 1"), encoding="utf-8")
+    with pytest.raises(RunRecordError, match="geometry"):
+        Run.open(tmp_path / "b", generations=14)
+
+
 def test_registered_strategy_drives_a_run(tmp_path):
     @register_strategy("test_forward_run", replace=True)
     def forward(summary, *, scale_mm=1.0):
