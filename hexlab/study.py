@@ -340,12 +340,21 @@ def _matches(manifest: Mapping[str, Any], spec: RunSpec) -> str | None:
     return None
 
 
+class _SweepGone(KeyboardInterrupt):
+    """The sweep that asked for a run on a Dask worker is gone: the run saves itself and stops."""
+
+
 def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any], checkpoint_every: int = 10,
-                plugins: Sequence[str] = (), robot_file: str | None = None) -> RunOutcome:
+                plugins: Sequence[str] = (), robot_file: str | None = None,
+                wanted: Callable[[], bool] | None = None) -> RunOutcome:
     """Bring one run of a study to its end: skip it if finished, resume it, or start it.
 
     This is the unit of work sent to a worker process or a Dask worker; it only
     needs the study folder to be reachable (a shared file system for a cluster).
+
+    Args:
+        wanted: asked after every generation; once it says ``False`` the run is saved
+            (status ``interrupted``) and the outcome's status is ``interrupted``.
 
     Raises:
         RunRecordError: the run folder holds a different run (other seed, strategy or settings).
@@ -380,8 +389,37 @@ def execute_run(study_dir: str | os.PathLike, spec: RunSpec | Mapping[str, Any],
         run = Run.create(out, strategy=spec.strategy, strategy_params=dict(spec.params), config=config,
                          seed=spec.seed, checkpoint_every=checkpoint_every, command=command, overwrite=True,
                          plugins=list(plugins), robot_file=robot_file, readings=dict(spec.readings) or None)
-    state = run.execute()
+    def check(_state) -> None:
+        if not wanted():
+            raise _SweepGone
+
+    try:
+        state = run.execute(check if wanted is not None else None)
+    except _SweepGone:  # Run.execute saved it
+        state = run.state
+        return RunOutcome(spec.run_id, action, "interrupted", state.generation, state.best_fitness, state.elapsed_s)
     return RunOutcome(spec.run_id, action, "finished", state.generation, state.best_fitness, state.elapsed_s)
+
+
+def _dask_execute(*task) -> RunOutcome:
+    """:func:`execute_run` on a Dask worker, stopped once nobody wants its result.
+
+    A Dask worker runs a task to its end even when the client that submitted it is gone
+    (a sweep killed by ``kill -9``): the scheduler only marks the task cancelled. Each
+    generation this checks the worker's own record of the task, so a run whose sweep died
+    saves itself (status ``interrupted``) and frees the worker within one generation of
+    the scheduler noticing; the same sweep command continues it.
+    """
+    from distributed import get_worker
+
+    worker = get_worker()
+    key = worker.get_current_task()
+
+    def wanted() -> bool:
+        task = worker.state.tasks.get(key)
+        return task is not None and task.state not in ("cancelled", "released", "forgotten")
+
+    return execute_run(*task, wanted=wanted)
 
 
 # ------------------------------------------------------------------ the sweep
@@ -528,7 +566,7 @@ def _dask(tasks, scheduler, timeout_s: float = 10.0):
     except (OSError, TimeoutError, ValueError) as err:
         raise InvalidInputError(f"cannot connect to the Dask scheduler {scheduler!r}: {err}") from None
     try:
-        futures = [client.submit(execute_run, *task, pure=False, key=f"hexlab-run-{task[1]['run_id']}-{os.getpid()}")
+        futures = [client.submit(_dask_execute, *task, pure=False, key=f"hexlab-run-{task[1]['run_id']}-{os.getpid()}")
                    for task in tasks]
         for future in as_completed(futures):
             yield future.result()

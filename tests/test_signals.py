@@ -162,3 +162,63 @@ def test_killed_sweep_leaves_no_orphan_workers_and_resumes(tmp_path):
     # the sweep continues with a small budget: the same command with --generations
     again = subprocess.run([*args[:9], "12", *args[10:]], capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr
+
+
+CLUSTER = """
+import sys, time
+from distributed import LocalCluster
+if __name__ == "__main__":
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        print(cluster.scheduler_address, flush=True)
+        sys.stdin.read()  # until the test closes our stdin
+"""
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs /proc")
+def test_killed_sweep_leaves_no_run_going_on_dask_workers(tmp_path):
+    """`kill -9` of a sweep on a Dask cluster: its runs on the workers save and stop; the cluster serves the rerun.
+
+    The Dask worker processes belong to the cluster (started apart from the sweep, possibly on
+    other machines), so they stay up; what must not survive is the sweep's work on them.
+    """
+    distributed = pytest.importorskip("distributed")
+    (tmp_path / "cluster.py").write_text(CLUSTER)
+    cluster = subprocess.Popen([sys.executable, str(tmp_path / "cluster.py")], stdin=subprocess.PIPE,
+                               stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=tmp_path)
+    try:
+        address = cluster.stdout.readline().strip()
+        assert address.startswith("tcp://127.0.0.1:")
+        out = tmp_path / "study"
+        args = [sys.executable, "-m", "hexlab", "sweep", "--strategies", "distance,paper", "--seeds", "1",
+                "--generations", "100000", "--set", "population_size=10", "--scheduler", address,
+                "--checkpoint-every", "5", "--quiet", "--out", str(out)]
+        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+        runs = [out / "runs" / "distance-seed001", out / "runs" / "paper-seed001"]
+        assert wait_for(lambda: all(checkpointed(r) >= 5 for r in runs), timeout=180)
+        proc.kill()  # SIGKILL: the client vanishes without a word to the scheduler
+        proc.wait()
+
+        def stopped() -> bool:
+            try:
+                return all(read_record(r)["status"] == "interrupted" for r in runs)
+            except Exception:  # a save in progress
+                return False
+
+        assert wait_for(stopped, timeout=120), "the sweep's runs kept going on the Dask worker"
+        with distributed.Client(address, timeout=30) as client:
+            assert wait_for(lambda: not any(client.processing().values()), timeout=60)
+            assert len(client.scheduler_info()["workers"]) == 1  # the cluster's worker is still there
+        progress = [checkpointed(r) for r in runs]
+        time.sleep(1.0)  # nothing writes them any more
+        assert [checkpointed(r) for r in runs] == progress
+        again = subprocess.run([*args[:9], "12", *args[10:]], capture_output=True, text=True, timeout=300)
+        assert again.returncode == 0, again.stderr
+        assert all(read_record(r)["status"] == "finished" for r in runs)
+    finally:
+        cluster.stdin.close()
+        try:
+            cluster.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            cluster.kill()
+            cluster.wait()
