@@ -28,7 +28,9 @@ predictive variances from a well-kept library (pyribs already brings
 scikit-learn, so it costs no dependency). The defaults are Cully et al.'s:
 ``kappa = 0.05``, ``rho = 0.4``, ``alpha = 0.9``. A trial is one closed cycle of
 the kinematic model on the damaged robot (:mod:`hexlab.damage`), scored with the
-map's quality.
+map's quality; with ``AdaptConfig(trials="physics")`` it is a MuJoCo walk of the
+damaged robot instead (:func:`hexlab.physics.evaluate_physics`: ``physics_cycles``
+cycles, the last one scored), the map still the kinematic model's.
 """
 
 from __future__ import annotations
@@ -41,7 +43,10 @@ import numpy as np
 from hexlab.errors import InvalidInputError
 from hexlab.illumination import Elites, _quality
 
-__all__ = ["AdaptConfig", "Trial", "AdaptResult", "adapt", "adapt_steps"]
+__all__ = ["AdaptConfig", "Trial", "AdaptResult", "adapt", "adapt_steps", "TRIALS"]
+
+#: Where a trial can walk (``AdaptConfig.trials``).
+TRIALS: tuple[str, ...] = ("model", "physics")
 
 
 @dataclass(frozen=True)
@@ -56,6 +61,10 @@ class AdaptConfig:
     noise        0.001    observation noise variance, in units of ``s**2``
     alpha        0.9      stop once a trial reaches alpha x the best prediction
     max_trials   20       trials at most
+    trials       model    where a trial walks: ``"model"`` (the kinematic model) or
+                          ``"physics"`` (MuJoCo, ``hexlab[physics]``)
+    physics_     2        MuJoCo trials: cycles walked after the lead-in, the last
+    cycles                scored (the first lets the body settle into the gait)
     ===========  =======  =========================================================
     """
 
@@ -64,6 +73,8 @@ class AdaptConfig:
     noise: float = 1e-3
     alpha: float = 0.9
     max_trials: int = 20
+    trials: str = "model"
+    physics_cycles: int = 2
 
     def __post_init__(self) -> None:
         for name, low, high in (("kappa", 0.0, None), ("rho", 1e-9, None), ("noise", 1e-12, None),
@@ -74,10 +85,24 @@ class AdaptConfig:
                 bound = f">= {low}" if high is None else f"in [{low}, {high}]"
                 raise InvalidInputError(f"AdaptConfig.{name} must be a number {bound}, got {value!r}")
             object.__setattr__(self, name, float(value))
-        value = self.max_trials
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 1 <= value <= 10_000:
-            raise InvalidInputError(f"AdaptConfig.max_trials must be an integer in 1..10000, got {value!r}")
-        object.__setattr__(self, "max_trials", int(value))
+        for name, high in (("max_trials", 10_000), ("physics_cycles", 100)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 1 <= value <= high:
+                raise InvalidInputError(f"AdaptConfig.{name} must be an integer in 1..{high}, got {value!r}")
+            object.__setattr__(self, name, int(value))
+        if self.trials not in TRIALS:
+            raise InvalidInputError(f"AdaptConfig.trials must be one of {', '.join(TRIALS)}, got {self.trials!r}")
+
+    def evaluator(self):
+        """``evaluate(robot, states (B, 18, 9)) -> CycleSummary`` of this config's trials."""
+        if self.trials == "model":
+            from hexlab.motion import evaluate_gaits
+
+            return evaluate_gaits
+        from hexlab.physics import _mujoco, evaluate_physics
+
+        _mujoco()  # a clear error now if MuJoCo is missing, not at the first trial
+        return lambda robot, states: evaluate_physics(robot, states, self.physics_cycles)
 
 
 @dataclass(frozen=True)
@@ -139,9 +164,8 @@ def adapt_steps(elites: Elites, ranges, damaged_robot, quality: str = "paper",
     from sklearn.gaussian_process import GaussianProcessRegressor
     from sklearn.gaussian_process.kernels import Matern
 
-    from hexlab.motion import evaluate_gaits
-
     config = config or AdaptConfig()
+    evaluate = config.evaluator()
     if not isinstance(elites, Elites) or len(elites) == 0:
         raise InvalidInputError("adapt needs a map with at least one elite")
     if len(ranges) != elites.measures.shape[1]:
@@ -159,7 +183,7 @@ def adapt_steps(elites: Elites, ranges, damaged_robot, quality: str = "paper",
     best = -np.inf
     for t in range(1, config.max_trials + 1):
         row = int(np.argmax(mu + config.kappa * sigma))
-        value = float(np.asarray(score(evaluate_gaits(damaged_robot, elites.states[row][None])))[0])
+        value = float(np.asarray(score(evaluate(damaged_robot, elites.states[row][None])))[0])
         predicted, spread_before = float(mu[row] * s), float(sigma[row] * s)
         tried.append(row)
         observed.append(value)

@@ -453,9 +453,10 @@ def cmd_export(args) -> int:
 
 
 def cmd_physics(args) -> int:
+    from hexlab.damage import damaged
     from hexlab.physics import compare_physics
 
-    robot = _robot(args)
+    robot = damaged(_robot(args), args.damage) if args.damage else _robot(args)
     gait = _gait_arg(args.gait)
     result = compare_physics(robot, gait, cycles=args.cycles, settle_s=args.settle)
     report = {k: v for k, v in result.items() if k != "paths"}
@@ -501,6 +502,7 @@ def _add_robot_commands(sub) -> None:
     p.add_argument("--settle", type=float, default=0.1, metavar="SECONDS",
                    help="simulated time per servo increment (default 0.1)")
     p.add_argument("--robot", **robot)
+    p.add_argument("--damage", metavar="SPEC", help="walk a damaged robot in both, e.g. leg_removed:FR")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_physics)
 
@@ -796,7 +798,8 @@ def cmd_adapt(args) -> int:
     if robot.to_dict().get("damage") is None:
         raise HexlabError("adapt: --damage names no damage; give e.g. --damage leg_removed:FR")
     elites = read_elites(args.map_dir)
-    config = AdaptConfig(kappa=args.kappa, rho=args.rho, alpha=args.alpha, max_trials=args.max_trials)
+    config = AdaptConfig(kappa=args.kappa, rho=args.rho, alpha=args.alpha, max_trials=args.max_trials,
+                         trials=args.trials, physics_cycles=args.physics_cycles)
     quality, params = manifest["config"]["quality"], manifest["config"]["quality_params"]
     trials = []
     for trial in adapt_steps(elites, manifest["descriptor"]["ranges"], robot, quality, params, config):
@@ -806,7 +809,8 @@ def cmd_adapt(args) -> int:
                   f"{trial.predicted:8.3f}  observed {trial.observed:8.3f}  best {trial.best:8.3f}  "
                   f"(stop at {args.alpha:.2f} x {trial.max_predicted:.3f})")
     best = max(trials, key=lambda t: (t.observed, -t.trial))
-    report = {"map": str(args.map_dir), "damage": args.damage, "quality": quality, "trials": [vars(t) for t in trials],
+    report = {"map": str(args.map_dir), "damage": args.damage, "quality": quality, "trials_in": args.trials,
+              "trials": [vars(t) for t in trials],
               "first_observed": trials[0].observed, "best_observed": best.observed, "best_trial": best.trial,
               "best_states": elites.states[best.row].tolist()}
     if args.out:
@@ -815,7 +819,9 @@ def cmd_adapt(args) -> int:
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
-    print(f"{args.damage}: {len(trials)} trial(s); the intact best gait scores {trials[0].observed:.3f} on the "
+    cycles = f"{args.physics_cycles} cycle{'s' if args.physics_cycles != 1 else ''}"
+    where = "the kinematic model" if args.trials == "model" else f"MuJoCo ({cycles} each)"
+    print(f"{args.damage}: {len(trials)} trial(s) in {where}; the intact best gait scores {trials[0].observed:.3f} on the "
           f"damaged robot, the recovered gait (trial {best.trial}) {best.observed:.3f}"
           + (f"; saved to {args.out}" if args.out else ""))
     return 0
@@ -850,6 +856,10 @@ def _add_illumination_commands(sub) -> None:
     p.add_argument("--rho", type=float, default=0.4, help="GP length scale, range-scaled units (default 0.4)")
     p.add_argument("--alpha", type=float, default=0.9, help="stop at this share of the best prediction (default 0.9)")
     p.add_argument("--max-trials", type=_positive_int, default=20, help="trials at most (default 20)")
+    p.add_argument("--trials", choices=("model", "physics"), default="model",
+                   help="walk each trial in the kinematic model or in MuJoCo (hexlab[physics]) (default model)")
+    p.add_argument("--physics-cycles", type=_positive_int, default=2,
+                   help="MuJoCo trials: cycles after the lead-in, the last scored (default 2)")
     p.add_argument("--out", metavar="GAIT_FILE", help="save the recovered gait (.json or .csv)")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_adapt)

@@ -46,7 +46,7 @@ import numpy as np
 from hexlab.errors import InvalidInputError
 from hexlab.robot import JOINT_NAMES, LEG_NAMES, Robot
 
-__all__ = ["Damage", "DamagedRobot", "damaged", "parse_damage", "INTACT", "COMPARED_DAMAGES"]
+__all__ = ["Damage", "DamagedRobot", "damaged", "damage_of", "parse_damage", "INTACT", "COMPARED_DAMAGES"]
 
 #: The damages of the committed adaptation comparison (docs/illumination.md).
 COMPARED_DAMAGES: tuple[str, ...] = ("leg_removed:FR", "short_tibia:ML:0.5", "stuck:FL_hip:0")
@@ -180,3 +180,8 @@ def damaged(robot: Robot, damage: Damage | str) -> Robot:
     if damage.is_intact:
         return base
     return DamagedRobot(**{f.name: getattr(base, f.name) for f in dataclasses.fields(Robot)}, damage=damage)
+
+
+def damage_of(robot: Robot) -> Damage:
+    """The :class:`Damage` of ``robot`` (:data:`INTACT` for a plain robot)."""
+    return robot.damage if isinstance(robot, DamagedRobot) else INTACT

@@ -24,6 +24,13 @@ joint angles are hexlab servo angles in radians and the sites ``<leg>_pelvis``,
 ``_hip``, ``_knee``, ``_foot`` sit on :func:`hexlab.leg_points`. The robot's parts
 collide with the floor but not with each other.
 
+A damaged robot (:mod:`hexlab.damage`) gets a damaged model: a removed leg has no
+bodies, geoms, joints or actuators (its coxa goes too, so its mass is gone; the
+kinematic model keeps the coxa as a stump in the body plane, which never touches
+the ground in level walking); a scaled femur or tibia is a shorter capsule with
+proportionally less mass, the foot sphere and site at its new end; a stuck servo
+keeps its actuator, whose target is the stuck angle whatever the gait commands.
+
 Measurements: the torso's position and yaw after each increment's settle time,
 in the frame of the settled neutral pose (x right, y ahead, mm; heading CCW +,
 deg). Height is comparable to eq. 12: ``torso z - foot_radius + base_height``,
@@ -41,8 +48,11 @@ import numpy as np
 from hexlab.errors import InvalidInputError
 from hexlab.gait import Gait
 from hexlab.robot import JOINT_NAMES, LEG_NAMES
+from hexlab.summary import CycleSummary
 
 POINT_SITES: tuple[str, ...] = ("pelvis", "hip", "knee", "foot")
+#: A walk whose torso tilts further than this (deg) has fallen.
+FALL_TILT_DEG = 30.0
 
 
 @dataclass(frozen=True)
@@ -113,7 +123,10 @@ def _capsule_inertial(mass: float, length: float, radius: float) -> str:
 
 def mjcf(robot, options: PhysicsOptions | None = None) -> str:
     """The MJCF (MuJoCo XML) text of ``robot``; see the module docstring for its layout."""
+    from hexlab.damage import damage_of
+
     o = options or PhysicsOptions()
+    damage = damage_of(robot)
     mm = 1e-3
     R, base = robot.radius_mm * mm, robot.base_height_mm * mm
     lengths = (robot.coxa_mm * mm, robot.femur_mm * mm, robot.tibia_mm * mm)
@@ -127,9 +140,13 @@ def mjcf(robot, options: PhysicsOptions | None = None) -> str:
     legs = []
     actuators = []
     for leg, name in enumerate(LEG_NAMES):
+        if damage.femur_scale[leg] == 0.0:
+            continue  # leg removed: no bodies, geoms, joints or actuators
         d = float(robot.mount_polar_rad[leg])
         yaw = d + math.radians(robot.pelvis_zero_deg)
-        c, f, t = lengths
+        fs, ts = damage.femur_scale[leg], damage.tibia_scale[leg]
+        c, f, t = lengths[0], lengths[1] * fs, lengths[2] * ts
+        m_femur, m_tibia = masses[1] * fs, masses[2] * ts
         legs.append(f'''
     <body name="{name}_coxa" pos="{R * math.cos(d):.6g} {R * math.sin(d):.6g} 0" euler="0 0 {yaw:.9g}">
       <joint name="{name}_pelvis" axis="0 0 1"/>
@@ -138,12 +155,12 @@ def mjcf(robot, options: PhysicsOptions | None = None) -> str:
       <site name="{name}_pelvis"/>
       <body name="{name}_femur" pos="{c:.6g} 0 0" euler="0 {-hip0:.9g} 0">
         <joint name="{name}_hip" axis="0 -1 0"/>
-        {_capsule_inertial(masses[1], f, r_link)}
+        {_capsule_inertial(m_femur, f, r_link)}
         <geom name="{name}_femur" type="capsule" fromto="0 0 0 {f:.6g} 0 0" size="{r_link:.6g}"/>
         <site name="{name}_hip"/>
         <body name="{name}_tibia" pos="{f:.6g} 0 0" euler="0 {-knee0:.9g} 0">
           <joint name="{name}_knee" axis="0 -1 0"/>
-          {_capsule_inertial(masses[2], t, r_link)}
+          {_capsule_inertial(m_tibia, t, r_link)}
           <geom name="{name}_tibia" type="capsule" fromto="0 0 0 {t:.6g} 0 0" size="{r_link:.6g}"/>
           <geom name="{name}_foot" type="sphere" pos="{t:.6g} 0 0" size="{r_foot:.6g}" mass="0"/>
           <site name="{name}_knee"/>
@@ -197,6 +214,32 @@ def _site_ids(mujoco, model) -> np.ndarray:
                      for leg in LEG_NAMES])
 
 
+def _servos(mujoco, model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The servos the model has (a removed leg's are missing): gait indices, actuator ids, qpos addresses."""
+    from hexlab.gait import SERVO_NAMES
+
+    present, actuators, qpos = [], [], []
+    for i, name in enumerate(SERVO_NAMES):
+        act = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
+        if act >= 0:
+            present.append(i)
+            actuators.append(act)
+            qpos.append(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)])
+    return np.array(present, dtype=np.intp), np.array(actuators, dtype=np.intp), np.array(qpos, dtype=np.intp)
+
+
+def commanded_angles(robot, angles_deg) -> np.ndarray:
+    """Servo targets (deg, ``(..., 18)``): ``angles_deg`` with every stuck servo at its stuck angle."""
+    from hexlab.damage import damage_of
+
+    out = np.array(angles_deg, dtype=np.float64, copy=True)
+    stuck = np.array(damage_of(robot).stuck_state)
+    held = stuck >= 0
+    if held.any():
+        out[..., held] = robot.states_to_angles(stuck[held])
+    return out
+
+
 def mujoco_leg_points(robot, angles, options: PhysicsOptions | None = None) -> np.ndarray:
     """Body-frame leg points of the generated MuJoCo model (forward kinematics only).
 
@@ -204,22 +247,26 @@ def mujoco_leg_points(robot, angles, options: PhysicsOptions | None = None) -> n
         angles: servo angles, deg, ``(..., 18)`` or ``(..., 6, 3)``.
 
     Returns:
-        ``(..., 6, 4, 3)`` mm, the layout of :func:`hexlab.leg_points`.
+        ``(..., 6, 4, 3)`` mm, the layout of :func:`hexlab.leg_points`; a stuck
+        servo is at its stuck angle, a removed leg's points are NaN.
     """
     from hexlab.kinematics import as_angle_batch
 
     mujoco = _mujoco()
     rad, batch = as_angle_batch(angles)
+    rad = np.deg2rad(commanded_angles(robot, np.rad2deg(rad)))
     model = build_model(robot, options)
     data = mujoco.MjData(model)
     sites = _site_ids(mujoco, model)
-    out = np.empty((rad.shape[0], 6, 4, 3))
+    present, _, qpos = _servos(mujoco, model)
+    legs = present[::3] // 3
+    out = np.full((rad.shape[0], 6, 4, 3), np.nan)
     for b in range(rad.shape[0]):
         data.qpos[:] = 0.0
         data.qpos[3] = 1.0  # identity quaternion: torso frame = world frame
-        data.qpos[7:] = rad[b]
+        data.qpos[qpos] = rad[b, present]
         mujoco.mj_kinematics(model, data)
-        out[b] = data.site_xpos[sites] * 1e3
+        out[b, legs] = data.site_xpos[sites[legs]] * 1e3
     return out.reshape(*batch, 6, 4, 3)
 
 
@@ -235,10 +282,12 @@ class PhysicsRun:
     height_mm           (T,) mm       torso z - foot radius + base height
     tilt_deg            (T,) deg      angle of the torso's z axis from vertical
     feet_down           (T, 6) bool   foot sphere touching the floor
-    feet_xy_mm          (T, 6, 2) mm  foot centres on the floor, start frame
+    feet_xy_mm          (T, 6, 2) mm  foot centres on the floor, start frame (NaN: a removed leg)
+    torso_down          (T,) bool     the torso touching the floor
+    angles_deg          (T, 18) deg   joint angles (NaN: a removed leg's servos)
     cycle_start         int           index of the first pose at position 1
     increments_per_cycle int          samples per cycle
-    fell                bool          tilt > 30 deg or the torso touched the floor
+    fell                bool          tilt > FALL_TILT_DEG or the torso touched the floor
     sim_time_s          s             simulated time of the whole walk
     wall_time_s         s             wall-clock time of the simulation
     ==================  ============  ==========================================
@@ -251,6 +300,8 @@ class PhysicsRun:
     tilt_deg: np.ndarray
     feet_down: np.ndarray
     feet_xy_mm: np.ndarray
+    torso_down: np.ndarray
+    angles_deg: np.ndarray
     cycle_start: int
     increments_per_cycle: int
     fell: bool
@@ -276,20 +327,22 @@ def simulate_physics(robot, gait: Gait, cycles: int = 3, options: PhysicsOptions
     o = _options(options, overrides)
     traj = simulate(robot, gait, cycles=cycles).trajectory
     seq = traj.states if states is None else np.asarray(states)
-    angles = np.deg2rad(robot.states_to_angles(seq))
+    angles = np.deg2rad(commanded_angles(robot, robot.states_to_angles(seq)))
     model = mujoco.MjModel.from_xml_string(mjcf(robot, o))
     data = mujoco.MjData(model)
-    foot_geoms = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot") for leg in LEG_NAMES]
+    present, actuators, qpos = _servos(mujoco, model)
+    legs = present[::3] // 3  # the legs the model has
+    foot_geoms = {mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{LEG_NAMES[leg]}_foot"): leg for leg in legs}
     torso_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "torso")
     torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
     floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
     from hexlab.kinematics import leg_points
 
-    foot_z = leg_points(robot, robot.states_to_angles(seq[0]))[:, 3, 2].min() * 1e-3
+    foot_z = leg_points(robot, robot.states_to_angles(seq[0]))[legs, 3, 2].min() * 1e-3
     data.qpos[2] = -foot_z + o.foot_radius_mm * 1e-3 + 0.002
     data.qpos[3] = 1.0
-    data.qpos[7:] = angles[0]
-    data.ctrl[:] = angles[0]
+    data.qpos[qpos] = angles[0, present]
+    data.ctrl[actuators] = angles[0, present]
     mujoco.mj_forward(model, data)
     n_settle = max(1, round(o.settle_s / o.timestep_s))
     t0 = time.perf_counter()
@@ -299,16 +352,18 @@ def simulate_physics(robot, gait: Gait, cycles: int = 3, options: PhysicsOptions
     yaw = np.empty(T)
     tilt = np.empty(T)
     feet = np.zeros((T, 6), dtype=bool)
-    feet_xy = np.empty((T, 6, 2))
-    foot_sites = _site_ids(mujoco, model)[:, 3]
-    touched = False
+    torso_down = np.zeros(T, dtype=bool)
+    feet_xy = np.full((T, 6, 2), np.nan)
+    joints = np.full((T, 18), np.nan)
+    foot_sites = _site_ids(mujoco, model)[legs, 3]
     for k in range(T):
         if k > 0:
-            data.ctrl[:] = angles[k]
+            data.ctrl[actuators] = angles[k, present]
             mujoco.mj_step(model, data, nstep=n_settle)
         rot = data.xmat[torso].reshape(3, 3)
         pos[k] = data.xpos[torso]
-        feet_xy[k] = data.site_xpos[foot_sites, :2]
+        feet_xy[k, legs] = data.site_xpos[foot_sites, :2]
+        joints[k, present] = data.qpos[qpos]
         yaw[k] = math.atan2(rot[1, 0], rot[0, 0])
         tilt[k] = math.degrees(math.acos(max(-1.0, min(1.0, rot[2, 2]))))
         for c in data.contact[: data.ncon]:
@@ -316,9 +371,9 @@ def simulate_physics(robot, gait: Gait, cycles: int = 3, options: PhysicsOptions
             if floor in pair:
                 other = pair[1] if pair[0] == floor else pair[0]
                 if other == torso_geom:
-                    touched = True
+                    torso_down[k] = True
                 elif other in foot_geoms:
-                    feet[k, foot_geoms.index(other)] = True
+                    feet[k, foot_geoms[other]] = True
     wall = time.perf_counter() - t0
     yaw = np.unwrap(yaw)
     c, s = math.cos(yaw[0]), math.sin(yaw[0])
@@ -331,9 +386,10 @@ def simulate_physics(robot, gait: Gait, cycles: int = 3, options: PhysicsOptions
     return PhysicsRun(
         x_mm=x, y_mm=y, heading_deg=np.rad2deg(yaw - yaw[0]),
         height_mm=pos[:, 2] * 1e3 - o.foot_radius_mm + robot.base_height_mm,
-        tilt_deg=tilt, feet_down=feet, feet_xy_mm=feet_xy, cycle_start=int(traj.cycle_start),
+        tilt_deg=tilt, feet_down=feet, feet_xy_mm=feet_xy, torso_down=torso_down,
+        angles_deg=np.rad2deg(joints), cycle_start=int(traj.cycle_start),
         increments_per_cycle=int(traj.increments_per_cycle),
-        fell=bool(touched or tilt.max() > 30.0), sim_time_s=float(data.time), wall_time_s=wall,
+        fell=bool(torso_down.any() or tilt.max() > FALL_TILT_DEG), sim_time_s=float(data.time), wall_time_s=wall,
     )
 
 
@@ -346,7 +402,7 @@ def foot_slip_mm(feet_xy, down, start: int = 0) -> float:
     """
     common = down[start + 1:] & down[start:-1]
     step = np.linalg.norm(np.diff(feet_xy[start:], axis=0), axis=-1)
-    return float((step * common).sum())
+    return float(np.where(common, step, 0.0).sum())  # a removed leg's NaN is never down
 
 
 def _path_summary(x, y, heading, height, start: int) -> dict:
@@ -404,3 +460,68 @@ def compare_physics(robot, gait: Gait, cycles: int = 3, options: PhysicsOptions 
         "wall_time_s": run.wall_time_s, "wall_time_per_cycle_s": run.wall_time_s / cycles,
         "paths": paths,
     }
+
+
+def cycle_summary(run: PhysicsRun, cycle: int | None = None) -> CycleSummary:
+    """One cycle of a MuJoCo walk as a :class:`~hexlab.summary.CycleSummary` (a batch of one).
+
+    The cycle is the ``cycle``-th (from 0) after the lead-in, default the last one walked;
+    the earlier ones let the body settle into the gait. Every field is measured in
+    MuJoCo, over the cycle's poses as the kinematic summary (the increments from its
+    first pose at position 1 to the next, that pose counted once, at the end):
+
+    * ``dx_mm, dy_mm``: the torso's displacement in the frame of the cycle's start;
+      ``rho_mm``, ``direction_deg`` from them; ``heading_change_deg`` its yaw change,
+      wrapped to (-180, 180];
+    * ``height_mean_mm, height_std_mm``: of the torso height (eq. 12's reference);
+    * ``slide_mm``: :func:`foot_slip_mm` over the cycle;
+    * ``steps``: feet in contact at one sample and not at the next (lift-offs);
+    * ``increments``: the cycle's increments;
+    * ``unstable_fraction``: the share of its poses with the torso on the floor or
+      tilted beyond :data:`FALL_TILT_DEG` (in MuJoCo a robot does not tip in theory: it falls).
+    """
+    n = run.increments_per_cycle
+    # a gait holding one pose has a cycle of no increments: that pose, at the end of the walk
+    cycles = (len(run.x_mm) - 1 - run.cycle_start) // n if n else 1
+    cycle = cycles - 1 if cycle is None else cycle
+    if not 0 <= cycle < cycles:
+        raise InvalidInputError(f"cycle must be in 0..{cycles - 1} (the walk has {cycles} cycles), got {cycle!r}")
+    a = run.cycle_start + cycle * n if n else len(run.x_mm) - 1
+    b = a + n
+    poses = slice(a + 1, b + 1) if n else slice(a, a + 1)
+    path = _path_summary(run.x_mm[: b + 1], run.y_mm[: b + 1], run.heading_deg[: b + 1], run.height_mm[: b + 1], a)
+    height = run.height_mm[poses]
+    down = run.feet_down[a: b + 1]
+    fallen = run.torso_down[poses] | (run.tilt_deg[poses] > FALL_TILT_DEG)
+    dx, dy = path["dx_mm"], path["dy_mm"]
+    rho = math.hypot(dx, dy)
+    turn = (path["heading_change_deg"] + 180.0) % 360.0 - 180.0
+    one = lambda v: np.array([float(v)])  # noqa: E731
+    return CycleSummary(
+        dx_mm=one(dx), dy_mm=one(dy), rho_mm=one(rho),
+        direction_deg=one(math.degrees(math.atan2(-dx, dy)) if rho > 0 else 0.0),
+        heading_change_deg=one(180.0 if turn == -180.0 else turn),
+        height_mean_mm=one(height.mean()), height_std_mm=one(height.std()),
+        slide_mm=one(foot_slip_mm(run.feet_xy_mm[a: b + 1], down)),
+        steps=one((down[:-1] & ~down[1:]).sum()), increments=one(n), unstable_fraction=one(fallen.mean()))
+
+
+def evaluate_physics(robot, states, cycles: int = 2, options: PhysicsOptions | None = None,
+                     **overrides) -> CycleSummary:
+    """The MuJoCo counterpart of :func:`hexlab.evaluate_gaits`: walk each LUT ``cycles`` cycles.
+
+    Args:
+        states: ``(B, 18, 9)`` int LUTs (or one ``(18, 9)``).
+        cycles: cycles walked after the lead-in; the last is summarised (:func:`cycle_summary`).
+
+    Returns:
+        :class:`~hexlab.summary.CycleSummary` of ``B`` gaits (any fitness strategy scores it).
+    """
+    from hexlab.gait import check_states
+
+    if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or cycles < 1:
+        raise InvalidInputError(f"cycles must be an integer >= 1, got {cycles!r}")
+    o = _options(options, overrides)
+    arr = check_states(states, n_states=robot.states).reshape(-1, 18, 9)
+    return CycleSummary.concatenate([cycle_summary(simulate_physics(robot, Gait(lut), int(cycles), o))
+                                     for lut in arr])

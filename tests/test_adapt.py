@@ -63,3 +63,24 @@ def test_bad_input(small_map):
         AdaptConfig(alpha=1.5)
     with pytest.raises(InvalidInputError, match="max_trials"):
         AdaptConfig(max_trials=0)
+    with pytest.raises(InvalidInputError, match="trials must be one of model, physics"):
+        AdaptConfig(trials="robot")
+    with pytest.raises(InvalidInputError, match="physics_cycles"):
+        AdaptConfig(physics_cycles=0)
+
+
+def test_trials_in_mujoco_score_the_damaged_physics_model(small_map):
+    pytest.importorskip("mujoco")
+    from hexlab.physics import evaluate_physics
+
+    elites, ranges = small_map
+    robot = damaged(ROBOT, "leg_removed:FR")
+    config = AdaptConfig(max_trials=3, trials="physics", physics_cycles=1)
+    result = adapt(elites, ranges, robot, "paper", config=config)
+    first = result.trials[0]
+    assert first.row == elites.best()
+    paper = hexlab.get_strategy("paper")
+    assert first.observed == paper(evaluate_physics(robot, elites.states[first.row][None], cycles=1)).total[0]
+    assert first.observed != paper(hexlab.evaluate_gaits(robot, elites.states[first.row][None])).total[0]
+    assert [t.row for t in adapt(elites, ranges, robot, "paper", config=config).trials] == [
+        t.row for t in result.trials]  # MuJoCo is deterministic

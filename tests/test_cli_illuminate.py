@@ -52,6 +52,15 @@ def test_illuminate_show_adapt(tmp_path):
     gait = hexlab.load_gait(tmp_path / "fixed.json")
     assert gait.states.tolist() == report["best_states"]
 
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        return
+    r = hexlab_cli("adapt", "m", "--damage", "stuck:FL_hip:0", "--trials", "physics", "--physics-cycles", "1",
+                   "--max-trials", "2", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "trial  1:" in r.stdout and "in MuJoCo (1 cycle each)" in r.stdout
+
 
 def test_resume_and_errors(tmp_path):
     assert hexlab_cli("illuminate", "--evaluations", "200", "--seed", "1", "--out", "m", "--quiet",

@@ -21,6 +21,8 @@ from hexlab.physics import (  # noqa: E402
     PhysicsOptions,
     build_model,
     compare_physics,
+    cycle_summary,
+    evaluate_physics,
     foot_slip_mm,
     mjcf,
     mujoco_leg_points,
@@ -143,13 +145,86 @@ def test_cli_physics_prints_model_beside_mujoco():
                          capture_output=True, text=True, timeout=120)
     report = json.loads(res.stdout)
     assert report["physics"]["fell"] is False and report["model"]["distance_mm"] == 0.0
+    res = subprocess.run([sys.executable, "-m", "hexlab", "physics", "preset:tripod", "--json", "--cycles", "1",
+                          "--damage", "leg_removed:FR"], capture_output=True, text=True, timeout=120)
+    damaged = json.loads(res.stdout)
+    assert damaged["physics"]["distance_mm"] != json.loads(subprocess.run(
+        [sys.executable, "-m", "hexlab", "physics", "preset:tripod", "--json", "--cycles", "1"],
+        capture_output=True, text=True, timeout=120).stdout)["physics"]["distance_mm"]
 
 
 @pytest.mark.parametrize("args, match", [
     (["physics", "missing.csv"], "gait file not found"),
     (["physics", "preset:tripod", "--robot", "nope.toml"], "robot file not found"),
     (["physics", "preset:tripod", "--settle", "0"], "settle_s must be"),
+    (["physics", "preset:tripod", "--damage", "leg_removed:XX"], "unknown leg 'XX'"),
 ])
 def test_cli_physics_bad_input_is_one_line_and_exit_2(args, match):
     res = subprocess.run([sys.executable, "-m", "hexlab", *args], capture_output=True, text=True, timeout=120)
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and match in res.stderr
+
+
+# ---------------------------------------------------------------- damaged robots (hexlab.damage)
+
+def _names(model, kind, count):
+    return [mujoco.mj_id2name(model, kind, i) or "" for i in range(count)]
+
+
+def test_a_removed_leg_has_no_bodies_geoms_joints_or_actuators_and_never_touches():
+    robot = hexlab.damaged(hexlab.default_robot(), "leg_removed:FR")
+    model = build_model(robot)
+    assert model.nu == 15 and model.njnt == 16
+    t = mujoco.mjtObj
+    for kind, count in ((t.mjOBJ_BODY, model.nbody), (t.mjOBJ_GEOM, model.ngeom), (t.mjOBJ_JOINT, model.njnt),
+                        (t.mjOBJ_ACTUATOR, model.nu), (t.mjOBJ_SITE, model.nsite)):
+        names = _names(model, kind, count)
+        assert not [n for n in names if n.startswith("FR_")]
+        assert [n for n in names if n.startswith("MR_")]  # the other legs are all there
+    run = simulate_physics(robot, hexlab.load_preset("tripod"), 1)
+    assert not run.feet_down[:, 0].any() and run.feet_down[:, 1:].any()
+    assert np.isnan(run.feet_xy_mm[:, 0]).all() and np.isnan(run.angles_deg[:, :3]).all()
+    points = mujoco_leg_points(robot, np.zeros(18))
+    assert np.isnan(points[0]).all()
+    np.testing.assert_allclose(points[1:], hexlab.leg_points(robot, np.zeros(18))[1:], atol=1e-3)
+
+
+def test_a_short_tibia_puts_the_foot_where_the_kinematic_model_does():
+    intact = hexlab.default_robot()
+    robot = hexlab.damaged(intact, "short_tibia:ML:0.5")
+    model = build_model(robot)
+    gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ML_tibia")
+    assert 2e3 * model.geom_size[gid, 1] == pytest.approx(0.5 * robot.tibia_mm, abs=1e-6)
+    zero = np.zeros(18)
+    points, kinematic = mujoco_leg_points(robot, zero), hexlab.leg_points(robot, zero)
+    np.testing.assert_allclose(points, kinematic, atol=1e-3)  # every leg, the ML foot included
+    assert np.linalg.norm(kinematic[4, 3] - hexlab.leg_points(intact, zero)[4, 3]) > 0.4 * intact.tibia_mm
+
+
+def test_a_stuck_servo_holds_its_angle_whatever_the_gait():
+    robot = hexlab.damaged(hexlab.default_robot(), "stuck:FL_hip:0")
+    stuck = float(robot.states_to_angles(0))
+    run = simulate_physics(robot, hexlab.load_preset("tripod"), 1)
+    servo = list(hexlab.gait.SERVO_NAMES).index("FL_hip")
+    assert np.abs(run.angles_deg[:, servo] - stuck).max() < 2.0  # deg, servo sag under load
+    commanded = robot.states_to_angles(hexlab.simulate(robot, hexlab.load_preset("tripod"), 1).trajectory.states)
+    assert np.ptp(commanded[:, servo]) > 15.0  # the gait does move that servo (0 to 18 deg)
+    free = list(hexlab.gait.SERVO_NAMES).index("FL_knee")
+    assert np.abs(run.angles_deg[:, free] - commanded[:, free]).max() < 5.0  # the others follow the gait
+    np.testing.assert_allclose(mujoco_leg_points(robot, np.zeros(18)), hexlab.leg_points(robot, np.zeros(18)),
+                               atol=1e-3)
+
+
+def test_evaluate_physics_summarises_the_last_cycle_for_any_strategy():
+    robot, tripod = hexlab.default_robot(), hexlab.load_preset("tripod")
+    summary = evaluate_physics(robot, np.stack([tripod.states, hexlab.Gait.standing().states]), cycles=2)
+    run = simulate_physics(robot, tripod, 2)
+    assert len(summary) == 2
+    assert summary.dy_mm[0] == pytest.approx(cycle_summary(run, 1).dy_mm[0])
+    assert cycle_summary(run, 0).dy_mm[0] != summary.dy_mm[0]  # the first cycle is another sample
+    kinematic = hexlab.evaluate_gaits(robot, tripod.states[None])
+    assert 0.5 * kinematic.dy_mm[0] < summary.dy_mm[0] < 1.1 * kinematic.dy_mm[0]
+    assert summary.increments[0] == kinematic.increments[0] and summary.steps[0] == 6  # each foot lifts once
+    assert summary.rho_mm[1] < 0.5 and summary.steps[1] == 0 and summary.unstable_fraction.tolist() == [0, 0]
+    assert np.isfinite(hexlab.get_strategy("paper")(summary).total).all()
+    with pytest.raises(hexlab.InvalidInputError, match="cycle must be in 0..1"):
+        cycle_summary(run, 2)
