@@ -375,6 +375,25 @@ def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col,
     rec_target[k] = col
 
 
+@njit(cache=True)
+def _chosen_triangles(feet_table, rec_states, triangles, out):
+    """``out (T, 3)``: the support triangle the static model chooses for each recorded pose.
+
+    Recomputed from the recorded states with the walk's own foot table and
+    :func:`hexlab.static.choose_support`, so it is the walk's choice, bit for bit;
+    ``-1`` rows where no triangle is admissible (the level plane through the lowest foot).
+    """
+    feet = np.empty((6, 3))
+    for k in range(rec_states.shape[0]):
+        for leg in range(6):
+            for q in range(3):
+                feet[leg, q] = feet_table[leg, rec_states[k, 3 * leg], rec_states[k, 3 * leg + 1],
+                                          rec_states[k, 3 * leg + 2], q]
+        t = choose_support(feet, triangles)[0]
+        for i in range(3):
+            out[k, i] = triangles[t, i] if t >= 0 else -1
+
+
 def _kernel_args(robot):
     start = np.full(18, robot.zero_state, dtype=np.int64)
     step = math.radians(robot.step_deg)
@@ -443,6 +462,7 @@ class Trajectory:
     states              (T, 18) int         servo states of each pose
     points              (T, 6, 4, 3) mm     world coordinates of every leg point
     support             (T, 6) bool         feet on the ground
+    triangle            (T, 3) int          legs of the chosen support triangle; -1 rows for none
     x_mm, y_mm          (T,) mm             body centre on the ground (x right, y ahead)
     heading_deg         (T,) deg            heading, CCW (left) +, not wrapped
     height_mm           (T,) mm             eq. 12 body height
@@ -459,6 +479,7 @@ class Trajectory:
     states: np.ndarray
     points: np.ndarray
     support: np.ndarray
+    triangle: np.ndarray
     x_mm: np.ndarray
     y_mm: np.ndarray
     heading_deg: np.ndarray
@@ -531,12 +552,15 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
                          rec_states, rec_points, rec_support, rec_scalars, rec_target)
     out_f = np.array([result[:6]], dtype=np.float64)
     out_i = np.array([result[6:]], dtype=np.int64)
+    triangle = np.empty((T, 3), dtype=np.int64)
+    _chosen_triangles(table, rec_states, tris, triangle)
     normal = rec_scalars[:, 4:7]
     tilt = np.rad2deg(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
     trajectory = Trajectory(
         states=rec_states,
         points=rec_points,
         support=rec_support,
+        triangle=triangle,
         x_mm=rec_scalars[:, 0].copy(),
         y_mm=rec_scalars[:, 1].copy(),
         heading_deg=np.rad2deg(rec_scalars[:, 2]),

@@ -140,7 +140,7 @@ figure4(sim, f"Figure 4 (tripod preset, {CYCLES} cycles)").show()
 # And the walk in 3-D — it loops; *Open Controls → Animations* has play/pause and a scrubber:
 
 # %%
-viz.display_html(viz.walk_html(traj.points, traj.support, fps=20))
+viz.display_html(viz.trajectory_html(traj, fps=20))
 
 # %% [markdown]
 # ## 6. Eq. 16 — from one cycle to a hundred
@@ -210,7 +210,7 @@ go.Figure(go.Scatter(x=t.x_mm[one], y=t.y_mm[one], mode="lines+markers",
                      marker=dict(color=inc, colorscale="Viridis", showscale=True, colorbar=dict(title="increment"))),
           layout=dict(title="Body position within the cycle", xaxis_title="x mm", yaxis_title="y mm",
                       yaxis_scaleanchor="x", height=450)).show()
-viz.display_html(viz.walk_html(t.points, t.support, fps=20))
+viz.display_html(viz.trajectory_html(t, fps=20))
 
 # %% [markdown]
 # ## 10. Try it: scrub through a gait

@@ -212,7 +212,7 @@ which = widgets.ToggleButtons(options=list(evolved), description="evolved under"
 
 def show_walk(name):
     t = hexlab.simulate(robot, evolved[name], cycles=3).trajectory
-    return viz.iframe_html(viz.walk_html(t.points, t.support, fps=20, height_px=420), height_px=420)
+    return viz.iframe_html(viz.trajectory_html(t, fps=20, height_px=420), height_px=420)
 
 explore(show_walk, name=which)
 

@@ -209,7 +209,7 @@ champion_name = max(runs, key=lambda n: runs[n].best_fitness)
 champion = hexlab.Gait(runs[champion_name].best_lut, name=f"best of {champion_name}")
 viz.lut_figure(champion.states, title=champion.name).show()
 walk = hexlab.simulate(robot, champion, cycles=3).trajectory
-viz.display_html(viz.walk_html(walk.points, walk.support, fps=20))
+viz.display_html(viz.trajectory_html(walk, fps=20))
 
 # %% [markdown]
 # ## Exercises

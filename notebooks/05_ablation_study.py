@@ -244,7 +244,7 @@ best_row = results.loc[results["paper score"].idxmax()]
 print(f"best paper score {best_row['paper score']:.2f} % from variant {best_row['variant']!r}, seed {best_row['seed']}")
 best_lut = best_luts[best_row["variant"], best_row["seed"]]
 walk = hexlab.simulate(robot, hexlab.Gait(best_lut), cycles=3).trajectory
-viz.display_html(viz.walk_html(walk.points, walk.support, fps=20))
+viz.display_html(viz.trajectory_html(walk, fps=20))
 
 # %% [markdown]
 # ## 6. A bigger sample: the study committed with hexlab

@@ -6,7 +6,7 @@
 #       extension: .py
 #       format_name: percent
 #       format_version: '1.3'
-#       jupytext_version: 1.19.6
+#       jupytext_version: 1.19.8
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -53,7 +53,7 @@ import ipywidgets as widgets
 import hexlab
 from hexlab import viz
 from hexlab.evolution import GAConfig, GeneticAlgorithm
-from hexlab.viz import map_figure, walk_html
+from hexlab.viz import map_figure, trajectory_html
 
 robot = hexlab.default_robot()
 
@@ -127,7 +127,7 @@ map_figure(elites.measures, elites.objective, d.labels, d.ranges, d.cells, selec
 # %%
 best = hexlab.Gait(elites.states[elites.best()], name="best elite")
 tr = hexlab.simulate(robot, best, cycles=2).trajectory
-viz.display_html(walk_html(tr.points, tr.support, fps=20, height_px=380), height_px=390)
+viz.display_html(trajectory_html(tr, fps=20, height_px=380), height_px=390)
 
 # %% [markdown]
 # Browse the map: pick a row (elites are sorted by cell) and read its behaviour and quality.
@@ -182,7 +182,7 @@ pd.DataFrame([vars(t) for t in result.trials]).round(2)
 print(f"{len(result.trials)} trials: from {result.first_observed:.2f} (the intact best, damaged) "
       f"to {result.best_observed:.2f}")
 tr = hexlab.simulate(broken, hexlab.Gait(result.best_states), cycles=2).trajectory
-viz.display_html(walk_html(tr.points, tr.support, fps=20, height_px=380), height_px=390)
+viz.display_html(trajectory_html(tr, fps=20, height_px=380), height_px=390)
 
 # %% [markdown]
 # ## Exercises

@@ -133,7 +133,7 @@ print(f"model:  {sim.summary.rho_mm[0]:.1f} mm per cycle, direction {sim.summary
       f"turn {sim.summary.heading_change_deg[0]:+.2f} deg, {sim.summary.steps[0]} steps")
 print(f"grid:   snapped feet up to {made.max_foot_error_mm:.1f} mm from the design")
 tr = sim.trajectory
-viz.display_html(viz.walk_html(tr.points, tr.support, fps=20, height_px=380), height_px=390)
+viz.display_html(viz.trajectory_html(tr, fps=20, height_px=380), height_px=390)
 
 # %% [markdown]
 # ## 4. Does it walk where it is told?

@@ -75,6 +75,16 @@ def test_heights_and_support_are_the_static_model_of_each_increment():
     np.testing.assert_allclose(t.points[:, :, :, 2], pose.points[:, :, :, 2], atol=1e-9)
 
 
+def test_the_trajectory_carries_the_static_models_chosen_triangle():
+    for gait in (hexlab.load_preset("tripod"), hexlab.load_preset("wave"), hexlab.Gait.random(np.random.default_rng(5))):
+        t = hexlab.simulate(ROBOT, gait, cycles=2).trajectory
+        pose = hexlab.static_pose(ROBOT, ROBOT.states_to_angles(t.states))
+        assert t.triangle.shape == (len(t), 3)
+        chosen = t.triangle[:, 0] >= 0
+        np.testing.assert_array_equal(t.triangle[chosen], pose.triangle[chosen])
+        assert np.all(np.take_along_axis(t.support, np.where(chosen[:, None], t.triangle, 0), 1)[chosen])
+
+
 def test_supporting_feet_stay_planted_on_average_in_the_world():
     t = hexlab.simulate(ROBOT, hexlab.load_preset("tripod"), cycles=2).trajectory
     moved = 0

@@ -156,6 +156,26 @@ def test_walk_page_animates_every_rigid_object_and_the_support():
     assert [tr["name"] for tr in pelvis] == [".position", ".quaternion"]  # rigid links: no scale track
 
 
+def test_walk_draws_the_given_support_triangle_also_with_four_feet_down():
+    points, _ = synthetic_walk(40)
+    support = np.zeros((40, 6), bool)
+    support[:, :4] = True  # four feet down: no triangle can be read off the support alone
+    triangles = np.tile([0, 1, 3], (40, 1))
+
+    def edge_lengths(html):
+        (anim,) = [c for c in decode(html) if c["type"] == "set_animation"]
+        clips = {a["path"]: a["clip"] for a in anim["animations"]}
+        (scale,) = [t for t in clips["/meshcat/hexlab/overlay/edge0"]["tracks"] if t["name"] == ".scale"]
+        return f32(scale["values"]).reshape(-1, 3)[:, 1]
+
+    assert np.all(edge_lengths(walk_html(points, support)) < 1e-5)  # none drawn
+    drawn = edge_lengths(walk_html(points, support, triangles_t=triangles))
+    expected = np.linalg.norm(points[:, 1, 3] - points[:, 0, 3], axis=-1) * 1e-3  # edge FR -> MR, metres
+    np.testing.assert_allclose(drawn[:len(expected)], expected, rtol=1e-5)
+    with pytest.raises(InvalidInputError, match="triangles"):
+        walk_html(points, support, triangles_t=triangles[:5])
+
+
 def test_walk_prunes_keys_inside_constant_runs_only():
     points, support = synthetic_walk(120)
     points[:60] = points[0]  # stands still, then walks

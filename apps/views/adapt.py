@@ -8,7 +8,7 @@ import hexlab
 from hexlab.adapt import AdaptConfig, adapt_steps
 from hexlab.damage import COMPARED_DAMAGES, damaged
 from hexlab.errors import HexlabError
-from hexlab.viz import map_figure, walk_html
+from hexlab.viz import map_figure, trajectory_html
 
 import common
 
@@ -72,7 +72,7 @@ for col, row, label in ((left, trials[0].row, "The intact robot's best gait"), (
         st.subheader(label)
         st.caption(f"on the damaged robot ({result['spec']})")
         tr = hexlab.simulate(broken, hexlab.Gait(elites.states[row]), cycles=2).trajectory
-        st.iframe(walk_html(tr.points, tr.support, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+        st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
 if st.button("Open the recovered gait in the Gait page", key="adapt_open"):
     common.set_gait(hexlab.Gait(elites.states[best.row], name=f"adapted to {result['spec']}"),
                     f"Opened the gait adapted to {result['spec']} (the Gait page walks the intact robot).")

@@ -7,7 +7,7 @@ import streamlit as st
 import hexlab
 from hexlab.designer import DESIGN_DUTY, PATTERNS, GaitDesign, design_gait, intended_motion
 from hexlab.gait import gait_to_csv
-from hexlab.viz import path_figure, walk_html
+from hexlab.viz import path_figure, trajectory_html
 
 import common
 
@@ -97,7 +97,7 @@ with right:
     m[3].metric("Grid foot error", f"{made.max_foot_error_mm:.1f} mm",
                 help=f"largest distance of a snapped foot from its designed place (mean {made.mean_foot_error_mm:.1f} mm)")
     tr = sim.trajectory
-    st.iframe(walk_html(tr.points, tr.support, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+    st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
     st.dataframe(table, key="design_table")
     row = st.columns(2)
     row[0].button("Open in the Gait page", key="design_open", on_click=open_in_gait_page)

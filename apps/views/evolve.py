@@ -7,7 +7,7 @@ import streamlit as st
 import hexlab
 from hexlab.evolution import stop_text
 from hexlab.fitness import get_strategy, strategy_names
-from hexlab.viz import fitness_figure, path_figure, walk_html
+from hexlab.viz import fitness_figure, path_figure, trajectory_html
 
 import common
 
@@ -129,4 +129,4 @@ with right:
                        file_name=f"{job.folder.name}.zip", mime="application/zip", on_click="ignore")
 walk = hexlab.simulate(robot, best, cycles=WALK_CYCLES).trajectory
 st.markdown(f"**The best gait walking** ({WALK_CYCLES} cycles, looping; supporting feet magenta)")
-st.iframe(walk_html(walk.points, walk.support, fps=20, height_px=WALK_PX), height=WALK_PX + 10)
+st.iframe(trajectory_html(walk, fps=20, height_px=WALK_PX), height=WALK_PX + 10)

@@ -15,7 +15,7 @@ from hexlab.gait import SERVO_NAMES, gait_to_csv, gait_to_json
 from hexlab.physics import compare_physics
 from hexlab.runs import best_gait
 from hexlab.ssc32 import commands_text, export_ssc32
-from hexlab.viz import lut_figure, motion_figure, path_figure, physics_figure, support_figure, walk_html
+from hexlab.viz import lut_figure, motion_figure, path_figure, physics_figure, support_figure, trajectory_html
 
 import common
 
@@ -263,7 +263,7 @@ walk_col, path_col = st.columns([1, 1], gap="medium")
 with walk_col:
     st.markdown(f"**Walking {len(tr)} increments** (lead-in + {int(cycles)} cycles; loops; "
                 "Open Controls › Animations to pause or scrub)")
-    st.iframe(walk_html(tr.points, tr.support, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+    st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
 with path_col:
     path = hexlab.extrapolate_path(summary, PATH_CYCLES)[0]
     st.plotly_chart(path_figure({gait.name or "gait": path}, boundary_mm=BOUNDARY_MM, target_mm=(0.0, TARGET_MM),

@@ -5,7 +5,7 @@ import streamlit as st
 
 import hexlab
 from hexlab.illumination import DESCRIPTORS, Illumination, IlluminationConfig, quality_names
-from hexlab.viz import map_figure, walk_html
+from hexlab.viz import map_figure, trajectory_html
 
 import common
 
@@ -84,4 +84,4 @@ with left:
         st.switch_page("views/gait.py")
 with right:
     tr = hexlab.simulate(robot, hexlab.Gait(elites.states[row]), cycles=2).trajectory
-    st.iframe(walk_html(tr.points, tr.support, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+    st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)

@@ -6,7 +6,7 @@ depends on no model module. meshcat is imported only when a scene is built.
 
 from hexlab.viz.figures import fitness_figure, lut_figure, motion_figure, path_figure, physics_figure, support_figure
 from hexlab.viz.maps import map_figure
-from hexlab.viz.scene import display_html, iframe_html, pose_html, walk_html
+from hexlab.viz.scene import display_html, iframe_html, pose_html, trajectory_html, walk_html
 from hexlab.viz.viewer import pose_update, pose_updates, viewer_bundle_path, viewer_scene
 
 __all__ = [
@@ -22,6 +22,7 @@ __all__ = [
     "pose_update",
     "pose_updates",
     "support_figure",
+    "trajectory_html",
     "viewer_bundle_path",
     "viewer_scene",
     "walk_html",

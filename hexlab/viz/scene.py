@@ -401,12 +401,15 @@ def pose_html(points, support, *, triangle=None, height_px=480) -> str:
     return _scene_html(points[None], support[None], None, height_px, triangles_from_support(support[None], tri))
 
 
-def walk_html(points_t, support_t, *, fps=30, height_px=480, max_frames=MAX_FRAMES) -> str:
+def walk_html(points_t, support_t, *, triangles_t=None, fps=30, height_px=480, max_frames=MAX_FRAMES) -> str:
     """A trajectory as a self-contained 3-D page that plays in a loop, offline.
 
     Args:
         points_t: ``(T, 6, 4, 3)`` mm, one pose per increment.
         support_t: ``(T, 6)`` bool, supporting feet per increment.
+        triangles_t: ``(T, 3)`` int, the support triangle the model chose per increment
+            (``Trajectory.triangle``; ``-1`` rows for none), drawn on the ground with the
+            centre of mass's projection; default: the supporting feet where exactly three are down.
         fps: increments shown per second.
         height_px: height of the viewer pane in CSS pixels.
         max_frames: if ``T`` exceeds it, only every ``ceil(T / max_frames)``-th increment
@@ -422,10 +425,18 @@ def walk_html(points_t, support_t, *, fps=30, height_px=480, max_frames=MAX_FRAM
         raise InvalidInputError("points_t: expected at least one frame, got T = 0")
     if not (np.isfinite(fps) and fps > 0):
         raise InvalidInputError(f"fps: expected a positive number, got {fps!r}")
+    triangles_t = triangles_from_support(support_t, triangles_t)
     step = -(-points_t.shape[0] // max(int(max_frames), 2))
     keep = np.unique(np.r_[np.arange(0, points_t.shape[0], step), points_t.shape[0] - 1])
-    return _scene_html(points_t[keep], support_t[keep], (keep, float(fps)), height_px,
-                       triangles_from_support(support_t[keep]))
+    return _scene_html(points_t[keep], support_t[keep], (keep, float(fps)), height_px, triangles_t[keep])
+
+
+def trajectory_html(trajectory, **options) -> str:
+    """:func:`walk_html` of a :class:`hexlab.Trajectory`: its points, support and chosen triangles.
+
+    ``options`` are :func:`walk_html`'s (``fps``, ``height_px``, ``max_frames``).
+    """
+    return walk_html(trajectory.points, trajectory.support, triangles_t=trajectory.triangle, **options)
 
 
 def _scene_html(points_t, support_t, timing, height_px, triangles):
