@@ -1,6 +1,7 @@
 """Rebuild the committed readings sensitivity study: tables, MuJoCo replay, and the docs block.
 
     python docs/readings-study/make.py --tables-from STUDIES   # copy each arm's tables (after the sweeps)
+    python docs/readings-study/make.py --add ARM SWEEP          # SWEEP re-ran some strategies of ARM: use its runs
     python docs/readings-study/make.py --physics               # replay every best gait in MuJoCo (slow)
     python docs/readings-study/make.py                          # re-render docs/readings.md's tables
 
@@ -27,8 +28,16 @@ def main() -> None:
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tables-from", metavar="STUDIES", help="copy each arm's tables from STUDIES/<arm>/")
+    parser.add_argument("--add", metavar=("ARM", "SWEEP"), nargs=2, action="append", default=[],
+                        help="a sweep of some of ARM's strategies (the same seeds and readings): its runs replace "
+                             "those strategies' rows in ARM's committed tables")
     parser.add_argument("--physics", action="store_true", help="replay every best gait in MuJoCo")
     args = parser.parse_args()
+    for name, sweep in args.add:
+        arms = {a.name: a for a in S.ARMS[1:]}
+        if name not in arms:
+            parser.error(f"--add: unknown arm {name!r}; arms: {', '.join(arms)}")
+        _add(arms[name], Path(sweep))
     if args.tables_from:
         folders = [(arm.name, arm.folder) for arm in S.ARMS[1:]] + [("combinations", S.COMBINATIONS)]
         for name, folder in folders:
@@ -65,6 +74,28 @@ def main() -> None:
     readme = ROOT / "README.md"
     readme.write_text(S.replace_readme_block(readme.read_text(encoding="utf-8"), S.render_readme(runs)),
                       encoding="utf-8")
+
+
+def _add(arm, sweep: Path) -> None:
+    """Replace the rows of ``sweep``'s strategies in ``arm``'s committed tables by ``sweep``'s runs."""
+    import json
+
+    import pandas as pd
+
+    from hexlab.study import build_tables
+
+    build_tables(sweep)
+    dst = ROOT / arm.folder
+    new = json.loads((sweep / "study.json").read_text(encoding="utf-8"))
+    study = json.loads((dst / "study.json").read_text(encoding="utf-8"))
+    if new["axes"] != study["axes"] or new["config"] != study["config"] or not set(new["seeds"]) <= set(study["seeds"]):
+        raise SystemExit(f"{sweep} is not a sweep of {arm.name} (other readings, GA settings or seeds)")
+    for name in ("runs.parquet", "generations.parquet"):
+        old, add = pd.read_parquet(dst / name), pd.read_parquet(sweep / name)
+        keep = old[~old["run_id"].isin(set(add["run_id"]))]
+        pd.concat([keep, add], ignore_index=True).to_parquet(dst / name, index=False)
+    study["sessions"] = study["sessions"] + new["sessions"]
+    (dst / "study.json").write_text(json.dumps(study, indent=2, sort_keys=True) + "\n", encoding="utf-8")
 
 
 def _replay(runs):
