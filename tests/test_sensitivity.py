@@ -140,4 +140,4 @@ def test_a_committed_replay_row_is_reproduced_by_mujoco(runs):
 
 
 def test_readme_findings_are_the_committed_data(runs):
-    assert S.render_readme(runs) in (ROOT / "README.md").read_text(encoding="utf-8")
+    assert S.render_readme(runs, combos=S.combination_runs(ROOT)) in (ROOT / "README.md").read_text(encoding="utf-8")

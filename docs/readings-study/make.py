@@ -72,7 +72,7 @@ def main() -> None:
     doc.write_text(S.replace_block(doc.read_text(encoding="utf-8"), S.render(runs, replay, combos=combos)),
                    encoding="utf-8")
     readme = ROOT / "README.md"
-    readme.write_text(S.replace_readme_block(readme.read_text(encoding="utf-8"), S.render_readme(runs)),
+    readme.write_text(S.replace_readme_block(readme.read_text(encoding="utf-8"), S.render_readme(runs, combos=combos)),
                       encoding="utf-8")
 
 
