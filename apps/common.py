@@ -29,8 +29,14 @@ key                value
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
+import itertools
 import json
 import os
+import re
+import shutil
+import subprocess
+import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -41,9 +47,9 @@ import numpy as np
 import streamlit as st
 
 import hexlab
-from hexlab.evolution import GAConfig, GAState
-from hexlab.fileio import printable
-from hexlab.runs import Run, archive_run, list_runs, read_record
+from hexlab.evolution import GAConfig, GenerationStats
+from hexlab.fileio import acquire_lock, printable, release_lock
+from hexlab.runs import archive_run, list_runs, read_record
 
 #: Folder for run records written by the app (override with HEXLAB_RUNS_DIR).
 RUNS_ENV = "HEXLAB_RUNS_DIR"
@@ -70,6 +76,7 @@ def warm_up() -> float:
     summary = hexlab.evaluate_gaits(model, np.random.default_rng(0).integers(0, model.states, size=(8, 18, 9)))
     for name in hexlab.fitness.strategy_names():
         hexlab.fitness.get_strategy(name)(summary)
+    _WORKER.request(op="warm")  # the evolution worker starts with the server
     return time.perf_counter() - start
 
 
@@ -149,6 +156,23 @@ def show_notice() -> None:
         getattr(st, notice[0])(notice[1])
 
 
+#: An absolute path's folders (a path starts after a space, quote or bracket, not inside a word or URL).
+_ABSOLUTE_DIRS = re.compile(r"(?<![\w.~/:])/(?:[^\s/'\"`:,;()\[\]]+/)+")
+
+
+def user_error(err: BaseException | str) -> str:
+    """An error as one line for a page: no traceback and no server path.
+
+    Paths under the runs folder are shown from the runs folder's name on (``runs/RUN/checkpoint.json``);
+    any other absolute path keeps only its last part.
+    """
+    text = str(err)
+    root = runs_dir()
+    for prefix in sorted({str(root.resolve()), str(root.absolute())}, key=len, reverse=True):
+        text = text.replace(prefix, root.name)
+    return printable(_ABSOLUTE_DIRS.sub("", text), 300)
+
+
 # ------------------------------------------------------------------ run records
 
 
@@ -162,14 +186,14 @@ def saved_runs() -> dict[str, Path]:
     Unreadable records are skipped; :func:`skipped_runs` says which and why.
     """
     found, problems = {}, []
-    for folder in list_runs(runs_dir(), problems):
+    for folder in [*list_runs(runs_dir(), problems), *list_runs(compare_dir(), problems)]:
         try:
             doc = read_record(folder)
         except hexlab.HexlabError as err:  # replaced between the listing and this read
             problems.append((folder, str(err)))
             continue
-        label = (f"{folder.name} ({doc['strategy']['name']}, gen {doc['generation']}, "
-                 f"best {doc['best_fitness']:.2f})")
+        name = folder.name if folder.parent != compare_dir() else f"{COMPARE_DIR}/{folder.name}"
+        label = f"{name} ({doc['strategy']['name']}, gen {doc['generation']}, best {doc['best_fitness']:.2f})"
         found[label] = folder
     st.session_state["skipped_runs"] = problems
     return found
@@ -181,8 +205,8 @@ def skipped_runs_notice() -> None:
     if problems:
         names = ", ".join(printable(folder.name, 40) for folder, _ in problems[:3])
         more = f" and {len(problems) - 3} more" if len(problems) > 3 else ""
-        st.caption(f"Skipped {len(problems)} unreadable run record(s) in {runs_dir()}: {names}{more}.",
-                   help="\n\n".join(printable(msg, 300) for _, msg in problems[:10]))
+        st.caption(f"Skipped {len(problems)} unreadable run record(s) in {runs_dir().name}: {names}{more}.",
+                   help="\n\n".join(user_error(msg) for _, msg in problems[:10]))
 
 
 def zip_folder(folder: Path) -> bytes:
@@ -192,51 +216,120 @@ def zip_folder(folder: Path) -> bytes:
 
 def new_run_folder(strategy: str, seed: int) -> Path:
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S-%f")
-    return runs_dir() / f"app-{stamp}-{strategy}-s{seed}"
+    return runs_dir() / f"app-{stamp}-{_safe(strategy)}-s{seed}"
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", name)[:40]
+
+
+#: The Compare page's runs live in this subfolder of the runs folder, one folder per
+#: (strategy, seed, GA settings, readings, robot): the same comparison reuses its folders.
+COMPARE_DIR = "compare"
+#: At most this many run folders and bytes there; the least recently used are removed first.
+MAX_COMPARE_FOLDERS = 48
+MAX_COMPARE_BYTES = 64 << 20
+
+
+def compare_dir() -> Path:
+    return runs_dir() / COMPARE_DIR
+
+
+def compare_folder(strategy: str, seed: int, config: GAConfig) -> Path:
+    """The Compare page's folder for this run under the sidebar's readings and the current robot."""
+    key = json.dumps({"strategy": strategy, "seed": int(seed), "config": config.to_dict(), "readings": readings(),
+                      "robot": robot().to_dict()}, sort_keys=True)
+    return compare_dir() / f"{_safe(strategy)}-s{int(seed)}-{hashlib.sha256(key.encode()).hexdigest()[:12]}"
+
+
+def prune_compare_runs(keep: set[Path]) -> None:
+    """Remove the least recently used Compare folders beyond :data:`MAX_COMPARE_FOLDERS` / :data:`MAX_COMPARE_BYTES`.
+
+    Folders in ``keep`` and folders being written (another session's runs) stay.
+    """
+    root = compare_dir()
+    if not root.is_dir():
+        return
+    folders = []
+    for folder in root.iterdir():
+        try:
+            if folder.is_dir() and not folder.is_symlink():
+                files = [p.lstat() for p in folder.rglob("*")]
+                folders.append((max([folder.lstat().st_mtime, *(f.st_mtime for f in files)]),
+                                sum(f.st_size for f in files), folder))
+        except OSError:  # removed meanwhile by another session's prune
+            continue
+    folders.sort(key=lambda f: f[0], reverse=True)  # newest first
+    count, size = len(folders), sum(f[1] for f in folders)
+    for _, nbytes, folder in reversed(folders):  # oldest first
+        if count <= MAX_COMPARE_FOLDERS and size <= MAX_COMPARE_BYTES:
+            break
+        if folder in keep:
+            continue
+        try:
+            lock = acquire_lock(folder, "run")
+        except hexlab.HexlabError:  # being written by another session
+            continue
+        try:
+            shutil.rmtree(folder, ignore_errors=True)
+        finally:
+            release_lock(lock)
+        count, size = count - 1, size - nbytes
 
 
 # ------------------------------------------------------------------ evolution jobs
 
 
 @dataclass
-class EvolutionJob:
-    """A GA run driven from the page: the caller-owned loop of :class:`hexlab.runs.Run`.
+class JobState:
+    """What a page shows of a job's last finished generation (sent by the evolution worker)."""
 
-    It lives in ``st.session_state`` and is advanced a slice at a time, so a rerun
-    (any click) pauses it and the next script run carries on where it stopped.
+    generation: int
+    best_fitness: float
+    best_generation: int
+    best_lut: np.ndarray  # (18, 9) states
+    evaluations: int
+    elapsed_s: float
+    stop_reason: str | None
+    history: list[GenerationStats]  # generations 0..generation
+
+
+@dataclass
+class EvolutionJob:
+    """A GA run driven from the page, a slice at a time, by the evolution worker (apps/ga_worker.py).
+
+    It lives in ``st.session_state``, so a rerun (any click) pauses it and the next
+    script run carries on where it stopped. The run itself (its :class:`hexlab.runs.Run`,
+    record and folder lock) lives in the worker process.
     """
 
     label: str
     strategy: str
     seed: int
-    run: Run
-    generations: Iterator[GAState]
-    state: GAState | None = None
+    id: int
+    folder: Path
+    budget: int  # generations
+    population: int
+    reproduce: str
+    state: JobState | None = None
     done: bool = False
     stopped: bool = False
-    wall_s: float = 0.0  # time spent inside advance() (GA plus record saving)
+    wall_s: float = 0.0  # time spent inside advance() (GA plus record saving, in the worker)
     started_at: float = 0.0  # perf_counter at creation; finished_at when done
     finished_at: float | None = None
     stop_requested: bool = False
-    # A click reruns the page in a new thread while the old run may still be inside a generation:
-    # whoever touches the GA loop holds this lock (one per job, so sessions never wait on each other).
+    error: str | None = None  # one line, if the run failed (e.g. the disk filled up): its last save stands
+    # A click reruns the page in a new thread while the old run may still be waiting for a slice:
+    # whoever touches the job holds this lock (one per job, so sessions never wait on each other).
     lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
-
-    @property
-    def budget(self) -> int:
-        return self.run.ga.config.generations
 
     @property
     def generation(self) -> int:
         return -1 if self.state is None else self.state.generation
 
     @property
-    def folder(self) -> Path:
-        return self.run.run_dir
-
-    @property
     def status(self) -> str:
-        if self.stopped:
+        if self.stopped or self.error:
             return "stopped"
         return self.state.stop_reason if self.done and self.state is not None else "running"
 
@@ -279,48 +372,95 @@ def readings_control() -> dict:
     return resolve(chosen)
 
 
-def start_job(strategy: str, seed: int, population: int, generations: int, label: str | None = None) -> EvolutionJob:
-    """Create a run record and its GA loop (nothing is evaluated yet), under the sidebar's readings."""
-    config = GAConfig(population_size=int(population), generations=int(generations))
-    run = Run.create(new_run_folder(strategy, seed), strategy=strategy, config=config, seed=int(seed),
-                     robot=robot(), checkpoint_every=25, command=["hexlab app"], readings=readings())
-    return EvolutionJob(label=label or f"{strategy} s{seed}", strategy=strategy, seed=int(seed), run=run,
-                        generations=run.generations(), started_at=time.perf_counter())
+class _Worker:
+    """The evolution worker process (apps/ga_worker.py): started on first use, again if it ended.
+
+    One request at a time (the lock): the evolutions of all sessions take turns, a slice each,
+    in one process at a lower OS priority, so that the server's pages come first.
+    """
+
+    SCRIPT = Path(__file__).with_name("ga_worker.py")
+
+    def __init__(self) -> None:
+        self.proc: subprocess.Popen | None = None
+        self.lock = threading.Lock()
+
+    def request(self, **req) -> dict:
+        with self.lock:
+            if self.proc is None or self.proc.poll() is not None:
+                self.proc = subprocess.Popen([sys.executable, str(self.SCRIPT)], stdin=subprocess.PIPE,
+                                             stdout=subprocess.PIPE, text=True, encoding="utf-8")
+            try:
+                self.proc.stdin.write(json.dumps(req) + "\n")
+                self.proc.stdin.flush()
+                line = self.proc.stdout.readline()
+            except OSError:
+                line = ""
+            if not line:
+                self.proc.kill()
+                self.proc.wait()
+                self.proc = None
+                raise hexlab.HexlabError("the evolution worker process ended unexpectedly; start the run again")
+        answer = json.loads(line)
+        if not answer["ok"]:
+            raise hexlab.HexlabError(answer["error"])
+        return answer
 
 
-#: Evolutions advance one slice at a time across all sessions of this server: with several
-#: students evolving, their runs take turns instead of all fighting for the cores, so the
-#: other pages stay responsive.
-_GA_SLOT = threading.Lock()
+_WORKER = _Worker()
+_JOB_IDS = itertools.count(1)
 #: Most runs one Compare click may start (each is a run folder).
 MAX_COMPARE_RUNS = 24
 
 
-def advance(job: EvolutionJob, budget_s: float) -> None:
-    """Run generations for about ``budget_s`` seconds (at least one), unless a stop was requested.
+def start_job(strategy: str, seed: int, population: int, generations: int, label: str | None = None,
+              reuse: bool = False) -> EvolutionJob:
+    """Create a run record and its GA loop (nothing is evaluated yet), under the sidebar's readings.
 
-    Slices of all sessions are queued on one server-wide slot (:data:`_GA_SLOT`).
+    ``reuse`` (the Compare page): the run lives in its :func:`compare_folder`; if that holds this
+    very run, it is reopened (a finished one is shown as it is, a stopped one continues).
+
+    Raises:
+        HexlabError: the runs folder cannot be written (read-only, full, a file), or another
+            session is running the same Compare run.
     """
-    with _GA_SLOT:
-        _advance(job, budget_s)
+    config = GAConfig(population_size=int(population), generations=int(generations))
+    folder = compare_folder(strategy, seed, config) if reuse else new_run_folder(strategy, seed)
+    job_id = next(_JOB_IDS)
+    answer = _WORKER.request(op="start", id=job_id, folder=str(folder), strategy=strategy, seed=int(seed),
+                             config=config.to_dict(), robot=robot().to_dict(), readings=readings(), reuse=reuse)
+    job = EvolutionJob(label=label or f"{strategy} s{seed}", strategy=strategy, seed=int(seed), id=job_id,
+                       folder=folder, budget=config.generations, population=config.population_size,
+                       reproduce=answer["reproduce"], started_at=time.perf_counter())
+    _take(job, answer["state"])
+    return job
 
 
-def _advance(job: EvolutionJob, budget_s: float) -> None:
+def _take(job: EvolutionJob, state: dict | None) -> None:
+    if state is None:
+        return
+    rows = [GenerationStats(**row) for row in state.pop("rows")]
+    history = (job.state.history if job.state is not None else []) + rows
+    job.state = JobState(**{**state, "best_lut": np.asarray(state["best_lut"]), "history": history})
+
+
+def advance(job: EvolutionJob, budget_s: float) -> None:
+    """Run generations for about ``budget_s`` seconds (at least one), unless a stop was requested."""
     start = time.perf_counter()
     with job.lock:
-        while not job.done:
-            if job.stop_requested:
-                _stop_locked(job)
-                break
-            try:
-                state = next(job.generations)
-            except StopIteration:
-                job.done = True
-                break
-            job.state = state
-            job.done = state.stop_reason is not None
-            if time.perf_counter() - start >= budget_s:
-                break
+        if job.done:
+            return
+        if job.stop_requested:
+            _stop_locked(job)
+            return
+        try:
+            answer = _WORKER.request(op="advance", id=job.id, budget_s=budget_s)
+        except hexlab.HexlabError as err:  # e.g. the disk filled up: the last save stands
+            job.error = f"The run stopped: {user_error(err)}"
+            job.done = True
+        else:
+            _take(job, answer["state"])
+            job.done = answer["done"]
         job.wall_s += time.perf_counter() - start
         if job.done and job.finished_at is None:
             job.finished_at = time.perf_counter()
@@ -338,8 +478,10 @@ def stop_job(job: EvolutionJob) -> None:
 
 
 def _stop_locked(job: EvolutionJob) -> None:
-    job.generations.close()
-    job.run.close("stopped")
+    try:
+        _WORKER.request(op="stop", id=job.id)
+    except hexlab.HexlabError as err:
+        job.error = f"The run stopped: {user_error(err)}"
     job.done = job.stopped = True
     job.finished_at = time.perf_counter()
 

@@ -1,6 +1,9 @@
 """Pose page load time of the served app, idle and with 4 evolutions running in other sessions.
 
-Run: ``.venv/bin/python benchmarks/bench_app_load.py [--loads 8] [--evolutions 4] [--json out.json]``
+Run: ``.venv/bin/python benchmarks/bench_app_load.py [--loads 8] [--evolutions 4] [--json out.json] [--root DIR]``
+
+(``--root``: serve the app and library of another checkout, e.g. a ``git archive`` of an
+older commit, to compare before and after in the same conditions, one run after the other.)
 
 1. Starts ``streamlit run apps/hexlab_app.py`` on 127.0.0.1 (a free port, runs in a
    temporary folder) and Debian's headless Chromium (Playwright; no downloaded browser).
@@ -33,19 +36,20 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests" / "e2e"))
 
-from conftest import APP, CHROMIUM, CHROMIUM_ARGS, VIEWPORT, _free_port  # noqa: E402
+from conftest import CHROMIUM, CHROMIUM_ARGS, VIEWPORT, _free_port  # noqa: E402
 
 IDLE = '[data-testid="stApp"][data-test-script-state="notRunning"]'
 POSE_READY = '[data-testid="stMetric"]:has-text("Tilt")'
 
 
-def serve(runs_dir: Path, log_path: Path) -> tuple[subprocess.Popen, str]:
+def serve(root: Path, runs_dir: Path, log_path: Path) -> tuple[subprocess.Popen, str]:
     port = _free_port()
-    env = {**os.environ, "HEXLAB_RUNS_DIR": str(runs_dir), "STREAMLIT_BROWSER_GATHER_USAGE_STATS": "false"}
-    cmd = [sys.executable, "-m", "streamlit", "run", str(APP), "--server.headless", "true",
+    env = {**os.environ, "HEXLAB_RUNS_DIR": str(runs_dir), "STREAMLIT_BROWSER_GATHER_USAGE_STATS": "false",
+           "PYTHONPATH": str(root)}  # its hexlab, not the installed one
+    cmd = [sys.executable, "-m", "streamlit", "run", str(root / "apps" / "hexlab_app.py"), "--server.headless", "true",
            "--server.address", "127.0.0.1", "--server.port", str(port), "--browser.gatherUsageStats", "false",
            "--server.fileWatcherType", "none"]
-    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=open(log_path, "w"), stderr=subprocess.STDOUT)
+    proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=open(log_path, "w"), stderr=subprocess.STDOUT)
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
@@ -132,11 +136,12 @@ def main() -> None:
     parser.add_argument("--population", type=int, default=400)
     parser.add_argument("--generations", type=int, default=500)
     parser.add_argument("--json", metavar="FILE", help="also write the results as JSON")
+    parser.add_argument("--root", type=Path, default=ROOT, help="checkout whose app is served (default this one)")
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
 
     with tempfile.TemporaryDirectory(prefix="hexlab-bench-app-") as tmp:
-        server, url = serve(Path(tmp) / "runs", Path(tmp) / "streamlit.log")
+        server, url = serve(args.root.resolve(), Path(tmp) / "runs", Path(tmp) / "streamlit.log")
         try:
             with sync_playwright() as pw:
                 browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
@@ -152,7 +157,7 @@ def main() -> None:
         finally:
             server.terminate()
             server.wait(timeout=30)
-    result = {"cpus": os.cpu_count(), "loads": args.loads, "evolutions": args.evolutions,
+    result = {"root": str(args.root), "cpus": os.cpu_count(), "loads": args.loads, "evolutions": args.evolutions,
               "population": args.population, "generations": args.generations, "idle": idle, "busy": busy,
               "ratio_busy_to_idle": round(busy["median_s"] / idle["median_s"], 2)}
     print(f"Pose page load, median of {args.loads} (s): idle {idle['median_s']:.2f} "

@@ -337,18 +337,34 @@ def load_robot(path: str | Path) -> Robot:
         RobotFileError: the file is missing, not TOML, or a field is missing,
             unknown or invalid; the message names the field.
     """
-    from hexlab.fileio import decode_text, read_limited
+    from hexlab.fileio import read_limited
 
     path = Path(path)
     data = read_limited(path, _MAX_FILE_BYTES, "robot file", RobotFileError)  # regular files only, size first
-    text = decode_text(data, str(path), RobotFileError)  # a BOM and any line ending are fine
+    return parse_robot(data, source=str(path))
+
+
+def parse_robot(data: bytes, *, source: str = "robot file") -> Robot:
+    """A robot from the bytes of a TOML file (an upload, say), with :func:`load_robot`'s checks.
+
+    At most 64 kB; UTF-8 with or without a BOM, any line ending.
+
+    Raises:
+        RobotFileError: too big, not UTF-8 TOML, nested too deeply, or a field missing, unknown
+            or invalid; one line naming ``source``.
+    """
+    from hexlab.fileio import decode_text
+
+    if len(data) > _MAX_FILE_BYTES:
+        raise RobotFileError(f"{source}: a robot file is at most {_MAX_FILE_BYTES // 1024} kB, got {len(data):,} bytes")
+    text = decode_text(data, source, RobotFileError)  # a BOM and any line ending are fine
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise RobotFileError(f"{path}: not valid TOML: {str(err).splitlines()[0]}") from None
+        raise RobotFileError(f"{source}: not valid TOML: {str(err).splitlines()[0]}") from None
     except RecursionError:
-        raise RobotFileError(f"{path}: TOML nested too deeply") from None
-    return robot_from_dict(table, source=str(path))
+        raise RobotFileError(f"{source}: TOML nested too deeply") from None
+    return robot_from_dict(table, source=source)
 
 
 @cache

@@ -9,9 +9,22 @@ import signal
 signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
+import subprocess  # noqa: E402
 import sys  # noqa: E402
 
 import pytest  # noqa: E402
+
+
+@pytest.fixture
+def small_tmpfs(tmp_path):
+    """A real 256 kB file system (tmpfs), if this process may mount one (a real full disk)."""
+    where = tmp_path / "small"
+    where.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(where)],
+                      capture_output=True).returncode != 0:
+        pytest.skip("cannot mount a tmpfs here")
+    yield where
+    subprocess.run(["umount", "-l", str(where)], capture_output=True)
 
 
 @pytest.fixture(autouse=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import zipfile
 from pathlib import Path
 
@@ -384,3 +385,115 @@ def test_compare_caps_the_number_of_runs(app, tmp_path):
     app.button(key="cmp_run").click().run()
     assert any("at most 24 runs" in e.value for e in app.error)
     assert not (tmp_path / "runs").exists() or not list((tmp_path / "runs").iterdir())
+
+
+# ------------------------------------------------------------------ Compare's run folders, every error one line
+
+HOSTILE = Path(__file__).resolve().parent / "hostile"
+
+
+def compare_folders(tmp_path) -> list[Path]:
+    root = tmp_path / "runs" / "compare"
+    return sorted(p for p in root.iterdir() if p.is_dir()) if root.is_dir() else []
+
+
+def run_comparison(app, seeds: str, strategies=("distance", "paper")):
+    app.multiselect(key="cmp_strategies").set_value(list(strategies))
+    app.text_input(key="cmp_seeds").set_value(seeds)
+    app.number_input(key="cmp_population").set_value(8)
+    app.number_input(key="cmp_generations").set_value(4)
+    app.button(key="cmp_run").click().run()
+    assert not app.exception and not app.error, [e.value for e in app.error]
+    return [d for d in app.dataframe if "strategy" in d.value.columns][0].value
+
+
+def test_compare_reuses_its_run_folders_and_keeps_them_bounded(app, tmp_path, monkeypatch):
+    import common  # the app's module, as the pages imported it
+
+    goto(app, "compare")
+    first = run_comparison(app, "1, 2")
+    folders = compare_folders(tmp_path)
+    assert len(folders) == 4 and [p.name for p in (tmp_path / "runs").iterdir()] == ["compare"]
+    second = run_comparison(app, "1, 2")  # the same comparison again: the same four folders, reopened
+    assert compare_folders(tmp_path) == folders
+    assert all(len(json.loads((f / "manifest.json").read_text())["sessions"]) == 2 for f in folders)
+    assert second.equals(first)
+    monkeypatch.setattr(common, "MAX_COMPARE_FOLDERS", 6)
+    counts = []
+    for seeds in ("3, 4", "5, 6", "7, 8"):  # new seeds: new folders, the least recently used go
+        run_comparison(app, seeds)
+        counts.append(len(compare_folders(tmp_path)))
+        assert {job.folder for job in app.session_state["compare_jobs"]} <= set(compare_folders(tmp_path))
+    assert counts == [6, 6, 6]
+    monkeypatch.setattr(common, "MAX_COMPARE_BYTES", 1)  # the disk cap: only the runs on show stay
+    run_comparison(app, "9")
+    assert len(compare_folders(tmp_path)) == 2
+
+
+def assert_one_readable_line(app, tmp_path):
+    assert not app.exception, app.exception
+    for element in [*app.error, *app.warning, *app.info]:
+        text = element.value
+        assert "\n" not in text and "Traceback" not in text, text
+        assert str(tmp_path) not in text and str(HOSTILE.parent.parent) not in text, text
+
+
+def test_hostile_uploads_are_one_readable_line_on_every_page(app, tmp_path):
+    goto(app, "gait")
+    extra = {"gait_field_200k.csv": b"servo,p1\nFR_hip," + b"1" * 200_000, "gait_nested.json": b"[" * 200_000,
+             "gait_empty.csv": b"", "gait_junk.json": bytes(range(256)) * 4}
+    for path in sorted(HOSTILE.glob("gait_*")):
+        extra[path.name] = path.read_bytes()
+    for name, data in extra.items():
+        app.file_uploader[0].upload(name, data, "text/plain").run()
+        assert_one_readable_line(app, tmp_path)
+        assert app.error or any(f"Loaded {name}" in s.value for s in app.success), name
+    goto(app, "robot")
+    robots = {"robot_empty.toml": b"", "robot_big.toml": b"# " + b"x" * 100_000 + b"\n",
+              "robot_junk.toml": bytes(range(256))}
+    for path in sorted(HOSTILE.glob("robot_*")):
+        robots[path.name] = path.read_bytes()
+    loaded = []
+    for name, data in robots.items():
+        app.file_uploader(key="robot_upload").upload(name, data, "application/toml").run()
+        assert_one_readable_line(app, tmp_path)
+        if any(f"Loaded {name}" in s.value for s in app.success):
+            loaded.append(name)
+        else:
+            assert app.error, name
+    assert loaded == ["robot_bom.toml", "robot_crlf.toml"]  # as the command line reads them
+
+
+def test_unwritable_runs_folder_is_one_line_on_evolve_and_compare(app, tmp_path, monkeypatch):
+    (tmp_path / "a-file").write_text("not a folder")
+    monkeypatch.setenv("HEXLAB_RUNS_DIR", str(tmp_path / "a-file"))
+    goto(app, "evolve")
+    app.number_input(key="evo_population").set_value(8)
+    app.number_input(key="evo_generations").set_value(3)
+    app.button(key="evo_start").click().run()
+    assert_one_readable_line(app, tmp_path)
+    assert any(e.value.startswith("Not started:") and "a-file" in e.value for e in app.error)
+    goto(app, "compare")
+    app.text_input(key="cmp_seeds").set_value("1")
+    app.button(key="cmp_run").click().run()
+    assert_one_readable_line(app, tmp_path)
+    assert any("not started" in e.value for e in app.error)
+
+
+def test_disk_full_during_an_evolution_is_one_line_and_keeps_the_last_save(app, small_tmpfs, monkeypatch):
+    """A real full disk (a 256 kB tmpfs): the manifest fits, the evolution's saves do not."""
+    from hexlab.runs import Run
+
+    monkeypatch.setenv("HEXLAB_RUNS_DIR", str(small_tmpfs / "runs"))
+    goto(app, "evolve")
+    app.number_input(key="evo_population").set_value(200)
+    app.number_input(key="evo_generations").set_value(60)
+    free = os.statvfs(small_tmpfs).f_bavail * os.statvfs(small_tmpfs).f_frsize
+    (small_tmpfs / "filler").write_bytes(b"x" * max(free - 60_000, 0))  # room for the manifest, not 2 checkpoints
+    app.button(key="evo_start").click().run()
+    assert_one_readable_line(app, small_tmpfs)
+    assert any("The run stopped" in e.value and "No space left on device" in e.value for e in app.error)
+    job = app.session_state["evolve_job"]
+    assert job.done and job.error
+    (small_tmpfs / "filler").unlink()
+    Run.open(job.folder).close()  # the failed run left its folder unlocked and readable

@@ -393,18 +393,6 @@ def test_committed_study_records_stay_readable():
     assert "FR_pelvis" in proc.stdout
 
 
-@pytest.fixture
-def small_tmpfs(tmp_path):
-    """A real 256 kB file system (tmpfs), if this process may mount one."""
-    where = tmp_path / "small"
-    where.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(where)],
-                      capture_output=True).returncode != 0:
-        pytest.skip("cannot mount a tmpfs here")
-    yield where
-    subprocess.run(["umount", "-l", str(where)], capture_output=True)
-
-
 def hexlab_cli(*args):
     return subprocess.run([sys.executable, "-m", "hexlab", *map(str, args)], capture_output=True, text=True,
                           timeout=300)

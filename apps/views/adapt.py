@@ -40,7 +40,7 @@ if go_clicked:
     try:
         broken = damaged(robot, spec)
     except HexlabError as err:
-        st.error(str(err))
+        st.error(common.user_error(err))
         st.stop()
     table = st.empty()
     trials = []

@@ -44,10 +44,18 @@ def start() -> None:
         return
     for job in ss.get("compare_jobs", []):
         common.stop_job(job)
-    ss["compare_jobs"] = [
-        common.start_job(name, seed, int(ss["cmp_population"]), int(ss["cmp_generations"]))
-        for name in ss["cmp_strategies"] for seed in seeds
-    ]
+    jobs, failed = [], []
+    for name in ss["cmp_strategies"]:
+        for seed in seeds:
+            try:  # the same run as before reuses its folder (common.compare_folder)
+                jobs.append(common.start_job(name, seed, int(ss["cmp_population"]), int(ss["cmp_generations"]),
+                                             reuse=True))
+            except (hexlab.HexlabError, OSError) as err:
+                failed.append(common.user_error(err))
+    ss["compare_jobs"] = jobs
+    common.prune_compare_runs(keep={job.folder for job in jobs})
+    if failed:
+        ss["cmp_error"] = f"{len(failed)} run(s) not started: {failed[0]}"
 
 
 def stop() -> None:
@@ -120,6 +128,8 @@ if running:
 # Entries: finished (or stopped) jobs of this session plus the chosen saved runs.
 entries = []  # (label, strategy, curve, gait)
 for job in jobs:
+    if job.error:
+        st.error(f"{job.label}: {job.error}")
     if job.state is not None:
         entries.append((job.label, job.strategy, common.fitness_history(job), common.job_gait(job)))
 for label in ss.get("cmp_loaded", []):
@@ -127,7 +137,7 @@ for label in ss.get("cmp_loaded", []):
         try:
             loaded = common.load_run(runs[label])
         except hexlab.HexlabError as err:
-            st.error(f"Cannot load {label}: {err}")
+            st.error(f"Cannot load {label}: {common.user_error(err)}")
             continue
         entries.append((loaded.label, loaded.strategy, loaded.curve, loaded.gait))
 

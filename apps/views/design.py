@@ -79,7 +79,7 @@ with right:
         made = design_gait(robot, design_from_widgets())
     except hexlab.HexlabError as err:
         ss.pop("designed", None)
-        st.error(f"Cannot design this gait: {err}")
+        st.error(f"Cannot design this gait: {common.user_error(err)}")
         st.stop()
     ss["designed"] = made
     sim = hexlab.simulate(robot, made.gait, cycles=3)

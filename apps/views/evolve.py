@@ -22,8 +22,11 @@ def start() -> None:
     old = ss.get("evolve_job")
     if old is not None:
         common.stop_job(old)
-    ss["evolve_job"] = common.start_job(ss["evo_strategy"], int(ss["evo_seed"]), int(ss["evo_population"]),
-                                        int(ss["evo_generations"]))
+    try:
+        ss["evolve_job"] = common.start_job(ss["evo_strategy"], int(ss["evo_seed"]), int(ss["evo_population"]),
+                                            int(ss["evo_generations"]))
+    except (hexlab.HexlabError, OSError) as err:  # e.g. the runs folder is read-only or full
+        ss["evo_error"] = f"Not started: {common.user_error(err)}"
 
 
 def stop() -> None:
@@ -56,6 +59,8 @@ b[1].button("Stop", key="evo_stop", on_click=stop, disabled=not running, width="
 if st.session_state.get("evo_strategy") and not running:
     b[2].caption(get_strategy(ss["evo_strategy"]).description)
 
+if "evo_error" in ss:
+    st.error(ss.pop("evo_error"))
 progress_slot = st.empty()
 chart_slot = st.empty()
 draws = [0]
@@ -67,7 +72,7 @@ def draw() -> None:
     draws[0] += 1
     state = job.state
     if state is None:  # feedback at once: the first population is being scored
-        progress_slot.progress(0.0, text=f"generation 0 / {job.budget} · scoring the first {job.run.ga.config.population_size} "
+        progress_slot.progress(0.0, text=f"generation 0 / {job.budget} · scoring the first {job.population} "
                                          "random gaits…")
         return
     text = (f"generation {state.generation} / {job.budget} · best {state.best_fitness:.2f} % "
@@ -87,9 +92,12 @@ if running:
     common.run_to_end([job], draw)
     st.rerun()  # redraw the controls (Stop off, Start on) and the results
 
+if job.error:
+    st.error(job.error)
 state = job.state
 if state is None:  # stopped before the first generation finished
-    st.warning("Stopped before the first generation finished; nothing to show.")
+    if not job.error:
+        st.warning("Stopped before the first generation finished; nothing to show.")
     st.stop()
 
 m = st.columns(5)
@@ -99,7 +107,7 @@ m[2].metric("Found in generation", f"{state.best_generation}")
 wall = (job.finished_at or job.started_at) - job.started_at
 m[3].metric("Wall time in the app", f"{wall:.1f} s", help="From Start to the end, including screen updates")
 m[4].metric("Evaluations per second", f"{state.evaluations / max(state.elapsed_s, 1e-9):,.0f}")
-st.caption(f"Status: {stop_text(job.status)}. Run record: `{job.folder}` · reproduce with `{job.run.manifest.get('reproduce', '')}`")
+st.caption(f"Status: {stop_text(job.status)}. Run record: `{job.folder}` · reproduce with `{job.reproduce}`")
 
 best = common.job_gait(job)
 summary = hexlab.evaluate_gaits(robot, np.asarray(best.states)[None])

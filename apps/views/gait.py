@@ -45,7 +45,7 @@ def load_run_best() -> None:
     try:
         gait = best_gait(runs[label])
     except hexlab.HexlabError as err:
-        common.notify("error", f"Not loaded: {err}. The current gait is unchanged.")
+        common.notify("error", f"Not loaded: {common.user_error(err)}. The current gait is unchanged.")
         return
     common.set_gait(gait, f"Loaded the best gait of run {runs[label].name}.")
 
@@ -61,7 +61,7 @@ def on_upload(key: str) -> None:
     try:
         gait = hexlab.parse_gait(upload.getvalue(), fmt=fmt, name=Path(upload.name).stem, source=upload.name)
     except hexlab.GaitFileError as err:
-        common.notify("error", f"Not loaded: {err}. The current gait is unchanged.")
+        common.notify("error", f"Not loaded: {common.user_error(err)}. The current gait is unchanged.")
         return
     common.set_gait(gait, f"Loaded {upload.name}.")
 
@@ -134,7 +134,7 @@ def mirror() -> None:
     try:
         common.set_gait(common.current_gait().mirrored(), "Mirrored left and right.")
     except hexlab.HexlabError as err:
-        common.notify("error", str(err))
+        common.notify("error", common.user_error(err))
 
 
 def random_gait() -> None:
@@ -311,7 +311,7 @@ def ssc32_panel(gait: hexlab.Gait, stem: str) -> None:
         try:
             commands = export_ssc32(robot, gait, time_ms=int(ms), cycles=int(ssc_cycles), per=SSC32_MODES[per])
         except hexlab.HexlabError as err:
-            st.info(f"No SSC-32 export: {err}")
+            st.info(f"No SSC-32 export: {common.user_error(err)}")
         else:
             text = commands_text(commands)
             st.download_button("Download SSC-32 commands", key="gait_ssc32", data=text,
@@ -338,7 +338,7 @@ def physics_panel(gait: hexlab.Gait) -> None:
                 try:
                     result = compare_physics(robot, gait, cycles=int(phys_cycles))
                 except hexlab.HexlabError as err:
-                    st.info(f"No cross-check: {err}")
+                    st.info(f"No cross-check: {common.user_error(err)}")
                     result = None
             if result is not None:
                 ss["physics_result"] = {"key": wanted, "result": result, "wall_s": time.perf_counter() - start}

@@ -1,12 +1,10 @@
 """Robot page: edit the robot's dimensions and joint zeros, see its neutral pose, use it on every page."""
 
-import tomllib
-
 import numpy as np
 import streamlit as st
 
 import hexlab
-from hexlab.robot import robot_from_dict, robot_to_toml
+from hexlab.robot import parse_robot, robot_from_dict, robot_to_toml
 from hexlab.viz import pose_html
 
 import common
@@ -55,7 +53,7 @@ def use_draft() -> None:
     try:
         robot = robot_from_dict(draft_doc(), source="the Robot page")
     except hexlab.HexlabError as err:
-        ss["robot_notice"] = ("error", f"Not used: {err}")
+        ss["robot_notice"] = ("error", f"Not used: {common.user_error(err)}")
         return
     common.set_robot(robot)
     ss["robot_notice"] = ("success", f"Every page now uses robot '{robot.name}'.")
@@ -71,14 +69,10 @@ def on_upload() -> None:
     upload = ss.get("robot_upload")
     if upload is None:
         return
-    try:
-        data = tomllib.loads(upload.getvalue().decode("utf-8"))
-        robot = robot_from_dict(data, source=upload.name)
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
-        ss["robot_notice"] = ("error", f"Not loaded: {upload.name}: not a UTF-8 TOML file ({err}).")
-        return
+    try:  # the file loader's checks: size, UTF-8 with or without a BOM, nesting, physical bounds
+        robot = parse_robot(upload.getvalue(), source=upload.name)
     except hexlab.HexlabError as err:
-        ss["robot_notice"] = ("error", f"Not loaded: {err}")
+        ss["robot_notice"] = ("error", f"Not loaded: {common.user_error(err)}")
         return
     common.set_robot(robot)
     load_into_widgets(robot)
@@ -112,7 +106,7 @@ with view:
         draft = robot_from_dict(draft_doc(), source="the Robot page")
     except hexlab.HexlabError as err:
         draft = None
-        st.error(f"Not a valid robot: {err}")
+        st.error(f"Not a valid robot: {common.user_error(err)}")
     if draft is not None:
         pose = hexlab.static_pose(draft, np.zeros((6, 3)))
         m = st.columns([1.4, 1, 1, 1])
