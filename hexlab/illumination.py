@@ -46,15 +46,12 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Iterator, Mapping
 
 import numpy as np
-from numba import njit, prange
 
 from hexlab.errors import InvalidInputError
 from hexlab.evolution import mutate, random_population
 from hexlab.fitness import get_strategy, strategy_names
-from hexlab.kinematics import leg_points_kernel
-from hexlab.motion import evaluate_gaits
+from hexlab.motion import evaluate_gaits, evaluate_gaits_support
 from hexlab.robot import LEG_NAMES
-from hexlab.static import _TRIANGLES, solve_support_kernel
 
 __all__ = [
     "DESCRIPTORS",
@@ -78,63 +75,15 @@ RHO = "rho"
 # ------------------------------------------------------------------ descriptors
 
 
-@njit(cache=True)
-def _duty_one(states, geom, triangles, step_rad, zero_state, out):
-    cur = states[:, 0].copy()
-    angles = np.empty(18)
-    body = np.empty((6, 4, 3))
-    local = np.empty((6, 4, 3))
-    support = np.empty(6, dtype=np.bool_)
-    tri = np.empty(3, dtype=np.int64)
-    counts = np.zeros(6)
-    poses = 0
-    for seg in range(9):
-        col = (seg + 1) % 9
-        while True:
-            moving = False
-            for s in range(18):
-                t = states[s, col]
-                if cur[s] < t:
-                    cur[s] += 1
-                    moving = True
-                elif cur[s] > t:
-                    cur[s] -= 1
-                    moving = True
-            if not moving:
-                break
-            for s in range(18):
-                angles[s] = step_rad * (cur[s] - zero_state)
-            leg_points_kernel(angles, geom, body)
-            solve_support_kernel(body, triangles, local, support, tri)
-            poses += 1
-            for leg in range(6):
-                if support[leg]:
-                    counts[leg] += 1.0
-    if poses == 0:  # a gait that holds one pose: that pose is the cycle
-        for s in range(18):
-            angles[s] = step_rad * (cur[s] - zero_state)
-        leg_points_kernel(angles, geom, body)
-        solve_support_kernel(body, triangles, local, support, tri)
-        poses = 1
-        for leg in range(6):
-            counts[leg] = 1.0 if support[leg] else 0.0
-    for leg in range(6):
-        out[leg] = counts[leg] / poses
-
-
-@njit(cache=True, parallel=True)
-def _duty_batch(states, geom, triangles, step_rad, zero_state, out):
-    for b in prange(states.shape[0]):
-        _duty_one(states[b], geom, triangles, step_rad, zero_state, out[b])
-
-
 def duty_factors(robot, states) -> np.ndarray:
     """Duty factor of every leg: the share of one cycle's poses with its foot on the ground.
 
     The cycle's poses are the ones :class:`~hexlab.summary.CycleSummary` averages
     over: every servo increment from LUT position 1 through 2..9 and back to 1
     (the pose at position 1 counted once, at the end); a gait that holds one
-    pose has that pose. Support is the static model's (:mod:`hexlab.static`).
+    pose has that pose. Support is the static model's (:mod:`hexlab.static`),
+    counted during the walk of :func:`hexlab.motion.evaluate_gaits_support`, so a
+    ``duty`` map walks each gait once.
 
     Args:
         robot: a :class:`hexlab.Robot` (a damaged one too, :mod:`hexlab.damage`).
@@ -143,45 +92,52 @@ def duty_factors(robot, states) -> np.ndarray:
     Returns:
         ``(B, 6)`` float in [0, 1], legs FR, MR, RR, FL, ML, RL.
     """
-    from hexlab.gait import check_states
-
-    arr = np.ascontiguousarray(check_states(states, n_states=robot.states).reshape(-1, 18, 9))
-    out = np.empty((arr.shape[0], 6))
-    _duty_batch(arr, robot.kernel_params, _TRIANGLES, math.radians(robot.step_deg), robot.zero_state, out)
-    return out
+    summary, support = evaluate_gaits_support(robot, states)
+    return _duty(robot, states, summary, support)
 
 
 @dataclass(frozen=True)
 class Descriptor:
     """A behaviour space: how to measure a gait and how to cut the space into cells.
 
-    ``measure(robot, states (B, 18, 9), summary) -> (B, len(labels))``; measures
-    beyond ``ranges`` go to the edge cells (pyribs clips them). ``cells`` is the
-    grid's cells per dimension, or ``None`` for a CVT archive (``cvt_cells`` of
-    the config).
+    ``measure(robot, states (B, 18, 9), summary, support) -> (B, len(labels))``;
+    ``support`` is the walk's per-leg support counts (:func:`hexlab.motion.evaluate_gaits_support`)
+    when ``uses_support``, else ``None``. Measures beyond ``ranges`` go to the
+    edge cells (pyribs clips them). ``cells`` is the grid's cells per dimension,
+    or ``None`` for a CVT archive (``cvt_cells`` of the config).
     """
 
     name: str
     labels: tuple[str, ...]
     ranges: tuple[tuple[float, float], ...]
     cells: tuple[int, ...] | None
-    measure: Callable[[Any, np.ndarray, Any], np.ndarray]
+    measure: Callable[[Any, np.ndarray, Any, Any], np.ndarray]
     description: str
+    uses_support: bool = False
+
+    def evaluate(self, robot, states: np.ndarray):
+        """``(summary, measures)`` of ``states (B, 18, 9)``: one walk each."""
+        if self.uses_support:
+            summary, support = evaluate_gaits_support(robot, states)
+        else:
+            summary, support = evaluate_gaits(robot, states), None
+        return summary, self.measure(robot, states, summary, support)
 
 
-def _travel(robot, states, summary) -> np.ndarray:
+def _travel(robot, states, summary, support) -> np.ndarray:
     return np.stack([summary.direction_deg, summary.heading_change_deg], axis=1)
 
 
-def _duty(robot, states, summary) -> np.ndarray:
-    return duty_factors(robot, states)
+def _duty(robot, states, summary, support) -> np.ndarray:
+    """:func:`duty_factors`: the walk's support counts over the cycle's poses."""
+    return support / np.maximum(summary.increments, 1)[:, None]
 
 
 DESCRIPTORS: Mapping[str, Descriptor] = {
     "travel": Descriptor("travel", ("direction_deg", "heading_change_deg"), ((-180.0, 180.0), (-30.0, 30.0)),
                          (36, 30), _travel, "direction of travel x heading change per cycle (36 x 30 grid)"),
     "duty": Descriptor("duty", tuple(f"duty_{leg}" for leg in LEG_NAMES), ((0.0, 1.0),) * 6, None, _duty,
-                       "duty factor of each leg (6-D, CVT archive)"),
+                       "duty factor of each leg (6-D, CVT archive)", uses_support=True),
 }
 
 
@@ -223,9 +179,8 @@ def evaluate_behaviour(robot, states, descriptor: str = "travel", quality: str =
     """
     score, _ = _quality(quality, params)
     desc = get_descriptor(descriptor)
-    arr = np.asarray(states)
-    summary = evaluate_gaits(robot, arr)
-    return np.asarray(score(summary), dtype=np.float64), desc.measure(robot, arr.reshape(-1, 18, 9), summary)
+    summary, measures = desc.evaluate(robot, np.asarray(states).reshape(-1, 18, 9))
+    return np.asarray(score(summary), dtype=np.float64), measures
 
 
 # ------------------------------------------------------------------ config and results
@@ -441,8 +396,8 @@ class Illumination:
 
     def measure(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``objective (B,)`` and ``measures (B, D)`` of ``states (B, 18, 9)`` on this run's robot."""
-        summary = evaluate_gaits(self.robot, states)
-        return np.asarray(self._score(summary), dtype=np.float64), self.descriptor.measure(self.robot, states, summary)
+        summary, measures = self.descriptor.evaluate(self.robot, states)
+        return np.asarray(self._score(summary), dtype=np.float64), measures
 
     def step(self) -> IterationStats:
         """One iteration: ask a batch (cut to the remaining budget), evaluate, insert."""

@@ -127,18 +127,30 @@ def _foot_angles(loc, sup, out):
 
 
 @njit(cache=True)
+def _count_support(sup, counts):
+    for leg in range(6):
+        if sup[leg]:
+            counts[leg] += 1
+
+
+@njit(cache=True)
 def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, cycles, rule,
-                rec_states, rec_points, rec_support, rec_scalars, rec_target):
+                rec_states, rec_points, rec_support, rec_scalars, rec_target, support_counts):
     """Walk one gait: lead-in, then ``cycles`` cycles; return the first cycle's summary.
 
     ``rule`` is a :data:`MOTION_RULES` code; ``feet_table`` the robot's
     :func:`hexlab.kinematics.foot_table`. Recording is on when ``rec_points``
     has a first dimension > 0 (``T`` poses). Returns ``(dx, dy, dpsi,
     height_mean, height_std, slide, steps, increments, unstable)`` with the
-    displacement in the frame of the first cycle's start.
+    displacement in the frame of the first cycle's start. When
+    ``support_counts`` has 6 entries it receives, per leg, the first cycle's
+    poses with that foot supporting (the poses the height statistics use).
     """
     lead, per_cycle = count_increments(states, start)
     record = rec_points.shape[0] > 0
+    count = support_counts.shape[0] == 6
+    if count:
+        support_counts[:] = 0
     cur = start.copy()
     angles = np.empty(18)
     body = np.empty((6, 4, 3))
@@ -171,6 +183,8 @@ def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state
                 rec_states, rec_points, rec_support, rec_scalars, rec_target)
     if c0 == 0 and per_cycle == 0:
         h_n, h_mean, unstable = 1, height, 0 if ok else 1
+        if count:
+            _count_support(sup_a, support_counts)
     k = 0
     for seg in range(1 + cycles * 9):
         col = seg % 9  # seg 0 is the lead-in to position 1 (column 0)
@@ -235,8 +249,12 @@ def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state
                 for leg in range(6):
                     if sup_a[leg] and not sup_b[leg]:
                         steps += 1
+                if count:
+                    _count_support(sup_b, support_counts)
             if k == c0 and per_cycle == 0:
                 h_n, h_mean, unstable = 1, height, 0 if ok else 1
+                if count:
+                    _count_support(sup_b, support_counts)
             if record:
                 _record(k, cur, local, sup_b, x, y, psi, height, nx, ny, nz, ok, col,
                         rec_states, rec_points, rec_support, rec_scalars, rec_target)
@@ -323,7 +341,7 @@ def _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_
     dx, dy, dpsi, hm, hs, sl, steps, inc, unst = walk_kernel(
         states[b], start, feet_table, geom, triangles, step_rad, zero_state, base_height, 1, rule,
         np.empty((0, 18), dtype=np.int64), np.empty((0, 6, 4, 3)), np.empty((0, 6), dtype=np.bool_),
-        np.empty((0, _N_REC)), np.empty(0, dtype=np.int64))
+        np.empty((0, _N_REC)), np.empty(0, dtype=np.int64), out_i[b, 3:])
     out_f[b, 0] = dx
     out_f[b, 1] = dy
     out_f[b, 2] = dpsi
@@ -442,14 +460,30 @@ def evaluate_gaits(robot, states, motion_rule: str = "paper") -> CycleSummary:
     Returns:
         :class:`CycleSummary` of ``B`` gaits.
     """
+    return _summary(*_evaluate(robot, states, motion_rule, 3))
+
+
+def evaluate_gaits_support(robot, states, motion_rule: str = "paper") -> tuple[CycleSummary, np.ndarray]:
+    """:func:`evaluate_gaits`, and per leg the cycle's poses with that foot supporting, from the same walk.
+
+    Returns:
+        the :class:`CycleSummary` and ``(B, 6)`` int counts (legs FR, MR, RR, FL, ML,
+        RL) over the ``max(increments, 1)`` poses its height statistics average
+        over; counts / poses is each leg's duty factor.
+    """
+    out_f, out_i = _evaluate(robot, states, motion_rule, 9)
+    return _summary(out_f, out_i), out_i[:, 3:].copy()
+
+
+def _evaluate(robot, states, motion_rule: str, columns: int) -> tuple[np.ndarray, np.ndarray]:
     rule = motion_rule_code(motion_rule)
     arr = check_states(states, n_states=robot.states)
     arr = np.ascontiguousarray(arr.reshape(-1, 18, 9))
     out_f = np.empty((arr.shape[0], 6))
-    out_i = np.empty((arr.shape[0], 3), dtype=np.int64)
+    out_i = np.empty((arr.shape[0], columns), dtype=np.int64)  # steps, increments, unstable[, support counts]
     batch_kernel = _evaluate_serial if arr.shape[0] < SERIAL_BELOW_GAITS else _evaluate_parallel
     batch_kernel(arr, *_kernel_args(robot), rule, out_f, out_i)
-    return _summary(out_f, out_i)
+    return out_f, out_i
 
 
 @dataclass(frozen=True)
@@ -549,7 +583,7 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     rec_scalars = np.empty((T, _N_REC))
     rec_target = np.empty(T, dtype=np.int64)
     result = walk_kernel(states, start, table, geom, tris, step, zero, base, int(cycles), rule,
-                         rec_states, rec_points, rec_support, rec_scalars, rec_target)
+                         rec_states, rec_points, rec_support, rec_scalars, rec_target, np.empty(0, dtype=np.int64))
     out_f = np.array([result[:6]], dtype=np.float64)
     out_i = np.array([result[6:]], dtype=np.int64)
     triangle = np.empty((T, 3), dtype=np.int64)

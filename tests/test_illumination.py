@@ -41,6 +41,26 @@ def test_duty_factor_of_a_still_gait_and_the_tripod():
     np.testing.assert_allclose(tripod, tripod[0])  # every leg does the same, shifted
 
 
+@pytest.mark.parametrize("spec", ["intact", "leg_removed:FR", "stuck:FL_hip:0", "short_tibia:ML:0.5"])
+def test_duty_factors_counted_in_the_walk_are_the_static_models(spec):
+    # duty_factors counts support inside the walk (motion.evaluate_gaits_support); the reference
+    # here solves every cycle pose again with static_pose, as the duty kernel it replaced did
+    robot = hexlab.damaged(ROBOT, spec)
+    states = np.random.default_rng(7).integers(0, 20, (12, 18, 9))
+    states[0] = _lift_fr()
+    duty = duty_factors(robot, states)
+    for b, lut in enumerate(states):
+        traj = hexlab.simulate(robot, hexlab.Gait(lut), cycles=1).trajectory
+        a, n = traj.cycle_start, traj.increments_per_cycle
+        poses = traj.states[a + 1: a + n + 1] if n else traj.states[a: a + 1]
+        support = np.array([hexlab.static_pose(robot, robot.states_to_angles(p)).support for p in poses])
+        np.testing.assert_array_equal(duty[b], support.sum(axis=0) / len(poses))
+    summary = hexlab.evaluate_gaits(robot, states)
+    with_support, _ = hexlab.motion.evaluate_gaits_support(robot, states)
+    for name in ("dx_mm", "dy_mm", "heading_change_deg", "height_std_mm", "steps", "increments"):
+        np.testing.assert_array_equal(getattr(with_support, name), getattr(summary, name))
+
+
 def test_travel_measures_are_the_summary():
     states = np.random.default_rng(0).integers(0, 20, (20, 18, 9))
     summary = hexlab.evaluate_gaits(ROBOT, states)

@@ -12,6 +12,10 @@ Writes, beside this file:
   intact robot: trials, the intact best gait's quality on the damaged robot (trial 1), the
   recovered quality, and the evaluations the paper's GA, re-run on the damaged robot, needed
   to reach it (empty: not within its budget).
+* ``adapt_physics.csv``: the same maps and damages, every trial a MuJoCo walk of the damaged
+  robot (``AdaptConfig(trials="physics")``, ``PHYSICS_CYCLES`` cycles, the last scored): trials,
+  the intact best gait in MuJoCo on the intact and on the damaged robot (trial 1), the recovered
+  quality in MuJoCo and the kinematic model's score of that gait on the damaged robot.
 * ``landing.csv``: where the committed study's best gaits (docs/study/records) land on the
   travel map.
 """
@@ -19,6 +23,7 @@ Writes, beside this file:
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +31,7 @@ import pandas as pd
 
 import hexlab
 import hexlab.fileio
-from hexlab.adapt import adapt
+from hexlab.adapt import AdaptConfig, adapt
 from hexlab.damage import COMPARED_DAMAGES, damaged
 from hexlab.evolution import GAConfig, GeneticAlgorithm
 from hexlab.illumination import Illumination, IlluminationConfig, evaluate_behaviour, qd_score
@@ -39,6 +44,7 @@ BUDGET = 100 * (GENERATIONS + 1)
 COMPARE_SEEDS = range(1, 6)
 ADAPT_SEEDS = range(1, 11)
 QUALITY = "paper"
+PHYSICS_CYCLES = 2                    # MuJoCo trials: one cycle to settle into the gait, one scored
 
 
 def _row(method, seed, ill):
@@ -74,14 +80,20 @@ def _ga_evaluations_to_reach(robot, target: float, seed: int) -> tuple[float, fl
     return float("nan"), state.best_fitness
 
 
+def duty_map(seed: int) -> Illumination:
+    """The intact robot's ``duty`` map of the adaptation comparisons (``BUDGET`` evaluations)."""
+    ill = Illumination(IlluminationConfig(descriptor="duty", quality=QUALITY, evaluations=BUDGET,
+                                          batch_size=100), seed=seed)
+    for _ in ill.run():
+        pass
+    return ill
+
+
 def adaptation() -> pd.DataFrame:
     rows = []
     robot = hexlab.default_robot()
     for seed in ADAPT_SEEDS:
-        ill = Illumination(IlluminationConfig(descriptor="duty", quality=QUALITY, evaluations=BUDGET,
-                                              batch_size=100), seed=seed)
-        for _ in ill.run():
-            pass
+        ill = duty_map(seed)
         elites = ill.elites()
         for spec in COMPARED_DAMAGES:
             broken = damaged(robot, spec)
@@ -91,6 +103,35 @@ def adaptation() -> pd.DataFrame:
                          "trials": len(result.trials), "stop": result.stop_reason,
                          "intact_best_on_damaged": result.first_observed, "recovered": result.best_observed,
                          "ga_evaluations_to_recovered": ga_evals, "ga_best_in_budget": ga_best})
+            print(rows[-1], flush=True)
+    return pd.DataFrame(rows)
+
+
+def _paper(summary) -> float:
+    return float(hexlab.get_strategy(QUALITY)(summary).total[0])
+
+
+def adaptation_physics() -> pd.DataFrame:
+    from hexlab.physics import evaluate_physics
+
+    rows = []
+    robot = hexlab.default_robot()
+    config = AdaptConfig(trials="physics", physics_cycles=PHYSICS_CYCLES)
+    for seed in ADAPT_SEEDS:
+        ill = duty_map(seed)
+        elites = ill.elites()
+        best = elites.states[elites.best()][None]
+        intact_physics = _paper(evaluate_physics(robot, best, PHYSICS_CYCLES))
+        for spec in COMPARED_DAMAGES:
+            broken = damaged(robot, spec)
+            start = time.perf_counter()
+            result = adapt(elites, ill.descriptor.ranges, broken, QUALITY, config=config)
+            rows.append({"damage": spec, "seed": seed, "map_cells": len(elites),
+                         "intact_best": float(elites.objective.max()), "intact_best_physics": intact_physics,
+                         "trials": len(result.trials), "stop": result.stop_reason,
+                         "intact_best_on_damaged": result.first_observed, "recovered": result.best_observed,
+                         "recovered_model": _paper(hexlab.evaluate_gaits(broken, result.best_states[None])),
+                         "wall_s": time.perf_counter() - start})
             print(rows[-1], flush=True)
     return pd.DataFrame(rows)
 
@@ -153,7 +194,8 @@ def markdown_tables() -> dict[str, str]:
     return {"comparison": _md(comp), "adapt": _md(adapt_table), "landing": _md(land)}
 
 
-PARTS = {"ga_vs_map_elites": ga_vs_map_elites, "adapt": adaptation, "landing": landing}
+PARTS = {"ga_vs_map_elites": ga_vs_map_elites, "adapt": adaptation, "adapt_physics": adaptation_physics,
+         "landing": landing}
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser()
@@ -165,6 +207,8 @@ if __name__ == "__main__":
             print(f"<!-- {name} -->\n{text}\n")
         raise SystemExit(0)
     for name in args.only or PARTS:
+        start = time.perf_counter()
         table = PARTS[name]()
+        print(f"{name}: {time.perf_counter() - start:.0f} s wall", flush=True)
         hexlab.fileio.atomic_write_text(HERE / f"{name}.csv", table.to_csv(index=False, float_format="%.6g"))
         print(f"wrote {HERE / (name + '.csv')}", flush=True)
