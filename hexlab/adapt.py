@@ -63,8 +63,8 @@ class AdaptConfig:
     max_trials   20       trials at most
     trials       model    where a trial walks: ``"model"`` (the kinematic model) or
                           ``"physics"`` (MuJoCo, ``hexlab[physics]``)
-    physics_     2        MuJoCo trials: cycles walked after the lead-in, the last
-    cycles                scored (the first lets the body settle into the gait)
+    physics_     1        MuJoCo trials: cycles walked after the lead-in, the last
+    cycles                scored (more let the body settle into the gait first)
     ===========  =======  =========================================================
     """
 
@@ -74,7 +74,7 @@ class AdaptConfig:
     alpha: float = 0.9
     max_trials: int = 20
     trials: str = "model"
-    physics_cycles: int = 2
+    physics_cycles: int = 1
 
     def __post_init__(self) -> None:
         for name, low, high in (("kappa", 0.0, None), ("rho", 1e-9, None), ("noise", 1e-12, None),

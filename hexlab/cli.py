@@ -858,8 +858,8 @@ def _add_illumination_commands(sub) -> None:
     p.add_argument("--max-trials", type=_positive_int, default=20, help="trials at most (default 20)")
     p.add_argument("--trials", choices=("model", "physics"), default="model",
                    help="walk each trial in the kinematic model or in MuJoCo (hexlab[physics]) (default model)")
-    p.add_argument("--physics-cycles", type=_positive_int, default=2,
-                   help="MuJoCo trials: cycles after the lead-in, the last scored (default 2)")
+    p.add_argument("--physics-cycles", type=_positive_int, default=1,
+                   help="MuJoCo trials: cycles after the lead-in, the last scored (default 1)")
     p.add_argument("--out", metavar="GAIT_FILE", help="save the recovered gait (.json or .csv)")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_adapt)

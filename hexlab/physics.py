@@ -506,7 +506,7 @@ def cycle_summary(run: PhysicsRun, cycle: int | None = None) -> CycleSummary:
         steps=one((down[:-1] & ~down[1:]).sum()), increments=one(n), unstable_fraction=one(fallen.mean()))
 
 
-def evaluate_physics(robot, states, cycles: int = 2, options: PhysicsOptions | None = None,
+def evaluate_physics(robot, states, cycles: int = 1, options: PhysicsOptions | None = None,
                      **overrides) -> CycleSummary:
     """The MuJoCo counterpart of :func:`hexlab.evaluate_gaits`: walk each LUT ``cycles`` cycles.
 

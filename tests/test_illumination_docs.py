@@ -28,9 +28,10 @@ def test_docs_tables_are_the_committed_data():
 
 def test_the_comparisons_have_their_seeds_and_budgets():
     compute = _compute()
-    g = pd.read_csv(HERE / "ga_vs_map_elites.csv")
-    assert (g.groupby("method").seed.nunique() >= 5).all() and set(g.method) == {"ga", "map_elites"}
-    assert (g.evaluations == compute.BUDGET).all()
+    for csv in ("ga_vs_map_elites.csv", "ga_vs_map_elites_duty.csv"):
+        g = pd.read_csv(HERE / csv)
+        assert (g.groupby("method").seed.nunique() >= 5).all() and set(g.method) == {"ga", "map_elites"}
+        assert (g.evaluations == compute.BUDGET).all()
     a = pd.read_csv(HERE / "adapt.csv")
     from hexlab.damage import COMPARED_DAMAGES
 
@@ -38,6 +39,12 @@ def test_the_comparisons_have_their_seeds_and_budgets():
     assert (a.recovered >= a.intact_best_on_damaged).all()
     reached = a.ga_evaluations_to_recovered.dropna()
     assert ((reached % 100 == 0) & (reached <= compute.BUDGET)).all()
+    m = pd.read_csv(HERE / "adapt_physics.csv")  # the same maps, trials in MuJoCo
+    assert set(m.damage) == set(COMPARED_DAMAGES) and (m.groupby("damage").seed.nunique() >= 10).all()
+    assert (m.recovered >= m.intact_best_on_damaged).all() and m.trials.between(1, 20).all()
+    same = a.merge(m[["damage", "seed", "map_cells", "intact_best"]], on=["damage", "seed"], suffixes=("", "_m"))
+    assert len(same) == len(m) and (same.map_cells == same.map_cells_m).all()  # the very same maps
+    np.testing.assert_allclose(same.intact_best, same.intact_best_m, rtol=1e-5)
 
 
 def test_landing_is_recomputed_exactly():
@@ -67,3 +74,15 @@ def test_one_adaptation_row_is_reproduced():
     assert len(elites) == row.map_cells and len(result.trials) == row.trials
     assert result.best_observed == pytest.approx(row.recovered, rel=1e-5)
     assert result.first_observed == pytest.approx(row.intact_best_on_damaged, rel=1e-5)
+
+    # the MuJoCo row of the same map and damage: trial 1 and the intact best in MuJoCo
+    from hexlab.adapt import AdaptConfig
+    from hexlab.physics import evaluate_physics
+
+    row = pd.read_csv(HERE / "adapt_physics.csv").set_index(["damage", "seed"]).loc[(row.damage, row.seed)]
+    first = adapt(elites, ill.descriptor.ranges, damaged(hexlab.default_robot(), row.name[0]), "paper",
+                  config=AdaptConfig(trials="physics", physics_cycles=compute.PHYSICS_CYCLES, max_trials=1))
+    assert first.first_observed == pytest.approx(row.intact_best_on_damaged, rel=1e-5)
+    intact = hexlab.get_strategy("paper")(evaluate_physics(
+        hexlab.default_robot(), elites.states[elites.best()][None], compute.PHYSICS_CYCLES)).total[0]
+    assert intact == pytest.approx(row.intact_best_physics, rel=1e-5)

@@ -8,6 +8,7 @@ Writes, beside this file:
 * ``ga_vs_map_elites.csv``: per seed and method, the same evaluation budget (the GA's 100 +
   100 per generation), coverage, QD-score and best quality on the ``travel`` map; the GA's
   map is every gait it evaluated, offered to an archive of the same cells.
+  ``ga_vs_map_elites_duty.csv``: the same on the ``duty`` map (1,000 CVT cells).
 * ``adapt.csv``: per damage and seed, Intelligent Trial and Error on a ``duty`` map of the
   intact robot: trials, the intact best gait's quality on the damaged robot (trial 1), the
   recovered quality, and the evaluations the paper's GA, re-run on the damaged robot, needed
@@ -44,7 +45,7 @@ BUDGET = 100 * (GENERATIONS + 1)
 COMPARE_SEEDS = range(1, 6)
 ADAPT_SEEDS = range(1, 11)
 QUALITY = "paper"
-PHYSICS_CYCLES = 2                    # MuJoCo trials: one cycle to settle into the gait, one scored
+PHYSICS_CYCLES = 1                    # MuJoCo trials: the first cycle after the lead-in, scored
 
 
 def _row(method, seed, ill):
@@ -53,10 +54,10 @@ def _row(method, seed, ill):
             "coverage": len(e) / ill.cells, "qd_score": qd_score(e.objective), "best": float(e.objective.max())}
 
 
-def ga_vs_map_elites() -> pd.DataFrame:
+def ga_vs_map_elites(descriptor: str = "travel") -> pd.DataFrame:
     rows = []
     for seed in COMPARE_SEEDS:
-        config = IlluminationConfig(descriptor="travel", quality=QUALITY, evaluations=BUDGET, batch_size=100)
+        config = IlluminationConfig(descriptor=descriptor, quality=QUALITY, evaluations=BUDGET, batch_size=100)
         me = Illumination(config, seed=seed)
         for _ in me.run():
             pass
@@ -158,16 +159,20 @@ def _md(frame: pd.DataFrame) -> str:
 
 def markdown_tables() -> dict[str, str]:
     """The tables docs/illumination.md shows, from the committed CSVs (a test checks they match)."""
-    g = pd.read_csv(HERE / "ga_vs_map_elites.csv")
-    comp = g.groupby("method", sort=False).agg(
-        seeds=("seed", "size"), evaluations=("evaluations", "first"), filled=("filled", "median"),
-        coverage=("coverage", "median"), qd=("qd_score", "median"), best=("best", "median"),
-        best_min=("best", "min"), best_max=("best", "max")).reset_index()
-    comp = pd.DataFrame({
-        "method": comp["method"].map({"map_elites": "MAP-Elites", "ga": "paper's GA"}), "seeds": comp["seeds"],
-        "evaluations": comp["evaluations"], "cells filled (of 1080)": comp["filled"].map("{:.0f}".format),
-        "coverage": comp["coverage"].map("{:.1%}".format), "QD-score": comp["qd"].map("{:,.0f}".format),
-        "best quality": [f"{b:.2f} ({lo:.2f}-{hi:.2f})" for b, lo, hi in zip(comp.best, comp.best_min, comp.best_max)]})
+    parts = []
+    for name, cells, csv in (("`travel`", 1080, "ga_vs_map_elites.csv"), ("`duty`", 1000, "ga_vs_map_elites_duty.csv")):
+        g = pd.read_csv(HERE / csv)
+        c = g.groupby("method", sort=False).agg(
+            seeds=("seed", "size"), evaluations=("evaluations", "first"), filled=("filled", "median"),
+            coverage=("coverage", "median"), qd=("qd_score", "median"), best=("best", "median"),
+            best_min=("best", "min"), best_max=("best", "max")).reset_index()
+        parts.append(pd.DataFrame({
+            "map": name, "method": c["method"].map({"map_elites": "MAP-Elites", "ga": "paper's GA"}),
+            "seeds": c["seeds"], "evaluations": c["evaluations"],
+            "cells filled": [f"{f:.0f} of {cells}" for f in c["filled"]],
+            "coverage": c["coverage"].map("{:.1%}".format), "QD-score": c["qd"].map("{:,.0f}".format),
+            "best quality": [f"{b:.2f} ({lo:.2f}-{hi:.2f})" for b, lo, hi in zip(c.best, c.best_min, c.best_max)]}))
+    comp = pd.concat(parts, ignore_index=True)
     a = pd.read_csv(HERE / "adapt.csv")
     rows = []
     for damage, d in a.groupby("damage", sort=False):
@@ -181,6 +186,19 @@ def markdown_tables() -> dict[str, str]:
                                                        f"{reached.isna().sum()} never",
                      f"GA best in {BUDGET:,}": f"{d.ga_best_in_budget.median():.1f}"})
     adapt_table = pd.DataFrame(rows)
+    rows = []
+    for damage, d in pd.read_csv(HERE / "adapt_physics.csv").groupby("damage", sort=False):
+        gain = d.recovered - d.intact_best_on_damaged
+        rows.append({"damage": f"`{damage}`", "seeds": len(d),
+                     "ITE trials in MuJoCo": f"{d.trials.median():g} ({d.trials.min()}-{d.trials.max()})",
+                     "stopped at 90 %": f"{(d.stop == 'alpha').sum()} of {len(d)}",
+                     "intact best: map (model)": f"{d.intact_best.median():.1f}",
+                     "intact best in MuJoCo, intact": f"{d.intact_best_physics.median():.1f}",
+                     "intact best in MuJoCo, damaged (a)": f"{d.intact_best_on_damaged.median():.1f}",
+                     "recovered by ITE in MuJoCo": f"{d.recovered.median():.1f}",
+                     "gain over (a)": f"{gain.median():.1f} ({gain.min():.1f}-{gain.max():.1f})",
+                     "recovered gait, damaged, model": f"{d.recovered_model.median():.1f}"})
+    physics_table = pd.DataFrame(rows)
     lnd = pd.read_csv(HERE / "landing.csv")
     land = lnd.groupby("strategy", sort=False).agg(
         runs=("run", "size"), direction=("direction_deg", lambda v: v.abs().median()),
@@ -191,10 +209,12 @@ def markdown_tables() -> dict[str, str]:
                          "cell (10° x 2°) of the median": [f"[{10 * (d // 10):.0f}°, {10 * (d // 10) + 10:.0f}°) x [{2 * (h // 2):.0f}°, {2 * (h // 2) + 2:.0f}°)"
                                                            for d, h in zip(land.direction, land.heading)],
                          "paper fitness (median)": land["fitness"].map("{:.1f}".format)})
-    return {"comparison": _md(comp), "adapt": _md(adapt_table), "landing": _md(land)}
+    return {"comparison": _md(comp), "adapt": _md(adapt_table), "adapt_physics": _md(physics_table),
+            "landing": _md(land)}
 
 
-PARTS = {"ga_vs_map_elites": ga_vs_map_elites, "adapt": adaptation, "adapt_physics": adaptation_physics,
+PARTS = {"ga_vs_map_elites": ga_vs_map_elites, "ga_vs_map_elites_duty": lambda: ga_vs_map_elites("duty"),
+         "adapt": adaptation, "adapt_physics": adaptation_physics,
          "landing": landing}
 
 if __name__ == "__main__":
