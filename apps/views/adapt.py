@@ -17,6 +17,18 @@ robot = common.robot()
 VIEW_PX = 360
 CUSTOM = "custom…"
 
+QUALITIES = {"prior": "the map's quality of the gait (intact robot)", "predicted": "predicted before the trial",
+             "sigma": "uncertainty of the prediction", "observed": "quality on the damaged robot",
+             "best": "best observed so far", "max_predicted": "best prediction after the trial (the stop rule)"}
+
+
+def show_trials(slot, trials, **options):
+    """The trials as a table, qualities to 2 decimals as in the metrics (the full meaning in each header's tooltip)."""
+    slot.dataframe(pd.DataFrame([vars(t) for t in trials]).drop(columns=["row"]), hide_index=True, **options,
+                   column_config={c: st.column_config.NumberColumn(c.replace("_", " "), help=why, format="%.2f")
+                                  for c, why in QUALITIES.items()})
+
+
 st.title("Adapt")
 st.caption("Intelligent Trial and Error (Cully et al. 2015): after damage, the map's predictions are wrong, but "
            "gaits with similar behaviour fail together. A Gaussian process over the behaviour space starts from "
@@ -47,7 +59,7 @@ if go_clicked:
     for trial in adapt_steps(elites, ill.descriptor.ranges, broken, ill.config.quality, ill.config.quality_params,
                              AdaptConfig(max_trials=int(ss["adapt_max"]))):
         trials.append(trial)
-        table.dataframe(pd.DataFrame([vars(t) for t in trials]).drop(columns=["row"]), hide_index=True)
+        show_trials(table, trials)
     ss["adapt_result"] = {"spec": spec, "trials": trials}
 
 result = ss.get("adapt_result")
@@ -60,7 +72,7 @@ m = st.columns(3)
 m[0].metric("Trials", len(trials))
 m[1].metric("Intact best, on the damaged robot", f"{trials[0].observed:.2f}")
 m[2].metric("Recovered", f"{best.observed:.2f}", delta=f"{best.observed - trials[0].observed:+.2f}")
-st.dataframe(pd.DataFrame([vars(t) for t in trials]).drop(columns=["row"]), hide_index=True, key="adapt_table")
+show_trials(st, trials, key="adapt_table")
 desc = ill.descriptor
 tried = elites.measures[[t.row for t in trials]]
 st.plotly_chart(map_figure(elites.measures, elites.objective, desc.labels, desc.ranges, desc.cells,

@@ -167,17 +167,20 @@ for i, (label, strategy, curve, _) in enumerate(entries):
         "stance-foot slide (mm/cycle)": summary.slide_mm[i],
     })
 st.markdown("**Each run's best gait**")
-# Short headers (the full name is each column's tooltip), so the table fits at 1280 px without scrolling.
+# Short headers (the full name is each column's tooltip; "per cycle" is said once, in the caption), so the
+# table fits at 1280 px without scrolling (tests/e2e/test_layout_browser.py).
 SHORT = {"fitness (own strategy)": ("fitness (%)", "%.1f"), "direction of travel vs ahead (°)": ("direction (°)", "%+.1f"),
-         "heading change (°/cycle)": ("turn (°/cycle)", "%+.2f"),
-         "lateral drift after 100 cycles (mm)": ("x at 100 (mm)", "%+.0f"),
-         "ahead after 100 cycles (mm)": ("y at 100 (mm)", "%+.0f"), "distance ρ (mm/cycle)": ("ρ (mm/cycle)", "%.1f"),
+         "heading change (°/cycle)": ("turn (°)", "%+.2f"),
+         "lateral drift after 100 cycles (mm)": ("x₁₀₀ (mm)", "%+.0f"),
+         "ahead after 100 cycles (mm)": ("y₁₀₀ (mm)", "%+.0f"), "distance ρ (mm/cycle)": ("ρ (mm)", "%.1f"),
          "feet lifted per cycle α": ("α", "%d"), "height std (mm)": ("height std (mm)", "%.1f"),
-         "stance-foot slide (mm/cycle)": ("slide (mm/cycle)", "%.0f")}
+         "stance-foot slide (mm/cycle)": ("slide (mm)", "%.0f")}
 st.dataframe(pd.DataFrame(rows).set_index("run"), width="stretch", key="cmp_table",
              column_config={c: st.column_config.NumberColumn(label, help=c, format=fmt)
                             for c, (label, fmt) in SHORT.items() if c in rows[0]})
-st.caption("Direction of travel: the angle of one cycle's displacement from straight ahead (left +). Heading change: "
-           "how far the robot turns per cycle; a non-zero value bends the path into an arc. Lateral drift: x after "
-           "100 cycles (the boundaries are at ±300 mm). α: feet lifted per cycle (the paper's efficiency). Height "
-           "std: how much the body bobs (the paper's stability).")
+st.caption("Per cycle unless the header says otherwise; hover a header for its full name. "
+           "Direction of travel: the angle of one cycle's displacement from straight ahead (left +). Turn: "
+           "how far the robot turns per cycle; a non-zero value bends the path into an arc. x₁₀₀: lateral drift "
+           "after 100 cycles (the boundaries are at ±300 mm); y₁₀₀: how far ahead. ρ: distance per cycle. "
+           "α: feet lifted per cycle (the paper's efficiency). Height std: how much the body bobs (the paper's "
+           "stability). Slide: how far the stance feet slip.")

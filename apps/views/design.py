@@ -89,7 +89,7 @@ with right:
         "asked": [want["rho_mm"], want["direction_deg"], want["heading_change_deg"]],
         "model": [float(got.rho_mm[0]), float(got.direction_deg[0]), float(got.heading_change_deg[0])],
     }, index=["distance per cycle (mm)", "direction (°, left +)", "turn per cycle (°, left +)"]).round(2)
-    m = st.columns(4)
+    m = [*st.columns(2), *st.columns(2)]  # 2 x 2: no label or value cut off at 1280 px
     m[0].metric("Direction, model", f"{float(got.direction_deg[0]):+.1f}°",
                 help=f"asked {want['direction_deg']:+.1f}° (the chord of the cycle's arc)")
     m[1].metric("Turn per cycle, model", f"{float(got.heading_change_deg[0]):+.1f}°")

@@ -212,9 +212,9 @@ with edit_col:
         getattr(st, notice[0])(notice[1])
     # The editor's data stays the same object while the gait's version holds: its edits are kept as
     # edited_rows relative to that data, and applied to the gait by on_grid_edit (never rebuilt from the gait).
-    key = editor_key()
+    key = editor_key()  # 44 px columns: the whole grid fits the column at 1280 px (tests/e2e/test_layout_browser.py)
     st.data_editor(lut_base(gait), key=key, on_change=on_grid_edit, args=(key,), height=35 * 19 + 3,
-                   width="content", column_config={c: st.column_config.TextColumn(c, width=48, alignment="right")
+                   width="content", column_config={c: st.column_config.TextColumn(c, width=44, alignment="right")
                                                    for c in COLUMNS})
     st.caption(f"Double-click a cell and type a state 0…{robot.states - 1} (10 = 0°, each step "
                f"{robot.step_deg:g}°); Enter applies it. Anything else is refused with a message.")

@@ -115,7 +115,7 @@ with view:
         st.error(f"Not a valid robot: {err}")
     if draft is not None:
         pose = hexlab.static_pose(draft, np.zeros((6, 3)))
-        m = st.columns([1.4, 1, 1, 1])
+        m = [*st.columns(2), *st.columns(2)]  # 2 x 2: no value cut off at 1280 px
         m[0].metric("Neutral height", f"{float(pose.height_mm):.1f} mm")
         m[1].metric("Tilt", f"{float(pose.tilt_deg):.1f}°")
         m[2].metric("Feet down", f"{int(pose.support.sum())}")

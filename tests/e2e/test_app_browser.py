@@ -119,31 +119,51 @@ def download_gait(page) -> np.ndarray:
     return states
 
 
+def wait_for_gait(page, expected, timeout_s=90):
+    """Download the Gait page's gait until it is ``expected`` (the rerun an edit starts may not have begun
+    or ended yet when the page looks idle); fail with the last download after ``timeout_s``."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        wait_idle(page, timeout_ms=120_000)
+        got = download_gait(page)
+        if np.array_equal(got, expected) or time.monotonic() > deadline:
+            np.testing.assert_array_equal(got, expected)
+            return
+        page.wait_for_timeout(500)  # poll interval
+
+
 GRID = '[data-testid="stDataFrame"]'  # the LUT editor is the page's first data frame
-ROW_PX, COL_PX = 35, 48  # Streamlit's row (and header) height; the LUT columns' width (apps/views/gait.py)
+ROW_PX, COL_PX = 35, 44  # Streamlit's row (and header) height; the LUT columns' width (apps/views/gait.py)
+
+
+def wait_grid(page, timeout_ms=120_000):
+    """Wait until the LUT editor is drawn with its cells (its accessible cell FR_pelvis p1 exists)."""
+    page.locator(f'{GRID} [data-testid="glide-cell-1-0"]').first.wait_for(state="attached", timeout=timeout_ms)
 
 
 def type_into_grid(page, servo: int, position: int, text: str) -> None:
     """Double-click the grid cell (servo row, position column; 0-based), type ``text`` and press Enter."""
-    grid = page.locator(GRID).first
-    grid.scroll_into_view_if_needed()
-    box = grid.bounding_box()
-    index_px = box["width"] - 9 * COL_PX  # the row-label column takes the rest of the content-sized grid
-    x = box["x"] + index_px + (position + 0.5) * COL_PX - 1
-    y = box["y"] + ROW_PX * (servo + 1) + ROW_PX / 2
     editor = page.locator("textarea.gdg-input").first  # glide-data-grid's overlay editor
-    for attempt in range(3):  # after a download, headless Chromium drops the page's first mouse clicks
+    for attempt in range(6):  # a rerun re-drawing the grid, or a download just before, can swallow the double-click
+        wait_grid(page)
+        grid = page.locator(GRID).first
+        grid.scroll_into_view_if_needed()
+        box = grid.bounding_box()
+        index_px = box["width"] - 9 * COL_PX  # the row-label column takes the rest of the content-sized grid
+        x = box["x"] + index_px + (position + 0.5) * COL_PX - 1
+        y = box["y"] + ROW_PX * (servo + 1) + ROW_PX / 2
         page.mouse.dblclick(x, y)
         try:
-            editor.wait_for(state="visible", timeout=2_000)
+            editor.wait_for(state="visible", timeout=5_000)
             break
         except Exception:
-            if attempt == 2:
+            if attempt == 5:
                 raise
+            wait_idle(page, timeout_ms=120_000)
     editor.press("Control+a")
     editor.type(text, delay=20)
     editor.press("Enter")
-    editor.wait_for(state="hidden", timeout=5_000)
+    editor.wait_for(state="hidden", timeout=30_000)
 
 
 # ------------------------------------------------------------------ pages
@@ -232,7 +252,7 @@ def test_pose_page_slider_updates_view_and_readouts(page, images_dir, record_pro
 
 def test_gait_page_edit_upload_and_simulate(page, images_dir, tmp_path):
     open_page(page, "gait")
-    page.wait_for_timeout(5000)  # the grid editor and the walk view settle after the first render
+    wait_grid(page)
 
     # Edit one entry (FR_hip, p1: tripod has 10, set 7) with the "Set one entry" widgets; checked
     # through the CSV download. (Typing into the canvas-drawn grid is not reliable under headless
@@ -288,8 +308,7 @@ def test_gait_page_edit_upload_and_simulate(page, images_dir, tmp_path):
 def test_gait_grid_keeps_every_edit_refuses_invalid_and_undoes(page):
     tripod = hexlab.load_preset("tripod").states
     open_page(page, "gait")
-    page.locator(GRID).first.wait_for()
-    page.wait_for_timeout(1000)
+    wait_grid(page)
     expected = tripod.copy()
 
     # Quick edits in a row (no waiting for the reruns they start), then one after the page has settled.
@@ -297,32 +316,29 @@ def test_gait_grid_keeps_every_edit_refuses_invalid_and_undoes(page):
         type_into_grid(page, servo, position, str(value))
         expected[servo, position] = value
     wait_idle(page)
-    page.wait_for_timeout(6000)  # the issue's report: an edit 5-9 s after the first one was lost
+    page.wait_for_timeout(6000)  # the scenario, not a wait: the issue's edit 5-9 s after the first one was lost
     type_into_grid(page, 17, 8, "0")  # RL_knee p9
     expected[17, 8] = 0
-    wait_idle(page)
+    wait_for_gait(page, expected)
     assert not page.locator('[data-testid="stAlertContainer"]', has_text="Not applied").count()
-    np.testing.assert_array_equal(download_gait(page), expected)
 
-    # Invalid entries are refused with a message naming the cell; the other cells stay as they were.
-    for text, why in (("25", "outside 0…19"), ("-3", "outside 0…19"), ("2.5", "not a whole number"),
-                      ("abc", "not a number")):
+    # Invalid entries are refused with a message naming the cell and the entry; the other cells stay.
+    for text, why in (("25", "is outside 0…19"), ("-3", "is outside 0…19"), ("2.5", "is not a whole number"),
+                      ("abc", "is not a number")):
         type_into_grid(page, 8, 2, text)  # RR_knee p3
-        wait_idle(page)
-        alert = page.locator('[data-testid="stAlertContainer"]', has_text="Not applied")
-        alert.wait_for(timeout=10_000)
-        assert "RR_knee p3" in alert.inner_text() and why in alert.inner_text(), alert.inner_text()
-        np.testing.assert_array_equal(download_gait(page), expected)
+        shown = repr(text) if why == "is not a number" else text
+        alert = page.locator('[data-testid="stAlertContainer"]', has_text=f"RR_knee p3: {shown} {why}")
+        alert.wait_for(timeout=60_000)  # this entry's message (the one before names another entry)
+        assert "Not applied" in alert.inner_text(), alert.inner_text()
+        wait_for_gait(page, expected)
 
     # Undo goes back one change at a time: the last edit first.
     page.get_by_role("button", name="Undo").click()
-    wait_idle(page)
     expected[17, 8] = tripod[17, 8]
-    np.testing.assert_array_equal(download_gait(page), expected)
+    wait_for_gait(page, expected)
     type_into_grid(page, 0, 0, "12")  # the grid still takes edits after an undo
-    wait_idle(page)
     expected[0, 0] = 12
-    np.testing.assert_array_equal(download_gait(page), expected)
+    wait_for_gait(page, expected)
     assert_offline(page)
 
 

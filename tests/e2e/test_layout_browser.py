@@ -1,0 +1,158 @@
+"""End-to-end: at 1280 x 800 no page cuts off what a user reads.
+
+Every page is opened in headless Chromium at a 1280 px wide window (a classroom
+laptop), Evolve, Compare, Illuminate and Adapt after a short run, and checked for:
+
+* metrics: a label or value whose text is wider than its box (Streamlit ends it
+  with "…"): ``scrollWidth > clientWidth`` on every element inside the metric;
+* tables (glide-data-grid, drawn on a canvas): columns wider than the frame (the
+  table scrolls sideways and hides columns), and cells or headers whose text is wider
+  than their column, read from the canvas's pixels: column edges are the grid's
+  border lines, and text that does not fit is clipped at the edge, so it shows up in
+  the cell's padding (the grid's accessible text holds the raw values, not the
+  formatted ones, so measuring that text would be wrong).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from test_app_browser import open_page, set_number, wait_idle
+
+pytestmark = pytest.mark.browser
+
+LAPTOP = {"width": 1280, "height": 800}
+
+CUT_OFF = r"""() => {
+  const found = [];
+  const name = el => (el.innerText || '').trim().replace(/\s+/g, ' ').slice(0, 60);
+  for (const box of document.querySelectorAll('[data-testid="stMetric"]')) {
+    for (const part of box.querySelectorAll('[data-testid="stMetricLabel"], [data-testid="stMetricValue"]')) {
+      for (const el of [part, ...part.querySelectorAll('*')]) {
+        if (el.clientWidth > 0 && el.scrollWidth > el.clientWidth + 1) {
+          found.push(`metric ${part.dataset.testid.slice(8).toLowerCase()} "${name(el)}" needs ` +
+                     `${el.scrollWidth} px, has ${el.clientWidth} px`);
+          break;
+        }
+      }
+    }
+  }
+  const frames = document.querySelectorAll('[data-testid="stDataFrame"]');
+  frames.forEach((frame, f) => {
+    const scroller = frame.querySelector('.dvn-scroller');
+    const canvas = frame.querySelector('canvas[data-testid="data-grid-canvas"]');
+    if (!scroller || !canvas) { found.push(`table ${f + 1}: not drawn`); return; }
+    const head = Array.from(canvas.querySelectorAll('th')).map(th => th.innerText.trim()).join(', ');
+    const label = `table ${f + 1} (${head.slice(0, 50)})`;
+    if (scroller.scrollWidth > scroller.clientWidth + 1) {
+      found.push(`${label}: columns need ${scroller.scrollWidth} px, the frame shows ${scroller.clientWidth} px`);
+    }
+    // What the canvas draws: column edges are the grid's vertical border lines in the header row;
+    // a cell whose text is cut runs into its column's edge (text is clipped there, so ink
+    // appears inside the cell's padding, which is empty when the text fits).
+    const style = getComputedStyle(frame.querySelector('[style*="--gdg-border-color"]') || frame);
+    const [br, bg, bb] = (style.getPropertyValue('--gdg-border-color').match(/[0-9a-f]{2}/gi) || ['e8', 'e5', 'e2'])
+      .map(h => parseInt(h, 16));
+    const ctx = canvas.getContext('2d');
+    const scale = canvas.width / canvas.clientWidth;
+    const w = canvas.width, h = canvas.height;
+    const px = ctx.getImageData(0, 0, w, h).data;
+    const at = (x, y) => px.subarray(4 * (y * w + x), 4 * (y * w + x) + 3);
+    const edges = [0];
+    for (let x = 1; x < w; x++) {
+      const [r, g, b] = at(x, Math.round(3 * scale));
+      if (Math.abs(r - br) < 5 && Math.abs(g - bg) < 5 && Math.abs(b - bb) < 5 && x - edges[edges.length - 1] > 2) {
+        edges.push(x);
+      }
+    }
+    if (scroller.scrollWidth <= scroller.clientWidth + 1) edges.push(w);  // the last column ends at the frame
+    const heads = Array.from(canvas.querySelectorAll('th')).map(th => th.innerText.trim());
+    const row = Math.round(35 * scale);  // Streamlit's row (and header) height
+    const inset = [Math.round(1.5 * scale), Math.round(4 * scale)];  // inside the 8 px padding, clear of the border
+    for (let c = 0; c + 1 < edges.length; c++) {
+      const cut = [];
+      for (let y = 0; y + 1 < h; y++) {
+        if (y % row < 4 || y % row > row - 4) continue;  // horizontal borders
+        for (const x of [edges[c] + inset[0], edges[c] + inset[1], edges[c + 1] - inset[0], edges[c + 1] - inset[1]]) {
+          const [r, g, b] = at(Math.min(Math.max(x, 0), w - 1), y);
+          if (r < 150 && g < 150 && b < 150) { cut.push(Math.floor(y / row)); break; }
+        }
+      }
+      const rows = [...new Set(cut)];
+      if (rows.length) {
+        const where = rows.map(r => r === 0 ? 'header' : `row ${r}`).slice(0, 6).join(', ');
+        found.push(`${label}: column ${c + 1} "${heads[c] || ''}" cuts its text off (${where})`);
+      }
+    }
+  });
+  return found;
+}"""
+
+
+def cut_off(page) -> list[str]:
+    """Everything a user reads on the page that does not fit its box (empty when all fits)."""
+    page.wait_for_timeout(1000)  # fonts, grid layout and the canvas redraw after the run went idle
+    return page.evaluate(CUT_OFF)
+
+
+@pytest.fixture()
+def laptop(page):
+    page.set_viewport_size(LAPTOP)
+    return page
+
+
+def run_evolve(page):
+    set_number(page, "Population", 20)
+    set_number(page, "Generations", 10)
+    page.get_by_role("button", name="Start").click()
+    page.locator('[data-testid="stMetric"]', has_text="Wall time in the app").wait_for(timeout=180_000)
+    wait_idle(page, timeout_ms=180_000)
+
+
+def run_compare(page):
+    set_number(page, "Population", 20)
+    set_number(page, "Generations", 10)
+    page.get_by_role("button", name="Run comparison").click()
+    page.locator('[data-testid="stDataFrame"]').first.wait_for(timeout=180_000)
+    wait_idle(page, timeout_ms=180_000)
+
+
+PAGES = {  # path -> what a student does first, and what must then be on the page
+    "": (None, '[data-testid="stMetric"]'),
+    "gait": (None, '[data-testid="stDataFrame"] >> nth=1'),
+    "evolve": (run_evolve, '[data-testid="stDataFrame"]'),
+    "compare": (run_compare, '[data-testid="stDataFrame"]'),
+    "design": (None, '[data-testid="stDataFrame"]'),
+    "robot": (None, '[data-testid="stMetric"]'),
+}
+
+
+@pytest.mark.parametrize("path", list(PAGES), ids=[p or "pose" for p in PAGES])
+def test_nothing_a_user_reads_is_cut_off_at_1280_px(laptop, path):
+    open_page(laptop, path)
+    action, shown = PAGES[path]
+    if action is not None:
+        action(laptop)
+    laptop.locator(shown).first.wait_for(timeout=120_000)
+    wait_idle(laptop, timeout_ms=120_000)
+    found = cut_off(laptop)
+    assert not found, "cut off at 1280 px:\n" + "\n".join(found)
+
+
+def test_illuminate_and_adapt_cut_off_nothing_at_1280_px(laptop):
+    open_page(laptop, "illuminate")
+    set_number(laptop, "Evaluations", 400)
+    laptop.get_by_role("button", name="Illuminate").click()
+    laptop.locator('[data-testid="stMetric"]', has_text="Cells filled").wait_for(timeout=240_000)
+    wait_idle(laptop, timeout_ms=240_000)
+    found = cut_off(laptop)
+    laptop.locator('[data-testid="stSidebarNav"] a', has_text="Adapt").click()  # same session: the map is kept
+    laptop.locator("h1", has_text="Adapt").wait_for(timeout=120_000)
+    wait_idle(laptop, timeout_ms=120_000)
+    set_number(laptop, "Max trials", 5)
+    laptop.get_by_role("button", name="Run the trials").click()
+    laptop.locator('[data-testid="stMetric"]', has_text="Recovered").wait_for(timeout=240_000)
+    wait_idle(laptop, timeout_ms=240_000)
+    laptop.locator('[data-testid="stDataFrame"]').first.wait_for(timeout=60_000)
+    found += cut_off(laptop)
+    assert not found, "cut off at 1280 px:\n" + "\n".join(found)
