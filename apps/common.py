@@ -76,7 +76,8 @@ def warm_up() -> float:
     summary = hexlab.evaluate_gaits(model, np.random.default_rng(0).integers(0, model.states, size=(8, 18, 9)))
     for name in hexlab.fitness.strategy_names():
         hexlab.fitness.get_strategy(name)(summary)
-    _WORKER.request(op="warm")  # the evolution worker starts with the server
+    # the evolution worker starts with the server, beside it (the first Start waits for it if need be)
+    threading.Thread(target=_WORKER.warm, name="hexlab-worker-warm", daemon=True).start()
     return time.perf_counter() - start
 
 
@@ -405,6 +406,12 @@ class _Worker:
         if not answer["ok"]:
             raise hexlab.HexlabError(answer["error"])
         return answer
+
+    def warm(self) -> None:
+        try:
+            self.request(op="warm")
+        except hexlab.HexlabError:
+            pass  # started again on first use
 
 
 _WORKER = _Worker()
