@@ -238,7 +238,8 @@ def test_cli_sweep_readings_preset_and_motion_rule_axis(tmp_path):
 
     runs = pd.read_parquet(tmp_path / "st" / "runs.parquet").set_index("run_id")
     assert list(runs.index) == ["paper-motion_rule=paper-seed001", "paper-motion_rule=rigid-seed001"]
-    assert set(runs["reading_target_mm"]) == {PRESETS["paper-closest"]["target_mm"]}
+    for name, value in PRESETS["paper-closest"].items():
+        assert set(runs[f"reading_{name}"]) == {value}, name
     assert runs.loc["paper-motion_rule=rigid-seed001", "reading_motion_rule"] == "rigid"
     m = read_manifest(tmp_path / "st" / "runs" / "paper-motion_rule=rigid-seed001")
     assert m["readings"] == resolve({**PRESETS["paper-closest"], "motion_rule": "rigid"})
