@@ -49,3 +49,31 @@ def test_illuminate_then_adapt(tmp_path, monkeypatch):
     got = {m.label: m.value for m in at.metric}
     assert got["Trials"] == str(len(trials))
     assert got["Recovered"] == f"{max(t.observed for t in trials):.2f}"
+
+
+def test_adapt_trials_in_mujoco(tmp_path, monkeypatch):
+    """The Adapt page's MuJoCo option walks each trial in physics (hexlab.adapt with trials="physics")."""
+    pytest.importorskip("mujoco")
+    monkeypatch.setenv("HEXLAB_RUNS_DIR", str(tmp_path / "runs"))
+    at = AppTest.from_file(APP, default_timeout=300).run()
+    at.switch_page("views/illuminate.py").run()
+    at.number_input(key="ill_evaluations").set_value(200)
+    at.button(key="ill_run").click().run()
+    at.switch_page("views/adapt.py").run()
+    at.number_input(key="adapt_max").set_value(2)
+    at.radio(key="adapt_where").set_value("MuJoCo (one cycle each)")
+    at.button(key="adapt_run").click().run()
+    assert not at.exception, at.exception
+    result = at.session_state["adapt_result"]
+    assert result["where"] == "MuJoCo (one cycle each)" and 1 <= len(result["trials"]) <= 2
+
+    from hexlab.adapt import AdaptConfig, adapt_steps
+    from hexlab.damage import damaged
+
+    ill = at.session_state["ill_map"]
+    again = list(adapt_steps(ill.elites(), ill.descriptor.ranges, damaged(hexlab.default_robot(), result["spec"]),
+                             ill.config.quality, ill.config.quality_params, AdaptConfig(max_trials=2, trials="physics")))
+    assert [t.observed for t in again] == [t.observed for t in result["trials"]]
+    model = next(iter(adapt_steps(ill.elites(), ill.descriptor.ranges, damaged(hexlab.default_robot(), result["spec"]),
+                                  ill.config.quality, ill.config.quality_params, AdaptConfig(max_trials=1))))
+    assert model.observed != result["trials"][0].observed  # the page's trial walked in MuJoCo, not the model

@@ -1,5 +1,7 @@
 """Adapt page: a damaged robot finds a working gait in the map by Intelligent Trial and Error."""
 
+import importlib.util
+
 import numpy as np
 import pandas as pd
 import streamlit as st
@@ -16,6 +18,8 @@ ss = st.session_state
 robot = common.robot()
 VIEW_PX = 360
 CUSTOM = "custom…"
+HAS_MUJOCO = importlib.util.find_spec("mujoco") is not None
+WHERE = {"kinematic model": "model", "MuJoCo (one cycle each)": "physics"}
 
 QUALITIES = {"prior": "the map's quality of the gait (intact robot)", "predicted": "predicted before the trial",
              "sigma": "uncertainty of the prediction", "observed": "quality on the damaged robot",
@@ -45,6 +49,9 @@ spec = c[1].text_input("Damage spec", value="stuck:MR_knee:0", key="adapt_spec",
                        help="leg_removed:LEG, short_tibia:LEG:FRACTION, stuck:LEG_JOINT:STATE; join with +") \
     if choice == CUSTOM else choice
 c[2].number_input("Max trials", min_value=1, max_value=50, value=20, key="adapt_max")
+where = st.radio("Each trial walks in", list(WHERE), horizontal=True, key="adapt_where", disabled=not HAS_MUJOCO,
+                 help="the kinematic model (instant), or MuJoCo: the damaged robot in physics, about a second "
+                      "a trial" if HAS_MUJOCO else "MuJoCo is not installed here (pip install 'hexlab[physics]')")
 go_clicked = st.button("Run the trials", type="primary", key="adapt_run")
 
 elites = ill.elites()
@@ -57,10 +64,10 @@ if go_clicked:
     table = st.empty()
     trials = []
     for trial in adapt_steps(elites, ill.descriptor.ranges, broken, ill.config.quality, ill.config.quality_params,
-                             AdaptConfig(max_trials=int(ss["adapt_max"]))):
+                             AdaptConfig(max_trials=int(ss["adapt_max"]), trials=WHERE[where])):
         trials.append(trial)
         show_trials(table, trials)
-    ss["adapt_result"] = {"spec": spec, "trials": trials}
+    ss["adapt_result"] = {"spec": spec, "trials": trials, "where": where}
 
 result = ss.get("adapt_result")
 if result is None:
@@ -70,7 +77,8 @@ best = max(trials, key=lambda t: (t.observed, -t.trial))
 broken = damaged(robot, result["spec"])
 m = st.columns(3)
 m[0].metric("Trials", len(trials))
-m[1].metric("Intact best, on the damaged robot", f"{trials[0].observed:.2f}")
+m[1].metric("Intact best, on the damaged robot", f"{trials[0].observed:.2f}",
+             help=f"trials walked in the {result.get('where', 'kinematic model')}")
 m[2].metric("Recovered", f"{best.observed:.2f}", delta=f"{best.observed - trials[0].observed:+.2f}")
 show_trials(st, trials, key="adapt_table")
 desc = ill.descriptor
