@@ -33,15 +33,16 @@ import hashlib
 import itertools
 import json
 import os
+import queue
 import re
 import shutil
 import subprocess
 import sys
 import threading
 import time
+import weakref
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 import streamlit as st
@@ -416,6 +417,20 @@ class _Worker:
 
 _WORKER = _Worker()
 _JOB_IDS = itertools.count(1)
+#: Jobs whose session is gone (the EvolutionJob was collected): the worker saves and closes their runs.
+_DROPPED: queue.SimpleQueue = queue.SimpleQueue()
+
+
+def _close_dropped() -> None:
+    while True:
+        job_id = _DROPPED.get()
+        try:
+            _WORKER.request(op="stop", id=job_id)
+        except hexlab.HexlabError:
+            pass
+
+
+threading.Thread(target=_close_dropped, name="hexlab-dropped-jobs", daemon=True).start()
 #: Most runs one Compare click may start (each is a run folder).
 MAX_COMPARE_RUNS = 24
 
@@ -439,6 +454,9 @@ def start_job(strategy: str, seed: int, population: int, generations: int, label
     job = EvolutionJob(label=label or f"{strategy} s{seed}", strategy=strategy, seed=int(seed), id=job_id,
                        folder=folder, budget=config.generations, population=config.population_size,
                        reproduce=answer["reproduce"], started_at=time.perf_counter())
+    # A session that ends drops its jobs: then the worker saves their runs and frees their folders
+    # (a queue, not a request: the collector may run while this thread holds the worker's lock).
+    weakref.finalize(job, _DROPPED.put, job_id)
     _take(job, answer["state"])
     return job
 
