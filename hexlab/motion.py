@@ -54,7 +54,7 @@ from numba import njit, prange
 from hexlab.errors import InvalidInputError
 from hexlab.gait import Gait, check_states
 from hexlab.kinematics import foot_table, leg_points_kernel
-from hexlab.static import _TRIANGLES, CONTACT_TOL_MM, choose_support, ground_rotation, to_ground
+from hexlab.static import CONTACT_TOL_MM, choose_support, ground_rotation, to_ground
 from hexlab.summary import CycleSummary
 
 #: A supporting foot that moved less than this between increments did not move (mm).
@@ -89,18 +89,19 @@ def count_increments(states, start):
 
 
 @njit(cache=True)
-def _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record, angles, body, feet, loc, sup, local):
+def _pose(cur, feet_table, geom, step_rad, zero_state, record, angles, body, feet, loc, sup, local, hint):
     """Static model of the pose ``cur (18,)`` states: fill ``loc (6, 3)`` ground-frame feet and ``sup``.
 
     The feet come from the per-leg table (:func:`hexlab.kinematics.foot_table`);
     only when recording are all the leg points computed and turned, into
-    ``local (6, 4, 3)``. Returns ``(h, nx, ny, nz, stable)`` as
-    :func:`hexlab.static.solve_support_kernel`.
+    ``local (6, 4, 3)``. ``hint`` is the previous increment's support triangle
+    (:func:`hexlab.static.choose_support`). Returns ``(h, nx, ny, nz, stable,
+    triangle)``, the first five as :func:`hexlab.static.solve_support_kernel`.
     """
     for leg in range(6):
         for q in range(3):
             feet[leg, q] = feet_table[leg, cur[3 * leg], cur[3 * leg + 1], cur[3 * leg + 2], q]
-    best, nx, ny, nz, c, ok = choose_support(feet, triangles)
+    best, nx, ny, nz, c, ok = choose_support(feet, hint)
     h = -c
     rot = ground_rotation(nx, ny, nz)
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
@@ -115,7 +116,7 @@ def _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record, angles
             angles[s] = step_rad * (cur[s] - zero_state)
         leg_points_kernel(angles, geom, body)
         to_ground(body, rot, h, local)
-    return h, nx, ny, nz, ok
+    return h, nx, ny, nz, ok, best
 
 
 @njit(cache=True)
@@ -127,7 +128,7 @@ def _foot_angles(loc, sup, out):
 
 
 @njit(cache=True)
-def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, cycles, rule,
+def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_height, cycles, rule,
                 rec_states, rec_points, rec_support, rec_scalars, rec_target):
     """Walk one gait: lead-in, then ``cycles`` cycles; return the first cycle's summary.
 
@@ -161,8 +162,8 @@ def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state
     steps = 0
     unstable = 0
     slide = 0.0
-    h, nx, ny, nz, ok = _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record,
-                              angles, body, feet, loc_a, sup_a, local)
+    h, nx, ny, nz, ok, tri = _pose(cur, feet_table, geom, step_rad, zero_state, record,
+                                   angles, body, feet, loc_a, sup_a, local, -1)
     if rule == 0:
         _foot_angles(loc_a, sup_a, ang_a)
     height = base_height + h
@@ -186,8 +187,8 @@ def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state
                     moving = True
             if not moving:
                 break
-            h, nx, ny, nz, ok = _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record,
-                                      angles, body, feet, loc_b, sup_b, local)
+            h, nx, ny, nz, ok, tri = _pose(cur, feet_table, geom, step_rad, zero_state, record,
+                                           angles, body, feet, loc_b, sup_b, local, tri)
             if rule == 0:
                 _foot_angles(loc_b, sup_b, ang_b)
             height = base_height + h
@@ -318,10 +319,10 @@ def _slide(loc_a, loc_b, sup_a, sup_b, dpsi, moved):
 
 
 @njit(cache=True)
-def _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+def _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
                   out_f, out_i):
     dx, dy, dpsi, hm, hs, sl, steps, inc, unst = walk_kernel(
-        states[b], start, feet_table, geom, triangles, step_rad, zero_state, base_height, 1, rule,
+        states[b], start, feet_table, geom, step_rad, zero_state, base_height, 1, rule,
         np.empty((0, 18), dtype=np.int64), np.empty((0, 6, 4, 3)), np.empty((0, 6), dtype=np.bool_),
         np.empty((0, _N_REC)), np.empty(0, dtype=np.int64))
     out_f[b, 0] = dx
@@ -336,18 +337,18 @@ def _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_
 
 
 @njit(cache=True)
-def _evaluate_serial(states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+def _evaluate_serial(states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
                      out_f, out_i):
     for b in range(states.shape[0]):
-        _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+        _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
                       out_f, out_i)
 
 
 @njit(cache=True, parallel=True)
-def _evaluate_parallel(states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+def _evaluate_parallel(states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
                        out_f, out_i):
     for b in prange(states.shape[0]):
-        _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+        _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
                       out_f, out_i)
 
 
@@ -378,7 +379,7 @@ def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col,
 def _kernel_args(robot):
     start = np.full(18, robot.zero_state, dtype=np.int64)
     step = math.radians(robot.step_deg)
-    return (start, foot_table(robot), robot.kernel_params, _TRIANGLES, step, robot.zero_state,
+    return (start, foot_table(robot), robot.kernel_params, step, robot.zero_state,
             robot.base_height_mm)
 
 
@@ -519,7 +520,7 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     if not isinstance(gait, Gait):
         gait = Gait(np.asarray(gait))
     states = np.ascontiguousarray(check_states(gait.states, n_states=robot.states))
-    start, table, geom, tris, step, zero, base = _kernel_args(robot)
+    start, table, geom, step, zero, base = _kernel_args(robot)
     lead, per_cycle = count_increments(states, start)
     T = 1 + lead + cycles * per_cycle
     rec_states = np.empty((T, 18), dtype=np.int64)
@@ -527,7 +528,7 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     rec_support = np.empty((T, 6), dtype=np.bool_)
     rec_scalars = np.empty((T, _N_REC))
     rec_target = np.empty(T, dtype=np.int64)
-    result = walk_kernel(states, start, table, geom, tris, step, zero, base, int(cycles), rule,
+    result = walk_kernel(states, start, table, geom, step, zero, base, int(cycles), rule,
                          rec_states, rec_points, rec_support, rec_scalars, rec_target)
     out_f = np.array([result[:6]], dtype=np.float64)
     out_i = np.array([result[6:]], dtype=np.int64)

@@ -102,48 +102,104 @@ def _candidate(feet, i, j, k):
 
 
 @njit(cache=True)
-def choose_support(feet, triangles):
-    """The support plane of ``feet (6, 3)`` mm by the module's rules 1-5, over all candidates in order.
+def _prefer(key, depth, ahead, best_key, best_depth, best_ahead):
+    """Rule 4 for candidates taken in list order: does a stable candidate replace the best so far?"""
+    if key < best_key - _KEY_TOL:
+        return True
+    if key <= best_key + _KEY_TOL:
+        if depth > best_depth + _TIE_TOL:
+            return True
+        if depth >= best_depth - _TIE_TOL and ahead > best_ahead + _KEY_TOL:
+            return True
+    return False
 
-    Returns ``(t, nx, ny, nz, c, stable)`` with ``t`` the triangle index, or -1
-    for the level plane through the lowest foot (no admissible triangle).
+
+@njit(cache=True)
+def choose_support(feet, hint=-1):
+    """The support plane of ``feet (6, 3)`` mm by the module's rules 1-5.
+
+    Returns ``(t, nx, ny, nz, c, stable)`` with ``t`` the index of the triangle
+    in ``_TRIANGLES``, or -1 for the level plane through the lowest foot (no
+    admissible triangle). ``hint`` is a triangle index likely to be the answer
+    (the walk passes the previous increment's); it changes how many candidates
+    are tried, never the answer.
+
+    The answer is that of rule 4 applied to all 20 candidates one by one in list
+    order (the loop ``tests/test_static.py`` keeps as the oracle), found by trying
+    fewer. Only candidates keyed at most a threshold ``T`` are tried; ``T`` starts
+    at the hint's key (or the lowest key) plus ``2 _KEY_TOL`` and is raised until
+    the highest stable key tried, ``G``, has ``G + 2 _KEY_TOL <= T``. Then every
+    stable candidate keyed at most ``G`` has been tried and none is keyed in
+    ``(G, G + 2 _KEY_TOL]``. Rule 4 lets no candidate keyed above ``G + _KEY_TOL``
+    replace one keyed at most ``G`` and lets any of the latter replace any of the
+    former, so the untried candidates cannot change the in-order answer: it is
+    rule 4 in list order over the stable candidates tried. On the walk's poses
+    about 5 candidates are tried instead of 20.
     """
-    best = -1
-    best_key = 1e300
-    best_depth = -1e300
-    best_ahead = -1e300
+    tried = 0  # bit t: candidate t has been tried
+    stable_bits = 0
+    n_stable = 0
+    top = -1e300  # the highest stable key tried
+    snx = sny = sc = 0.0
+    snz = 1.0
+    s_t = -1
     fall = -1
     fall_depth = -1e300
-    bnx = 0.0
-    bny = 0.0
-    bnz = 1.0
-    bc = 0.0
-    fnx = 0.0
-    fny = 0.0
+    fnx = fny = fc = 0.0
     fnz = 1.0
-    fc = 0.0
-    for t in range(triangles.shape[0]):
-        i, j, k = triangles[t, 0], triangles[t, 1], triangles[t, 2]
-        ok, nx, ny, nz, c, depth = _candidate(feet, i, j, k)
-        if not ok:
-            continue
-        if depth >= -BARY_TOL:
+    limit = -1e300  # no hint: the first pass only finds the lowest key
+    if hint >= 0:
+        limit = feet[_TRIANGLES[hint, 0], 2] + feet[_TRIANGLES[hint, 1], 2] + feet[_TRIANGLES[hint, 2], 2]
+        limit += 2.0 * _KEY_TOL
+    while True:
+        above = 1e300  # the lowest key not tried
+        t = -1
+        for i in range(4):  # the candidates in _TRIANGLES order (constant indices for the compiler)
+            for j in range(i + 1, 5):
+                for k in range(j + 1, 6):
+                    t += 1
+                    if (tried >> t) & 1:
+                        continue
+                    key = feet[i, 2] + feet[j, 2] + feet[k, 2]
+                    if key > limit:
+                        above = min(above, key)
+                        continue
+                    tried |= 1 << t
+                    ok, nx, ny, nz, c, depth = _candidate(feet, i, j, k)
+                    if not ok:
+                        continue
+                    if depth >= -BARY_TOL:
+                        stable_bits |= 1 << t
+                        n_stable += 1
+                        top = max(top, key)
+                        s_t, snx, sny, snz, sc = t, nx, ny, nz, c
+                    elif depth > fall_depth or (depth == fall_depth and t < fall):  # rule 5, first in list order
+                        fall, fall_depth = t, depth
+                        fnx, fny, fnz, fc = nx, ny, nz, c
+        if above == 1e300:
+            break  # every candidate tried
+        if n_stable > 0:
+            if top + 2.0 * _KEY_TOL <= limit:
+                break
+            limit = top + 2.0 * _KEY_TOL
+        else:
+            limit = above + 2.0 * _KEY_TOL
+    if n_stable == 1:
+        return s_t, snx, sny, snz, sc, True
+    if n_stable > 1:
+        best = -1
+        best_key = best_depth = best_ahead = 0.0
+        for t in range(_TRIANGLES.shape[0]):
+            if not (stable_bits >> t) & 1:
+                continue
+            i, j, k = _TRIANGLES[t, 0], _TRIANGLES[t, 1], _TRIANGLES[t, 2]
+            ok, nx, ny, nz, c, depth = _candidate(feet, i, j, k)
             key = feet[i, 2] + feet[j, 2] + feet[k, 2]
             ahead = feet[i, 1] + feet[j, 1] + feet[k, 1]
-            better = best < 0 or key < best_key - _KEY_TOL
-            if not better and key <= best_key + _KEY_TOL:
-                if depth > best_depth + _TIE_TOL:
-                    better = True
-                elif depth >= best_depth - _TIE_TOL and ahead > best_ahead + _KEY_TOL:
-                    better = True
-            if better:
+            if best < 0 or _prefer(key, depth, ahead, best_key, best_depth, best_ahead):
                 best, best_key, best_depth, best_ahead = t, key, depth, ahead
-                bnx, bny, bnz, bc = nx, ny, nz, c
-        elif depth > fall_depth:
-            fall, fall_depth = t, depth
-            fnx, fny, fnz, fc = nx, ny, nz, c
-    if best >= 0:
-        return best, bnx, bny, bnz, bc, True
+                snx, sny, snz, sc = nx, ny, nz, c
+        return best, snx, sny, snz, sc, True
     if fall >= 0:
         return fall, fnx, fny, fnz, fc, False
     low = 0
@@ -181,7 +237,7 @@ def solve_support_kernel(body, triangles, out_local, support, tri):
 
     Args:
         body: ``(6, 4, 3)`` body-frame points, mm.
-        triangles: ``(20, 3)`` int candidate foot triples.
+        triangles: ``_TRIANGLES`` (``(20, 3)`` int): names the legs of the chosen candidate.
         out_local: ``(6, 4, 3)`` filled with ground-frame points, mm.
         support: ``(6,)`` bool filled: feet on the support plane.
         tri: ``(3,)`` int filled: the chosen triangle.
@@ -191,7 +247,7 @@ def solve_support_kernel(body, triangles, out_local, support, tri):
         body-frame unit normal, and whether the chosen triangle contains the centre.
     """
     feet = body[:, 3, :]
-    best, bnx, bny, bnz, bc, stable = choose_support(feet, triangles)
+    best, bnx, bny, bnz, bc, stable = choose_support(feet)
     if best < 0:
         low = 0
         for m in range(1, 6):

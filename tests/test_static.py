@@ -180,3 +180,62 @@ def test_small_batches_on_the_calling_thread_equal_the_parallel_batch():
         small = hexlab.static_pose(ROBOT, angles[:k])
         np.testing.assert_array_equal(small.points, batch.points[:k])
         np.testing.assert_array_equal(small.height_mm, batch.height_mm[:k])
+
+
+def _choose_support_in_order(feet):
+    """The oracle for :func:`hexlab.static.choose_support`: rule 4 over all 20 candidates in list order."""
+    from hexlab.static import _KEY_TOL, _TIE_TOL, _TRIANGLES, BARY_TOL, _candidate
+
+    best, best_key, best_depth, best_ahead, chosen = -1, 0.0, 0.0, 0.0, None
+    fall, fall_depth, fallback = -1, -1e300, None
+    for t, (i, j, k) in enumerate(_TRIANGLES):
+        ok, nx, ny, nz, c, depth = _candidate(feet, i, j, k)
+        if not ok:
+            continue
+        if depth >= -BARY_TOL:
+            key, ahead = feet[i, 2] + feet[j, 2] + feet[k, 2], feet[i, 1] + feet[j, 1] + feet[k, 1]
+            better = best < 0 or key < best_key - _KEY_TOL
+            if not better and key <= best_key + _KEY_TOL:
+                better = depth > best_depth + _TIE_TOL or (depth >= best_depth - _TIE_TOL
+                                                           and ahead > best_ahead + _KEY_TOL)
+            if better:
+                best, best_key, best_depth, best_ahead, chosen = t, key, depth, ahead, (nx, ny, nz, c)
+        elif depth > fall_depth:
+            fall, fall_depth, fallback = t, depth, (nx, ny, nz, c)
+    if best >= 0:
+        return (best, *chosen, True)
+    if fall >= 0:
+        return (fall, *fallback, False)
+    return (-1, 0.0, 0.0, 1.0, feet[int(np.argmin(feet[:, 2])), 2], False)
+
+
+def _hard_feet(rng):
+    """Feet that stress rule 4: the walk's grid poses, any angles, and many (near-)ties of the key."""
+    grid = hexlab.static_pose(ROBOT, ROBOT.states_to_angles(rng.integers(0, 20, size=(400, 18)))).body_points[:, :, 3]
+    few = hexlab.static_pose(ROBOT, ROBOT.states_to_angles(rng.choice([8, 10, 12], size=(400, 18)))).body_points[:, :, 3]
+    wild = hexlab.static_pose(ROBOT, rng.uniform(-180, 180, size=(400, 18))).body_points[:, :, 3]
+    steps = rng.normal(size=(400, 6, 3)) * 100.0
+    steps[:, :, 2] = np.round(steps[:, :, 2] / 50.0) * 50.0  # keys tie exactly
+    near = steps.copy()
+    near[:, :, 2] += rng.choice([0.0, 0.5e-6, 1e-6, 1.5e-6, 2e-6, 3e-6], size=(400, 6))  # ties near the tolerance
+    flat = np.zeros((20, 6, 3))
+    flat[10:, :, 0] = rng.normal(size=(10, 6))  # no admissible plane at all
+    return np.concatenate([grid, few, wild, steps, near, flat])
+
+
+def test_the_support_search_is_the_in_order_rule_bit_for_bit_whatever_the_hint():
+    from hexlab.static import choose_support
+
+    rng = np.random.default_rng(11)
+    feet_batch = _hard_feet(rng)
+    hints = rng.integers(-1, 20, size=len(feet_batch))
+    kinds = set()
+    for feet, hint in zip(feet_batch, hints):
+        feet = np.ascontiguousarray(feet)
+        want = _choose_support_in_order(feet)
+        for h in (-1, int(hint), want[0]):
+            got = choose_support(feet, h)
+            assert got[0] == want[0] and got[5] == want[5]
+            assert np.array_equal(np.array(got[1:5]).view(np.int64), np.array(want[1:5]).view(np.int64))
+        kinds.add("level" if want[0] < 0 else "stable" if want[5] else "tipping")
+    assert kinds == {"level", "stable", "tipping"}  # every branch of rules 4-5 was exercised
