@@ -54,7 +54,7 @@ from numba import njit, prange
 from hexlab.errors import InvalidInputError
 from hexlab.gait import Gait, check_states
 from hexlab.kinematics import foot_table, leg_points_kernel
-from hexlab.static import CONTACT_TOL_MM, choose_support, ground_rotation, to_ground
+from hexlab.static import _TRIANGLES, CONTACT_TOL_MM, choose_support, ground_rotation, to_ground
 from hexlab.summary import CycleSummary
 
 #: A supporting foot that moved less than this between increments did not move (mm).
@@ -128,18 +128,30 @@ def _foot_angles(loc, sup, out):
 
 
 @njit(cache=True)
+def _count_support(sup, counts):
+    for leg in range(6):
+        if sup[leg]:
+            counts[leg] += 1
+
+
+@njit(cache=True)
 def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_height, cycles, rule,
-                rec_states, rec_points, rec_support, rec_scalars, rec_target):
+                rec_states, rec_points, rec_support, rec_scalars, rec_target, support_counts):
     """Walk one gait: lead-in, then ``cycles`` cycles; return the first cycle's summary.
 
     ``rule`` is a :data:`MOTION_RULES` code; ``feet_table`` the robot's
     :func:`hexlab.kinematics.foot_table`. Recording is on when ``rec_points``
     has a first dimension > 0 (``T`` poses). Returns ``(dx, dy, dpsi,
     height_mean, height_std, slide, steps, increments, unstable)`` with the
-    displacement in the frame of the first cycle's start.
+    displacement in the frame of the first cycle's start. When
+    ``support_counts`` has 6 entries it receives, per leg, the first cycle's
+    poses with that foot supporting (the poses the height statistics use).
     """
     lead, per_cycle = count_increments(states, start)
     record = rec_points.shape[0] > 0
+    count = support_counts.shape[0] == 6
+    if count:
+        support_counts[:] = 0
     cur = start.copy()
     angles = np.empty(18)
     body = np.empty((6, 4, 3))
@@ -172,6 +184,8 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
                 rec_states, rec_points, rec_support, rec_scalars, rec_target)
     if c0 == 0 and per_cycle == 0:
         h_n, h_mean, unstable = 1, height, 0 if ok else 1
+        if count:
+            _count_support(sup_a, support_counts)
     k = 0
     for seg in range(1 + cycles * 9):
         col = seg % 9  # seg 0 is the lead-in to position 1 (column 0)
@@ -236,8 +250,12 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
                 for leg in range(6):
                     if sup_a[leg] and not sup_b[leg]:
                         steps += 1
+                if count:
+                    _count_support(sup_b, support_counts)
             if k == c0 and per_cycle == 0:
                 h_n, h_mean, unstable = 1, height, 0 if ok else 1
+                if count:
+                    _count_support(sup_b, support_counts)
             if record:
                 _record(k, cur, local, sup_b, x, y, psi, height, nx, ny, nz, ok, col,
                         rec_states, rec_points, rec_support, rec_scalars, rec_target)
@@ -324,7 +342,7 @@ def _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base
     dx, dy, dpsi, hm, hs, sl, steps, inc, unst = walk_kernel(
         states[b], start, feet_table, geom, step_rad, zero_state, base_height, 1, rule,
         np.empty((0, 18), dtype=np.int64), np.empty((0, 6, 4, 3)), np.empty((0, 6), dtype=np.bool_),
-        np.empty((0, _N_REC)), np.empty(0, dtype=np.int64))
+        np.empty((0, _N_REC)), np.empty(0, dtype=np.int64), out_i[b, 3:])
     out_f[b, 0] = dx
     out_f[b, 1] = dy
     out_f[b, 2] = dpsi
@@ -376,6 +394,25 @@ def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col,
     rec_target[k] = col
 
 
+@njit(cache=True)
+def _chosen_triangles(feet_table, rec_states, out):
+    """``out (T, 3)``: the support triangle the static model chooses for each recorded pose.
+
+    Recomputed from the recorded states with the walk's own foot table and
+    :func:`hexlab.static.choose_support`, so it is the walk's choice, bit for bit;
+    ``-1`` rows where no triangle is admissible (the level plane through the lowest foot).
+    """
+    feet = np.empty((6, 3))
+    for k in range(rec_states.shape[0]):
+        for leg in range(6):
+            for q in range(3):
+                feet[leg, q] = feet_table[leg, rec_states[k, 3 * leg], rec_states[k, 3 * leg + 1],
+                                          rec_states[k, 3 * leg + 2], q]
+        t = choose_support(feet)[0]
+        for i in range(3):
+            out[k, i] = _TRIANGLES[t, i] if t >= 0 else -1
+
+
 def _kernel_args(robot):
     start = np.full(18, robot.zero_state, dtype=np.int64)
     step = math.radians(robot.step_deg)
@@ -424,14 +461,30 @@ def evaluate_gaits(robot, states, motion_rule: str = "paper") -> CycleSummary:
     Returns:
         :class:`CycleSummary` of ``B`` gaits.
     """
+    return _summary(*_evaluate(robot, states, motion_rule, 3))
+
+
+def evaluate_gaits_support(robot, states, motion_rule: str = "paper") -> tuple[CycleSummary, np.ndarray]:
+    """:func:`evaluate_gaits`, and per leg the cycle's poses with that foot supporting, from the same walk.
+
+    Returns:
+        the :class:`CycleSummary` and ``(B, 6)`` int counts (legs FR, MR, RR, FL, ML,
+        RL) over the ``max(increments, 1)`` poses its height statistics average
+        over; counts / poses is each leg's duty factor.
+    """
+    out_f, out_i = _evaluate(robot, states, motion_rule, 9)
+    return _summary(out_f, out_i), out_i[:, 3:].copy()
+
+
+def _evaluate(robot, states, motion_rule: str, columns: int) -> tuple[np.ndarray, np.ndarray]:
     rule = motion_rule_code(motion_rule)
     arr = check_states(states, n_states=robot.states)
     arr = np.ascontiguousarray(arr.reshape(-1, 18, 9))
     out_f = np.empty((arr.shape[0], 6))
-    out_i = np.empty((arr.shape[0], 3), dtype=np.int64)
+    out_i = np.empty((arr.shape[0], columns), dtype=np.int64)  # steps, increments, unstable[, support counts]
     batch_kernel = _evaluate_serial if arr.shape[0] < SERIAL_BELOW_GAITS else _evaluate_parallel
     batch_kernel(arr, *_kernel_args(robot), rule, out_f, out_i)
-    return _summary(out_f, out_i)
+    return out_f, out_i
 
 
 @dataclass(frozen=True)
@@ -444,6 +497,7 @@ class Trajectory:
     states              (T, 18) int         servo states of each pose
     points              (T, 6, 4, 3) mm     world coordinates of every leg point
     support             (T, 6) bool         feet on the ground
+    triangle            (T, 3) int          legs of the chosen support triangle; -1 rows for none
     x_mm, y_mm          (T,) mm             body centre on the ground (x right, y ahead)
     heading_deg         (T,) deg            heading, CCW (left) +, not wrapped
     height_mm           (T,) mm             eq. 12 body height
@@ -460,6 +514,7 @@ class Trajectory:
     states: np.ndarray
     points: np.ndarray
     support: np.ndarray
+    triangle: np.ndarray
     x_mm: np.ndarray
     y_mm: np.ndarray
     heading_deg: np.ndarray
@@ -529,15 +584,18 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     rec_scalars = np.empty((T, _N_REC))
     rec_target = np.empty(T, dtype=np.int64)
     result = walk_kernel(states, start, table, geom, step, zero, base, int(cycles), rule,
-                         rec_states, rec_points, rec_support, rec_scalars, rec_target)
+                         rec_states, rec_points, rec_support, rec_scalars, rec_target, np.empty(0, dtype=np.int64))
     out_f = np.array([result[:6]], dtype=np.float64)
     out_i = np.array([result[6:]], dtype=np.int64)
+    triangle = np.empty((T, 3), dtype=np.int64)
+    _chosen_triangles(table, rec_states, triangle)
     normal = rec_scalars[:, 4:7]
     tilt = np.rad2deg(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
     trajectory = Trajectory(
         states=rec_states,
         points=rec_points,
         support=rec_support,
+        triangle=triangle,
         x_mm=rec_scalars[:, 0].copy(),
         y_mm=rec_scalars[:, 1].copy(),
         heading_deg=np.rad2deg(rec_scalars[:, 2]),

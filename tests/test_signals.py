@@ -77,6 +77,22 @@ def test_termination_signals_save_like_ctrl_c(tmp_path, straight_long, signum, c
     assert deterministic_log(out) == straight_long
 
 
+@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129), (signal.SIGINT, 130)])
+def test_illuminate_saves_on_every_termination_signal_with_its_own_exit_code(tmp_path, signum, code):
+    from hexlab.illumination_record import read_illumination
+
+    out = tmp_path / "map"
+    proc = subprocess.Popen([sys.executable, "-m", "hexlab", "illuminate", "--evaluations", "100000000",
+                             "--batch-size", "20", "--checkpoint-every", "2", "--seed", "3", "--quiet",
+                             "--out", str(out)], stderr=subprocess.PIPE, text=True)
+    assert wait_for(lambda: (out / "checkpoint.json").exists())
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == code, err
+    assert "Traceback" not in err and f"Resume with: hexlab illuminate --resume {out}" in err
+    assert read_illumination(out)["status"] == "interrupted"
+
+
 def test_repeated_ctrl_c_during_the_save_still_saves_consistently(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.Popen([*EVOLVE, "--generations", "100000", "--out", str(out)], stderr=subprocess.PIPE,
@@ -146,3 +162,63 @@ def test_killed_sweep_leaves_no_orphan_workers_and_resumes(tmp_path):
     # the sweep continues with a small budget: the same command with --generations
     again = subprocess.run([*args[:9], "12", *args[10:]], capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr
+
+
+CLUSTER = """
+import sys, time
+from distributed import LocalCluster
+if __name__ == "__main__":
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        print(cluster.scheduler_address, flush=True)
+        sys.stdin.read()  # until the test closes our stdin
+"""
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs /proc")
+def test_killed_sweep_leaves_no_run_going_on_dask_workers(tmp_path):
+    """`kill -9` of a sweep on a Dask cluster: its runs on the workers save and stop; the cluster serves the rerun.
+
+    The Dask worker processes belong to the cluster (started apart from the sweep, possibly on
+    other machines), so they stay up; what must not survive is the sweep's work on them.
+    """
+    distributed = pytest.importorskip("distributed")
+    (tmp_path / "cluster.py").write_text(CLUSTER)
+    cluster = subprocess.Popen([sys.executable, str(tmp_path / "cluster.py")], stdin=subprocess.PIPE,
+                               stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=tmp_path)
+    try:
+        address = cluster.stdout.readline().strip()
+        assert address.startswith("tcp://127.0.0.1:")
+        out = tmp_path / "study"
+        args = [sys.executable, "-m", "hexlab", "sweep", "--strategies", "distance,paper", "--seeds", "1",
+                "--generations", "100000", "--set", "population_size=10", "--scheduler", address,
+                "--checkpoint-every", "5", "--quiet", "--out", str(out)]
+        proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+        runs = [out / "runs" / "distance-seed001", out / "runs" / "paper-seed001"]
+        assert wait_for(lambda: all(checkpointed(r) >= 5 for r in runs), timeout=180)
+        proc.kill()  # SIGKILL: the client vanishes without a word to the scheduler
+        proc.wait()
+
+        def stopped() -> bool:
+            try:
+                return all(read_record(r)["status"] == "interrupted" for r in runs)
+            except Exception:  # a save in progress
+                return False
+
+        assert wait_for(stopped, timeout=120), "the sweep's runs kept going on the Dask worker"
+        with distributed.Client(address, timeout=30) as client:
+            assert wait_for(lambda: not any(client.processing().values()), timeout=60)
+            assert len(client.scheduler_info()["workers"]) == 1  # the cluster's worker is still there
+        progress = [checkpointed(r) for r in runs]
+        time.sleep(1.0)  # nothing writes them any more
+        assert [checkpointed(r) for r in runs] == progress
+        again = subprocess.run([*args[:9], "12", *args[10:]], capture_output=True, text=True, timeout=300)
+        assert again.returncode == 0, again.stderr
+        assert all(read_record(r)["status"] == "finished" for r in runs)
+    finally:
+        cluster.stdin.close()
+        try:
+            cluster.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            cluster.kill()
+            cluster.wait()

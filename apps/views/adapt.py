@@ -8,7 +8,7 @@ import hexlab
 from hexlab.adapt import AdaptConfig, adapt_steps
 from hexlab.damage import COMPARED_DAMAGES, damaged
 from hexlab.errors import HexlabError
-from hexlab.viz import map_figure, walk_html
+from hexlab.viz import map_figure, trajectory_html
 
 import common
 
@@ -16,6 +16,18 @@ ss = st.session_state
 robot = common.robot()
 VIEW_PX = 360
 CUSTOM = "custom…"
+
+QUALITIES = {"prior": "the map's quality of the gait (intact robot)", "predicted": "predicted before the trial",
+             "sigma": "uncertainty of the prediction", "observed": "quality on the damaged robot",
+             "best": "best observed so far", "max_predicted": "best prediction after the trial (the stop rule)"}
+
+
+def show_trials(slot, trials, **options):
+    """The trials as a table, qualities to 2 decimals as in the metrics (the full meaning in each header's tooltip)."""
+    slot.dataframe(pd.DataFrame([vars(t) for t in trials]).drop(columns=["row"]), hide_index=True, **options,
+                   column_config={c: st.column_config.NumberColumn(c.replace("_", " "), help=why, format="%.2f")
+                                  for c, why in QUALITIES.items()})
+
 
 st.title("Adapt")
 st.caption("Intelligent Trial and Error (Cully et al. 2015): after damage, the map's predictions are wrong, but "
@@ -47,7 +59,7 @@ if go_clicked:
     for trial in adapt_steps(elites, ill.descriptor.ranges, broken, ill.config.quality, ill.config.quality_params,
                              AdaptConfig(max_trials=int(ss["adapt_max"]))):
         trials.append(trial)
-        table.dataframe(pd.DataFrame([vars(t) for t in trials]).drop(columns=["row"]), hide_index=True)
+        show_trials(table, trials)
     ss["adapt_result"] = {"spec": spec, "trials": trials}
 
 result = ss.get("adapt_result")
@@ -60,7 +72,7 @@ m = st.columns(3)
 m[0].metric("Trials", len(trials))
 m[1].metric("Intact best, on the damaged robot", f"{trials[0].observed:.2f}")
 m[2].metric("Recovered", f"{best.observed:.2f}", delta=f"{best.observed - trials[0].observed:+.2f}")
-st.dataframe(pd.DataFrame([vars(t) for t in trials]).drop(columns=["row"]), hide_index=True, key="adapt_table")
+show_trials(st, trials, key="adapt_table")
 desc = ill.descriptor
 tried = elites.measures[[t.row for t in trials]]
 st.plotly_chart(map_figure(elites.measures, elites.objective, desc.labels, desc.ranges, desc.cells,
@@ -72,7 +84,7 @@ for col, row, label in ((left, trials[0].row, "The intact robot's best gait"), (
         st.subheader(label)
         st.caption(f"on the damaged robot ({result['spec']})")
         tr = hexlab.simulate(broken, hexlab.Gait(elites.states[row]), cycles=2).trajectory
-        st.iframe(walk_html(tr.points, tr.support, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+        st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
 if st.button("Open the recovered gait in the Gait page", key="adapt_open"):
     common.set_gait(hexlab.Gait(elites.states[best.row], name=f"adapted to {result['spec']}"),
                     f"Opened the gait adapted to {result['spec']} (the Gait page walks the intact robot).")

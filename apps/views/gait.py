@@ -15,7 +15,7 @@ from hexlab.gait import SERVO_NAMES, gait_to_csv, gait_to_json
 from hexlab.physics import compare_physics
 from hexlab.runs import best_gait
 from hexlab.ssc32 import commands_text, export_ssc32
-from hexlab.viz import lut_figure, motion_figure, path_figure, physics_figure, support_figure, walk_html
+from hexlab.viz import lut_figure, motion_figure, path_figure, physics_figure, support_figure, trajectory_html
 
 import common
 
@@ -212,9 +212,9 @@ with edit_col:
         getattr(st, notice[0])(notice[1])
     # The editor's data stays the same object while the gait's version holds: its edits are kept as
     # edited_rows relative to that data, and applied to the gait by on_grid_edit (never rebuilt from the gait).
-    key = editor_key()
+    key = editor_key()  # 44 px columns: the whole grid fits the column at 1280 px (tests/e2e/test_layout_browser.py)
     st.data_editor(lut_base(gait), key=key, on_change=on_grid_edit, args=(key,), height=35 * 19 + 3,
-                   width="content", column_config={c: st.column_config.TextColumn(c, width=48, alignment="right")
+                   width="content", column_config={c: st.column_config.TextColumn(c, width=44, alignment="right")
                                                    for c in COLUMNS})
     st.caption(f"Double-click a cell and type a state 0…{robot.states - 1} (10 = 0°, each step "
                f"{robot.step_deg:g}°); Enter applies it. Anything else is refused with a message.")
@@ -263,7 +263,7 @@ walk_col, path_col = st.columns([1, 1], gap="medium")
 with walk_col:
     st.markdown(f"**Walking {len(tr)} increments** (lead-in + {int(cycles)} cycles; loops; "
                 "Open Controls › Animations to pause or scrub)")
-    st.iframe(walk_html(tr.points, tr.support, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+    st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
 with path_col:
     path = hexlab.extrapolate_path(summary, PATH_CYCLES)[0]
     st.plotly_chart(path_figure({gait.name or "gait": path}, boundary_mm=BOUNDARY_MM, target_mm=(0.0, TARGET_MM),
