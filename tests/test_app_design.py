@@ -94,6 +94,19 @@ def test_my_robot_is_used_on_every_page_and_downloads_as_toml(app):
     assert "robot" not in app.session_state
 
 
+def test_robot_page_edits_mounting_angles_and_the_servo_step(app):
+    goto(app, "robot")
+    app.number_input(key="robot_mount_FR").set_value(-20.0).run()
+    app.number_input(key="robot_step_deg").set_value(4.0).run()
+    app.button(key="robot_use").click().run()
+    robot = app.session_state["robot"]
+    assert robot.leg_mount_deg[0] == -20.0 and list(robot.leg_mount_deg[1:]) == list(
+        hexlab.default_robot().leg_mount_deg[1:])
+    assert robot.step_deg == 4.0 and robot.states == hexlab.default_robot().states
+    app.number_input(key="robot_step_deg").set_value(90.0).run()  # outside hexlab.robot.BOUNDS
+    assert any(e.value.startswith("Not a valid robot: the Robot page: ") and "step_deg" in e.value for e in app.error)
+
+
 def test_robot_toml_download_reads_back():
     from hexlab.robot import robot_to_toml
 

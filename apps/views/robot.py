@@ -24,6 +24,10 @@ FIELDS = [
 ]
 
 
+#: The leg mounting angles, in the robot file's leg order (deg, CCW from the body's x axis).
+LEGS = ("FR", "MR", "RR", "FL", "ML", "RL")
+
+
 def field_key(key: str) -> str:
     return f"robot_{key}"
 
@@ -33,6 +37,9 @@ def load_into_widgets(robot: hexlab.Robot) -> None:
     ss["robot_name"] = robot.name
     for table, key, _, _ in FIELDS:
         ss[field_key(key)] = float(doc[table][key])
+    for leg, angle in zip(LEGS, doc["body"]["leg_mount_deg"]):
+        ss[field_key(f"mount_{leg}")] = float(angle)
+    ss[field_key("step_deg")] = float(doc["servo"]["step_deg"])
 
 
 def draft_doc() -> dict:
@@ -42,6 +49,8 @@ def draft_doc() -> dict:
     doc["name"] = ss.get("robot_name", base.name)
     for table, key, _, _ in FIELDS:
         doc[table][key] = float(ss[field_key(key)])
+    doc["body"]["leg_mount_deg"] = [float(ss[field_key(f"mount_{leg}")]) for leg in LEGS]
+    doc["servo"]["step_deg"] = float(ss[field_key("step_deg")])
     if doc["name"] != base.name or doc != {**base.to_dict(), "name": doc["name"]}:
         doc["description"] = f"{doc['name']} (edited in the hexlab app from {base.name})"
     if base.ssc32 is not None:
@@ -79,11 +88,12 @@ def on_upload() -> None:
     ss["robot_notice"] = ("success", f"Loaded {upload.name}: every page now uses robot '{robot.name}'.")
 
 
-if field_key("femur_mm") not in ss:
+if field_key("femur_mm") not in ss or field_key("step_deg") not in ss:
     load_into_widgets(common.robot())
 
 st.title("Robot")
 current = common.robot()
+current_states = current.states
 st.caption(f"Every page uses robot **{current.name}** ({current.description}). Edit its dimensions and joint "
            "zeros, check the neutral pose (every servo at 0°), then use it everywhere or download its TOML file "
            "(`hexlab ... --robot FILE`). Values are checked by hexlab's robot loader.")
@@ -96,6 +106,14 @@ with edit:
     st.text_input("Name", key="robot_name")
     for table, key, label, step in FIELDS:
         st.number_input(label, key=field_key(key), step=step, format="%.1f")
+    with st.expander("Leg mounting angles and servo step"):
+        st.caption("Where each pelvis sits on the body circle (°, counter-clockwise from the body's x axis, "
+                   "the paper's 60° spacing by default), and the servo step per LUT state (the paper: 4.5°; "
+                   f"{current_states} states).")
+        cols = st.columns(3)
+        for i, leg in enumerate(LEGS):
+            cols[i % 3].number_input(f"{leg} mount (°)", key=field_key(f"mount_{leg}"), step=1.0, format="%.1f")
+        st.number_input("Servo step per state (°)", key=field_key("step_deg"), step=0.5, format="%.2f")
     row = st.columns(2)
     row[0].button("Use this robot on every page", key="robot_use", on_click=use_draft, type="primary")
     row[1].button("Back to the default robot", key="robot_reset", on_click=reset_default)
