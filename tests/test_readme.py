@@ -28,3 +28,16 @@ def test_the_python_example_runs():
     exec(compile(code, "README.md", "exec"), scope)
     assert scope["sim"].summary.steps[0] == 6
     assert scope["fitness"].shape == (100,) and np.all(np.isfinite(scope["fitness"]))
+
+
+def test_the_speed_figures_are_the_committed_benchmark():
+    """README's Speed paragraph quotes benchmarks/results/idle.json, rounded as written."""
+    import json
+
+    r = json.loads((ROOT / "benchmarks" / "results" / "idle.json").read_text())["results"]
+    speed = README[README.index("## Speed"):README.index("## Layout")]
+    text = " ".join(speed.split())
+    assert f"median {r['ga_run_seconds_median']:.1f} s" in text
+    assert f"{r['static_poses_per_s'] / 1e6:.1f} million static poses/s" in text
+    assert f"{round(r['gait_evaluations_per_s_pop100'], -2):,.0f} full gait evaluations/s" in text
+    assert f"about {round(r['static_speedup'], -2):,.0f}x and {round(r['gait_speedup'], -2):,.0f}x" in text
