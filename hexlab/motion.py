@@ -166,6 +166,7 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
     c0 = lead
     c1 = lead + per_cycle
     x = y = psi = 0.0
+    c_a, s_a = math.cos(psi), math.sin(psi)  # of the heading psi, kept up to date as it turns
     x0 = y0 = psi0 = 0.0
     x1 = y1 = psi1 = 0.0
     h_n = 0
@@ -224,8 +225,8 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
                         if sup_a[leg] and sup_b[leg]:
                             dpsi += _wrap(ang_a[leg] - ang_b[leg])  # eqs. 13-15
                     dpsi /= n_common  # step 5: the mean
-                c_a, s_a = math.cos(psi), math.sin(psi)
-                c_b, s_b = math.cos(psi + dpsi), math.sin(psi + dpsi)
+                psi_b = psi + dpsi
+                c_b, s_b = math.cos(psi_b), math.sin(psi_b)
                 mx = 0.0
                 my = 0.0
                 for leg in range(6):
@@ -236,7 +237,8 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
                         my += (s_a * fax + c_a * fay) - (s_b * fbx + c_b * fby)
                 x += mx / n_common
                 y += my / n_common
-                psi += dpsi
+                psi = psi_b
+                c_a, s_a = c_b, s_b
             k += 1
             if c0 < k <= c1:
                 if n_common > 0:
