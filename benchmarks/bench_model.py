@@ -29,12 +29,15 @@ from hexlab.evolution import GAConfig, GeneticAlgorithm  # noqa: E402
 from hexlab.runs import make_evaluator  # noqa: E402
 
 
+CLOCK = time.perf_counter  # --cpu: time.process_time (with NUMBA_NUM_THREADS=1: one core's work, less the load)
+
+
 def best_of(fn, repeats: int) -> float:
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = CLOCK()
         fn()
-        times.append(time.perf_counter() - start)
+        times.append(CLOCK() - start)
     return min(times)
 
 
@@ -64,7 +67,31 @@ def _burners(n: int) -> list[subprocess.Popen]:
     return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
 
 
-def versus_baseline(rev: str, repeats: int, busy: int) -> dict[str, float]:
+def _ga_versus(versions: dict, generations: int) -> dict[str, float]:
+    """Seconds of a ``generations``-generation ``paper`` GA, seeds 1-3, each version in turn; results must agree."""
+    import importlib
+
+    times: dict[str, list[float]] = {name: [] for name in versions}
+    ends: dict[str, list] = {name: [] for name in versions}
+    for seed in (1, 2, 3):
+        for name in (list(versions) if seed % 2 else list(versions)[::-1]):
+            mod = versions[name]
+            evolution = importlib.import_module(f"{mod.__name__}.evolution")
+            evaluate = importlib.import_module(f"{mod.__name__}.runs").make_evaluator(mod.default_robot(), "paper")
+            start = CLOCK()
+            for state in evolution.GeneticAlgorithm(evolution.GAConfig(generations=generations), evaluate,
+                                                    seed=seed).run():
+                pass
+            times[name].append(CLOCK() - start)
+            ends[name].append((state.best_fitness, state.population.tobytes(), [h.best for h in state.history]))
+    if ends["baseline"] != ends["today"]:
+        raise SystemExit("the GA runs of the two versions differ")
+    out = {f"{name}_ga{generations}_seconds_median": float(np.median(t)) for name, t in times.items()}
+    out[f"ratio_ga{generations}"] = out[f"baseline_ga{generations}_seconds_median"] / out[f"today_ga{generations}_seconds_median"]
+    return out
+
+
+def versus_baseline(rev: str, repeats: int, busy: int, ga_generations: int = 0) -> dict[str, float]:
     """Today's kernels against those of git revision ``rev``, alternating in one process."""
     from baseline import load_baseline
 
@@ -99,6 +126,8 @@ def versus_baseline(rev: str, repeats: int, busy: int) -> dict[str, float]:
             proc.wait()
     for key in ("evaluations_per_s_pop100", "static_poses_per_s"):
         best[f"ratio_{key}"] = best[f"today_{key}"] / best[f"baseline_{key}"]
+    if ga_generations:
+        best.update(_ga_versus(versions, ga_generations))
     best["busy_processes"] = busy
     return best
 
@@ -110,10 +139,17 @@ def main() -> None:
     parser.add_argument("--baseline", metavar="REV", help="only compare today's kernels with git revision REV "
                         "(e.g. 33768eb, before the issue-12 work), alternating in one process")
     parser.add_argument("--busy", type=int, default=2, help="CPU-burning processes during the latency figures")
+    parser.add_argument("--cpu", action="store_true", help="time in CPU seconds of this process (time.process_time); "
+                        "with NUMBA_NUM_THREADS=1 the work of one core, which other load changes least")
+    parser.add_argument("--ga", type=int, default=0, metavar="GENERATIONS",
+                        help="with --baseline: also time a GA of this many generations, seeds 1-3, both versions")
     args = parser.parse_args()
+    global CLOCK
+    if args.cpu:
+        CLOCK = time.process_time
     if args.baseline:
         sys.path.insert(0, str(ROOT / "benchmarks"))
-        results = versus_baseline(args.baseline, 3 if args.quick else 7, args.busy)
+        results = versus_baseline(args.baseline, 3 if args.quick else 7, args.busy, args.ga)
         for key, value in results.items():
             print(f"{key:<40}  {value:,.2f}")
         if args.json:
