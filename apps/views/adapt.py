@@ -60,6 +60,7 @@ if go_clicked:
                              AdaptConfig(max_trials=int(ss["adapt_max"]))):
         trials.append(trial)
         show_trials(table, trials)
+    table.empty()  # the table below shows them (not twice)
     ss["adapt_result"] = {"spec": spec, "trials": trials}
 
 result = ss.get("adapt_result")

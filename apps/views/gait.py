@@ -212,11 +212,13 @@ with edit_col:
         getattr(st, notice[0])(notice[1])
     # The editor's data stays the same object while the gait's version holds: its edits are kept as
     # edited_rows relative to that data, and applied to the gait by on_grid_edit (never rebuilt from the gait).
-    key = editor_key()  # 44 px columns: the whole grid fits the column at 1280 px (tests/e2e/test_layout_browser.py)
+    key = editor_key()  # 44 px columns headed 1..9 (with the edit icon): the grid fits at 1280 px
     st.data_editor(lut_base(gait), key=key, on_change=on_grid_edit, args=(key,), height=35 * 19 + 3,
-                   width="content", column_config={c: st.column_config.TextColumn(c, width=44, alignment="right")
+                   width="content", column_config={c: st.column_config.TextColumn(c[1:], width=44, alignment="right",
+                                                                              help=f"position {c[1:]}")
                                                    for c in COLUMNS})
-    st.caption(f"Double-click a cell and type a state 0…{robot.states - 1} (10 = 0°, each step "
+    st.caption(f"Columns: the positions 1…9 of a cycle. "
+               f"Double-click a cell and type a state 0…{robot.states - 1} (10 = 0°, each step "
                f"{robot.step_deg:g}°); Enter applies it. Anything else is refused with a message.")
 with side_col:
     with st.container(border=True):
@@ -225,12 +227,12 @@ with side_col:
         st.number_input("Position", min_value=1, max_value=9, step=1, key="entry_position")
         st.slider("State", 0, robot.states - 1, robot.zero_state, key="entry_state")
         st.button("Set entry", key="entry_set", on_click=set_entry)
-    row = st.columns(3)
+    row = st.columns(2)  # two per row: no label cut off at 1280 px
     row[0].button("Undo", key="gait_undo_button", on_click=undo, disabled=not ss.get("gait_undo"),
                   help="Back to the gait before the last change (edit, preset, upload, mirror, random)")
     row[1].button("Mirror L/R", key="gait_mirror", on_click=mirror)
-    row[2].button("Random gait", key="gait_random", on_click=random_gait)
     st.number_input("Random seed", min_value=0, value=0, step=1, key="random_seed")
+    st.button("Random gait", key="gait_random", on_click=random_gait)
     stem = (gait.name or "gait").replace(" ", "_").replace("/", "_")
     dl = st.columns(2)
     dl[0].download_button("Download CSV", key="gait_csv", data=gait_to_csv(gait), file_name=f"{stem}.csv", mime="text/csv",

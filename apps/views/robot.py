@@ -102,9 +102,8 @@ with edit:
     st.text_input("Name", key="robot_name")
     for table, key, label, step in FIELDS:
         st.number_input(label, key=field_key(key), step=step, format="%.1f")
-    row = st.columns(2)
-    row[0].button("Use this robot on every page", key="robot_use", on_click=use_draft, type="primary")
-    row[1].button("Back to the default robot", key="robot_reset", on_click=reset_default)
+    st.button("Use this robot on every page", key="robot_use", on_click=use_draft, type="primary")
+    st.button("Back to the default robot", key="robot_reset", on_click=reset_default)
     st.file_uploader("Or load a robot file (.toml)", type=["toml"], key="robot_upload", on_change=on_upload)
 
 with view:

@@ -8,6 +8,7 @@ where a missing browser is an error.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import subprocess
@@ -20,7 +21,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 APP = ROOT / "apps" / "hexlab_app.py"
-IMAGES = ROOT / "docs" / "images"
+ARTIFACTS = ROOT / "tests" / "artifacts"
 CHROMIUM = os.environ.get("HEXLAB_CHROMIUM", "/usr/bin/chromium")
 #: Flags that render plotly and meshcat's WebGL canvas headless (docs: /work/shared/ECOSYSTEM.md).
 CHROMIUM_ARGS = [
@@ -56,43 +57,65 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture(scope="session")
-def app_url(tmp_path_factory):
-    """Start `streamlit run apps/hexlab_app.py` on a free localhost port; yield its URL; stop it."""
-    _require_browser()
+class AppNotReady(RuntimeError):
+    """The app's server exited or did not answer its health check in time (the message has its log)."""
+
+
+@contextlib.contextmanager
+def serve_app(runs_dir, log_path, env=None, ready_s=60):
+    """Run ``streamlit run apps/hexlab_app.py`` on a free 127.0.0.1 port; yield its URL; stop it.
+
+    ``env``: extra environment variables (e.g. ``NUMBA_CACHE_DIR``). Raises
+    :class:`AppNotReady` if the server exits or is not healthy within ``ready_s`` seconds.
+    """
     port = _free_port()
-    runs = tmp_path_factory.mktemp("runs")
-    env = {**os.environ, "HEXLAB_RUNS_DIR": str(runs), "STREAMLIT_BROWSER_GATHER_USAGE_STATS": "false"}
-    log = open(tmp_path_factory.mktemp("server") / "streamlit.log", "w+")
+    env = {**os.environ, "HEXLAB_RUNS_DIR": str(runs_dir), "STREAMLIT_BROWSER_GATHER_USAGE_STATS": "false",
+           **(env or {})}
     cmd = [sys.executable, "-m", "streamlit", "run", str(APP), "--server.headless", "true",
            "--server.address", "127.0.0.1", "--server.port", str(port),
            "--browser.gatherUsageStats", "false", "--server.fileWatcherType", "none"]
-    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    try:
-        while True:
-            if proc.poll() is not None:
-                log.seek(0)
-                pytest.fail(f"streamlit exited with {proc.returncode}:\n{log.read()}", pytrace=False)
-            try:
-                with urllib.request.urlopen(f"{url}/_stcore/health", timeout=1) as response:
-                    if response.status == 200:
-                        break
-            except OSError:
-                pass
-            if time.monotonic() > deadline:
-                pytest.fail("streamlit did not become ready within 60 s", pytrace=False)
-            time.sleep(0.2)
-        yield url
-    finally:
-        proc.terminate()
+    with open(log_path, "w+") as log:
+        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT)
+        url = f"http://127.0.0.1:{port}"
+        deadline = time.monotonic() + ready_s
         try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        log.close()
+            while True:
+                if proc.poll() is not None:
+                    log.seek(0)
+                    raise AppNotReady(f"streamlit exited with {proc.returncode}:\n{log.read()}")
+                try:
+                    with urllib.request.urlopen(f"{url}/_stcore/health", timeout=1) as response:
+                        if response.status == 200:
+                            break
+                except OSError:
+                    pass
+                if time.monotonic() > deadline:
+                    raise AppNotReady(f"streamlit did not become ready within {ready_s} s")
+                time.sleep(0.2)
+            yield url
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+
+def launch_chromium(playwright):
+    """Debian's headless Chromium with the flags above."""
+    return playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+
+
+@pytest.fixture(scope="session")
+def app_url(tmp_path_factory):
+    """The app served for the whole session (:func:`serve_app`), its runs in a temporary folder."""
+    _require_browser()
+    try:
+        with serve_app(tmp_path_factory.mktemp("runs"), tmp_path_factory.mktemp("server") / "streamlit.log") as url:
+            yield url
+    except AppNotReady as err:
+        pytest.fail(str(err), pytrace=False)
 
 
 @pytest.fixture(scope="session")
@@ -101,7 +124,7 @@ def browser():
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
-        chromium = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+        chromium = launch_chromium(pw)
         yield chromium
         chromium.close()
 
@@ -120,8 +143,9 @@ def page(browser, app_url):
 
 @pytest.fixture(scope="session")
 def images_dir():
-    IMAGES.mkdir(parents=True, exist_ok=True)
-    return IMAGES
+    """Where the tests' screenshots go: tests/artifacts/ (the README's are made by docs/images/make.py)."""
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    return ARTIFACTS
 
 
 

@@ -3,7 +3,7 @@
 Every page is opened, driven like a student would (slider, grid edit, uploads,
 a short evolution, a comparison), checked for real rendering -- plotly traces in
 the DOM, and the meshcat WebGL canvas's pixels (magenta support feet, many
-colours) -- and screenshotted into docs/images/ for the README. Every request
+colours) -- and screenshotted into tests/artifacts/ (docs/images/make.py makes the README's). Every request
 the page makes must go to the app's own server.
 """
 
@@ -109,6 +109,23 @@ def set_number(page, label, value):
     box.fill(str(value))
     box.press("Enter")
     wait_idle(page)
+
+
+def run_comparison(page, population, generations, timeout_ms=300_000):
+    """On the Compare page: set the population and generations, run every strategy, wait for the table."""
+    set_number(page, "Population", population)
+    set_number(page, "Generations", generations)
+    page.get_by_role("button", name="Run comparison").click()
+    page.locator('[data-testid="stDataFrame"]').first.wait_for(timeout=timeout_ms)
+    wait_idle(page, timeout_ms=timeout_ms)
+
+
+def run_illumination(page, evaluations, timeout_ms=300_000):
+    """On the Illuminate page: fill a map with ``evaluations`` evaluations and wait for its metrics."""
+    set_number(page, "Evaluations", evaluations)
+    page.get_by_role("button", name="Illuminate").click()
+    page.locator('[data-testid="stMetric"]', has_text="Cells filled").wait_for(timeout=timeout_ms)
+    wait_idle(page, timeout_ms=timeout_ms)
 
 
 def download_gait(page) -> np.ndarray:
@@ -383,19 +400,14 @@ def test_evolve_page_runs_live_stops_and_opens_best(page, images_dir, browser, a
     try:
         page.locator('[data-testid="stCaptionContainer"]', has_text="Status: stopped").wait_for(timeout=20_000)
     finally:
-        (images_dir.parents[1] / "tests" / "artifacts").mkdir(exist_ok=True)
-        page.screenshot(path=str(images_dir.parents[1] / "tests" / "artifacts" / "evolve_stop.png"))
+        page.screenshot(path=str(images_dir / "evolve_stop.png"))
     assert int(metric(page, "Generations")) < 500
     assert_offline(page)
 
 
 def test_compare_page_side_by_side(page, images_dir):
     open_page(page, "compare")
-    set_number(page, "Population", 30)
-    set_number(page, "Generations", 40)
-    page.get_by_role("button", name="Run comparison").click()
-    page.locator('[data-testid="stDataFrame"]').first.wait_for(timeout=60_000)
-    wait_idle(page, timeout_ms=60_000)
+    run_comparison(page, 30, 40)
     traces = plotly_traces(page)
     assert len(traces) == 2 and all(t > 0 for t in traces), f"plotly charts not drawn: {traces}"
     table = page.locator('[data-testid="stDataFrame"]').first

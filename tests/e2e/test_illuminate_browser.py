@@ -5,17 +5,14 @@ from __future__ import annotations
 import pytest
 
 from test_app_browser import (SCREENSHOT_LIMIT_BYTES, assert_canvas_rendered, assert_offline, metric, open_page,
-                              plotly_traces, screenshot, set_number, wait_idle)
+                              plotly_traces, run_illumination, screenshot, wait_idle)
 
 pytestmark = pytest.mark.browser
 
 
 def test_illuminate_click_a_cell_and_adapt(page, images_dir):
     open_page(page, "illuminate")
-    set_number(page, "Evaluations", 1000)
-    page.get_by_role("button", name="Illuminate").click()
-    page.locator('[data-testid="stMetric"]', has_text="Cells filled").wait_for(timeout=240_000)
-    wait_idle(page, timeout_ms=240_000)
+    run_illumination(page, 1000, timeout_ms=240_000)
     filled = int(metric(page, "Cells filled").split()[0])
     assert filled > 50
     page.locator(".js-plotly-plot .scatterlayer .trace .point").first.wait_for(timeout=60_000)

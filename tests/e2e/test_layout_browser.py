@@ -3,13 +3,13 @@
 Every page is opened in headless Chromium at a 1280 px wide window (a classroom
 laptop), Evolve, Compare, Illuminate and Adapt after a short run, and checked for:
 
-* metrics: a label or value whose text is wider than its box (Streamlit ends it
-  with "…"): ``scrollWidth > clientWidth`` on every element inside the metric;
+* metrics and buttons: a label or value whose text is wider than its box (Streamlit
+  ends it with "…"): ``scrollWidth > clientWidth`` on every element inside them;
 * tables (glide-data-grid, drawn on a canvas): columns wider than the frame (the
   table scrolls sideways and hides columns), and cells or headers whose text is wider
-  than their column, read from the canvas's pixels: column edges are the grid's
-  border lines, and text that does not fit is clipped at the edge, so it shows up in
-  the cell's padding (the grid's accessible text holds the raw values, not the
+  than their column, read from the canvases' pixels (cells, and the header drawn on
+  its own canvas on top): column edges are the grid's border lines, and text that
+  does not fit is clipped at the edge, so it shows up in the cell's padding (the grid's accessible text holds the raw values, not the
   formatted ones, so measuring that text would be wrong).
 """
 
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import pytest
 
-from test_app_browser import open_page, set_number, wait_idle
+from test_app_browser import open_page, run_comparison, run_illumination, set_number, wait_idle
 
 pytestmark = pytest.mark.browser
 
@@ -37,6 +37,14 @@ CUT_OFF = r"""() => {
       }
     }
   }
+  for (const button of document.querySelectorAll('button[data-testid^="stBaseButton"]')) {
+    for (const el of [button, ...button.querySelectorAll('*')]) {
+      if (el.clientWidth > 0 && el.scrollWidth > el.clientWidth + 1) {
+        found.push(`button "${name(button)}" needs ${el.scrollWidth} px, has ${el.clientWidth} px`);
+        break;
+      }
+    }
+  }
   const frames = document.querySelectorAll('[data-testid="stDataFrame"]');
   frames.forEach((frame, f) => {
     const scroller = frame.querySelector('.dvn-scroller');
@@ -53,9 +61,13 @@ CUT_OFF = r"""() => {
     const style = getComputedStyle(frame.querySelector('[style*="--gdg-border-color"]') || frame);
     const [br, bg, bb] = (style.getPropertyValue('--gdg-border-color').match(/[0-9a-f]{2}/gi) || ['e8', 'e5', 'e2'])
       .map(h => parseInt(h, 16));
-    const ctx = canvas.getContext('2d');
     const scale = canvas.width / canvas.clientWidth;
     const w = canvas.width, h = canvas.height;
+    const drawn = document.createElement('canvas');  // the cells' canvas with the header's canvas on top
+    drawn.width = w;
+    drawn.height = h;
+    const ctx = drawn.getContext('2d');
+    for (const layer of canvas.parentElement.querySelectorAll('canvas')) ctx.drawImage(layer, 0, 0);
     const px = ctx.getImageData(0, 0, w, h).data;
     const at = (x, y) => px.subarray(4 * (y * w + x), 4 * (y * w + x) + 3);
     const edges = [0];
@@ -91,7 +103,9 @@ CUT_OFF = r"""() => {
 
 def cut_off(page) -> list[str]:
     """Everything a user reads on the page that does not fit its box (empty when all fits)."""
-    page.wait_for_timeout(1000)  # fonts, grid layout and the canvas redraw after the run went idle
+    page.wait_for_function("""() => document.fonts.status === 'loaded' && Array.from(
+        document.querySelectorAll('[data-testid="stDataFrame"]')).every(
+        f => f.querySelector('canvas[data-testid="data-grid-canvas"] td'))""", timeout=60_000)  # fonts; every grid drawn
     return page.evaluate(CUT_OFF)
 
 
@@ -110,11 +124,7 @@ def run_evolve(page):
 
 
 def run_compare(page):
-    set_number(page, "Population", 20)
-    set_number(page, "Generations", 10)
-    page.get_by_role("button", name="Run comparison").click()
-    page.locator('[data-testid="stDataFrame"]').first.wait_for(timeout=180_000)
-    wait_idle(page, timeout_ms=180_000)
+    run_comparison(page, 20, 10)
 
 
 PAGES = {  # path -> what a student does first, and what must then be on the page
@@ -141,10 +151,7 @@ def test_nothing_a_user_reads_is_cut_off_at_1280_px(laptop, path):
 
 def test_illuminate_and_adapt_cut_off_nothing_at_1280_px(laptop):
     open_page(laptop, "illuminate")
-    set_number(laptop, "Evaluations", 400)
-    laptop.get_by_role("button", name="Illuminate").click()
-    laptop.locator('[data-testid="stMetric"]', has_text="Cells filled").wait_for(timeout=240_000)
-    wait_idle(laptop, timeout_ms=240_000)
+    run_illumination(laptop, 400)
     found = cut_off(laptop)
     laptop.locator('[data-testid="stSidebarNav"] a', has_text="Adapt").click()  # same session: the map is kept
     laptop.locator("h1", has_text="Adapt").wait_for(timeout=120_000)
