@@ -1,12 +1,10 @@
 """Robot page: edit the robot's dimensions and joint zeros, see its neutral pose, use it on every page."""
 
-import tomllib
-
 import numpy as np
 import streamlit as st
 
 import hexlab
-from hexlab.robot import robot_from_dict, robot_to_toml
+from hexlab.robot import parse_robot, robot_from_dict, robot_to_toml
 from hexlab.viz import pose_html
 
 import common
@@ -26,6 +24,10 @@ FIELDS = [
 ]
 
 
+#: The leg mounting angles, in the robot file's leg order (deg, CCW from the body's x axis).
+LEGS = ("FR", "MR", "RR", "FL", "ML", "RL")
+
+
 def field_key(key: str) -> str:
     return f"robot_{key}"
 
@@ -35,6 +37,9 @@ def load_into_widgets(robot: hexlab.Robot) -> None:
     ss["robot_name"] = robot.name
     for table, key, _, _ in FIELDS:
         ss[field_key(key)] = float(doc[table][key])
+    for leg, angle in zip(LEGS, doc["body"]["leg_mount_deg"]):
+        ss[field_key(f"mount_{leg}")] = float(angle)
+    ss[field_key("step_deg")] = float(doc["servo"]["step_deg"])
 
 
 def draft_doc() -> dict:
@@ -44,6 +49,8 @@ def draft_doc() -> dict:
     doc["name"] = ss.get("robot_name", base.name)
     for table, key, _, _ in FIELDS:
         doc[table][key] = float(ss[field_key(key)])
+    doc["body"]["leg_mount_deg"] = [float(ss[field_key(f"mount_{leg}")]) for leg in LEGS]
+    doc["servo"]["step_deg"] = float(ss[field_key("step_deg")])
     if doc["name"] != base.name or doc != {**base.to_dict(), "name": doc["name"]}:
         doc["description"] = f"{doc['name']} (edited in the hexlab app from {base.name})"
     if base.ssc32 is not None:
@@ -55,7 +62,7 @@ def use_draft() -> None:
     try:
         robot = robot_from_dict(draft_doc(), source="the Robot page")
     except hexlab.HexlabError as err:
-        ss["robot_notice"] = ("error", f"Not used: {err}")
+        ss["robot_notice"] = ("error", f"Not used: {common.user_error(err)}")
         return
     common.set_robot(robot)
     ss["robot_notice"] = ("success", f"Every page now uses robot '{robot.name}'.")
@@ -71,25 +78,22 @@ def on_upload() -> None:
     upload = ss.get("robot_upload")
     if upload is None:
         return
-    try:
-        data = tomllib.loads(upload.getvalue().decode("utf-8"))
-        robot = robot_from_dict(data, source=upload.name)
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
-        ss["robot_notice"] = ("error", f"Not loaded: {upload.name}: not a UTF-8 TOML file ({err}).")
-        return
+    try:  # the file loader's checks: size, UTF-8 with or without a BOM, nesting, physical bounds
+        robot = parse_robot(upload.getvalue(), source=upload.name)
     except hexlab.HexlabError as err:
-        ss["robot_notice"] = ("error", f"Not loaded: {err}")
+        ss["robot_notice"] = ("error", f"Not loaded: {common.user_error(err)}")
         return
     common.set_robot(robot)
     load_into_widgets(robot)
     ss["robot_notice"] = ("success", f"Loaded {upload.name}: every page now uses robot '{robot.name}'.")
 
 
-if field_key("femur_mm") not in ss:
+if field_key("femur_mm") not in ss or field_key("step_deg") not in ss:
     load_into_widgets(common.robot())
 
 st.title("Robot")
 current = common.robot()
+current_states = current.states
 st.caption(f"Every page uses robot **{current.name}** ({current.description}). Edit its dimensions and joint "
            "zeros, check the neutral pose (every servo at 0°), then use it everywhere or download its TOML file "
            "(`hexlab ... --robot FILE`). Values are checked by hexlab's robot loader.")
@@ -102,6 +106,14 @@ with edit:
     st.text_input("Name", key="robot_name")
     for table, key, label, step in FIELDS:
         st.number_input(label, key=field_key(key), step=step, format="%.1f")
+    with st.expander("Leg mounting angles and servo step"):
+        st.caption("Where each pelvis sits on the body circle (°, counter-clockwise from the body's x axis, "
+                   "the paper's 60° spacing by default), and the servo step per LUT state (the paper: 4.5°; "
+                   f"{current_states} states).")
+        cols = st.columns(3)
+        for i, leg in enumerate(LEGS):
+            cols[i % 3].number_input(f"{leg} mount (°)", key=field_key(f"mount_{leg}"), step=1.0, format="%.1f")
+        st.number_input("Servo step per state (°)", key=field_key("step_deg"), step=0.5, format="%.2f")
     st.button("Use this robot on every page", key="robot_use", on_click=use_draft, type="primary")
     st.button("Back to the default robot", key="robot_reset", on_click=reset_default)
     st.file_uploader("Or load a robot file (.toml)", type=["toml"], key="robot_upload", on_change=on_upload)
@@ -111,7 +123,7 @@ with view:
         draft = robot_from_dict(draft_doc(), source="the Robot page")
     except hexlab.HexlabError as err:
         draft = None
-        st.error(f"Not a valid robot: {err}")
+        st.error(f"Not a valid robot: {common.user_error(err)}")
     if draft is not None:
         pose = hexlab.static_pose(draft, np.zeros((6, 3)))
         m = [*st.columns(2), *st.columns(2)]  # 2 x 2: no value cut off at 1280 px
