@@ -67,6 +67,7 @@ if go_clicked:
                              AdaptConfig(max_trials=int(ss["adapt_max"]), trials=WHERE[where])):
         trials.append(trial)
         show_trials(table, trials)
+    table.empty()  # the table below shows them (not twice)
     ss["adapt_result"] = {"spec": spec, "trials": trials, "where": where}
 
 result = ss.get("adapt_result")

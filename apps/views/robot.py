@@ -114,9 +114,8 @@ with edit:
         for i, leg in enumerate(LEGS):
             cols[i % 3].number_input(f"{leg} mount (°)", key=field_key(f"mount_{leg}"), step=1.0, format="%.1f")
         st.number_input("Servo step per state (°)", key=field_key("step_deg"), step=0.5, format="%.2f")
-    row = st.columns(2)
-    row[0].button("Use this robot on every page", key="robot_use", on_click=use_draft, type="primary")
-    row[1].button("Back to the default robot", key="robot_reset", on_click=reset_default)
+    st.button("Use this robot on every page", key="robot_use", on_click=use_draft, type="primary")
+    st.button("Back to the default robot", key="robot_reset", on_click=reset_default)
     st.file_uploader("Or load a robot file (.toml)", type=["toml"], key="robot_upload", on_change=on_upload)
 
 with view:
