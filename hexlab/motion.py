@@ -89,18 +89,19 @@ def count_increments(states, start):
 
 
 @njit(cache=True)
-def _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record, angles, body, feet, loc, sup, local):
+def _pose(cur, feet_table, geom, step_rad, zero_state, record, angles, body, feet, loc, sup, local, hint):
     """Static model of the pose ``cur (18,)`` states: fill ``loc (6, 3)`` ground-frame feet and ``sup``.
 
     The feet come from the per-leg table (:func:`hexlab.kinematics.foot_table`);
     only when recording are all the leg points computed and turned, into
-    ``local (6, 4, 3)``. Returns ``(h, nx, ny, nz, stable)`` as
-    :func:`hexlab.static.solve_support_kernel`.
+    ``local (6, 4, 3)``. ``hint`` is the previous increment's support triangle
+    (:func:`hexlab.static.choose_support`). Returns ``(h, nx, ny, nz, stable,
+    triangle)``, the first five as :func:`hexlab.static.solve_support_kernel`.
     """
     for leg in range(6):
         for q in range(3):
             feet[leg, q] = feet_table[leg, cur[3 * leg], cur[3 * leg + 1], cur[3 * leg + 2], q]
-    best, nx, ny, nz, c, ok = choose_support(feet, triangles)
+    best, nx, ny, nz, c, ok = choose_support(feet, hint)
     h = -c
     rot = ground_rotation(nx, ny, nz)
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
@@ -115,7 +116,7 @@ def _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record, angles
             angles[s] = step_rad * (cur[s] - zero_state)
         leg_points_kernel(angles, geom, body)
         to_ground(body, rot, h, local)
-    return h, nx, ny, nz, ok
+    return h, nx, ny, nz, ok, best
 
 
 @njit(cache=True)
@@ -134,7 +135,7 @@ def _count_support(sup, counts):
 
 
 @njit(cache=True)
-def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, cycles, rule,
+def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_height, cycles, rule,
                 rec_states, rec_points, rec_support, rec_scalars, rec_target, support_counts):
     """Walk one gait: lead-in, then ``cycles`` cycles; return the first cycle's summary.
 
@@ -165,6 +166,7 @@ def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state
     c0 = lead
     c1 = lead + per_cycle
     x = y = psi = 0.0
+    c_a, s_a = math.cos(psi), math.sin(psi)  # of the heading psi, kept up to date as it turns
     x0 = y0 = psi0 = 0.0
     x1 = y1 = psi1 = 0.0
     h_n = 0
@@ -173,8 +175,8 @@ def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state
     steps = 0
     unstable = 0
     slide = 0.0
-    h, nx, ny, nz, ok = _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record,
-                              angles, body, feet, loc_a, sup_a, local)
+    h, nx, ny, nz, ok, tri = _pose(cur, feet_table, geom, step_rad, zero_state, record,
+                                   angles, body, feet, loc_a, sup_a, local, -1)
     if rule == 0:
         _foot_angles(loc_a, sup_a, ang_a)
     height = base_height + h
@@ -200,8 +202,8 @@ def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state
                     moving = True
             if not moving:
                 break
-            h, nx, ny, nz, ok = _pose(cur, feet_table, geom, triangles, step_rad, zero_state, record,
-                                      angles, body, feet, loc_b, sup_b, local)
+            h, nx, ny, nz, ok, tri = _pose(cur, feet_table, geom, step_rad, zero_state, record,
+                                           angles, body, feet, loc_b, sup_b, local, tri)
             if rule == 0:
                 _foot_angles(loc_b, sup_b, ang_b)
             height = base_height + h
@@ -223,8 +225,8 @@ def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state
                         if sup_a[leg] and sup_b[leg]:
                             dpsi += _wrap(ang_a[leg] - ang_b[leg])  # eqs. 13-15
                     dpsi /= n_common  # step 5: the mean
-                c_a, s_a = math.cos(psi), math.sin(psi)
-                c_b, s_b = math.cos(psi + dpsi), math.sin(psi + dpsi)
+                psi_b = psi + dpsi
+                c_b, s_b = math.cos(psi_b), math.sin(psi_b)
                 mx = 0.0
                 my = 0.0
                 for leg in range(6):
@@ -235,7 +237,8 @@ def walk_kernel(states, start, feet_table, geom, triangles, step_rad, zero_state
                         my += (s_a * fax + c_a * fay) - (s_b * fbx + c_b * fby)
                 x += mx / n_common
                 y += my / n_common
-                psi += dpsi
+                psi = psi_b
+                c_a, s_a = c_b, s_b
             k += 1
             if c0 < k <= c1:
                 if n_common > 0:
@@ -336,10 +339,10 @@ def _slide(loc_a, loc_b, sup_a, sup_b, dpsi, moved):
 
 
 @njit(cache=True)
-def _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+def _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
                   out_f, out_i):
     dx, dy, dpsi, hm, hs, sl, steps, inc, unst = walk_kernel(
-        states[b], start, feet_table, geom, triangles, step_rad, zero_state, base_height, 1, rule,
+        states[b], start, feet_table, geom, step_rad, zero_state, base_height, 1, rule,
         np.empty((0, 18), dtype=np.int64), np.empty((0, 6, 4, 3)), np.empty((0, 6), dtype=np.bool_),
         np.empty((0, _N_REC)), np.empty(0, dtype=np.int64), out_i[b, 3:])
     out_f[b, 0] = dx
@@ -354,18 +357,18 @@ def _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_
 
 
 @njit(cache=True)
-def _evaluate_serial(states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+def _evaluate_serial(states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
                      out_f, out_i):
     for b in range(states.shape[0]):
-        _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+        _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
                       out_f, out_i)
 
 
 @njit(cache=True, parallel=True)
-def _evaluate_parallel(states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+def _evaluate_parallel(states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
                        out_f, out_i):
     for b in prange(states.shape[0]):
-        _evaluate_one(b, states, start, feet_table, geom, triangles, step_rad, zero_state, base_height, rule,
+        _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
                       out_f, out_i)
 
 
@@ -394,7 +397,7 @@ def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col,
 
 
 @njit(cache=True)
-def _chosen_triangles(feet_table, rec_states, triangles, out):
+def _chosen_triangles(feet_table, rec_states, out):
     """``out (T, 3)``: the support triangle the static model chooses for each recorded pose.
 
     Recomputed from the recorded states with the walk's own foot table and
@@ -407,15 +410,15 @@ def _chosen_triangles(feet_table, rec_states, triangles, out):
             for q in range(3):
                 feet[leg, q] = feet_table[leg, rec_states[k, 3 * leg], rec_states[k, 3 * leg + 1],
                                           rec_states[k, 3 * leg + 2], q]
-        t = choose_support(feet, triangles)[0]
+        t = choose_support(feet)[0]
         for i in range(3):
-            out[k, i] = triangles[t, i] if t >= 0 else -1
+            out[k, i] = _TRIANGLES[t, i] if t >= 0 else -1
 
 
 def _kernel_args(robot):
     start = np.full(18, robot.zero_state, dtype=np.int64)
     step = math.radians(robot.step_deg)
-    return (start, foot_table(robot), robot.kernel_params, _TRIANGLES, step, robot.zero_state,
+    return (start, foot_table(robot), robot.kernel_params, step, robot.zero_state,
             robot.base_height_mm)
 
 
@@ -574,7 +577,7 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     if not isinstance(gait, Gait):
         gait = Gait(np.asarray(gait))
     states = np.ascontiguousarray(check_states(gait.states, n_states=robot.states))
-    start, table, geom, tris, step, zero, base = _kernel_args(robot)
+    start, table, geom, step, zero, base = _kernel_args(robot)
     lead, per_cycle = count_increments(states, start)
     T = 1 + lead + cycles * per_cycle
     rec_states = np.empty((T, 18), dtype=np.int64)
@@ -582,12 +585,12 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     rec_support = np.empty((T, 6), dtype=np.bool_)
     rec_scalars = np.empty((T, _N_REC))
     rec_target = np.empty(T, dtype=np.int64)
-    result = walk_kernel(states, start, table, geom, tris, step, zero, base, int(cycles), rule,
+    result = walk_kernel(states, start, table, geom, step, zero, base, int(cycles), rule,
                          rec_states, rec_points, rec_support, rec_scalars, rec_target, np.empty(0, dtype=np.int64))
     out_f = np.array([result[:6]], dtype=np.float64)
     out_i = np.array([result[6:]], dtype=np.int64)
     triangle = np.empty((T, 3), dtype=np.int64)
-    _chosen_triangles(table, rec_states, tris, triangle)
+    _chosen_triangles(table, rec_states, triangle)
     normal = rec_scalars[:, 4:7]
     tilt = np.rad2deg(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
     trajectory = Trajectory(
