@@ -1023,12 +1023,23 @@ class Run:
 
     def close(self, status: str = "interrupted") -> None:
         """Save the last finished generation if it is not saved yet (e.g. after Ctrl-C); release the lock."""
+        pending = None
         try:
-            if self._lock is not None and self.state is not None and (
-                    self.saved_generation != self.state.generation or self._saved_status == "running"):
-                self.save(status=status, sync=True)
+            for _ in range(3):  # at most one Ctrl-C can be pending in Python and one held by the signal mask
+                if self._lock is None or self.state is None or (
+                        self.saved_generation == self.state.generation and self._saved_status != "running"):
+                    break
+                try:
+                    self.save(status=status, sync=True)
+                except KeyboardInterrupt as err:
+                    # a Ctrl-C already pending when the save began is raised inside it (the mask only holds
+                    # signals that arrive later): every write is atomic and the checkpoint goes last, so
+                    # saving again is safe, and `saved_generation` then says what the record holds
+                    pending = err
         finally:
             self._release()
+        if pending is not None:
+            raise pending
 
     def _release(self) -> None:
         if self._log is not None:
