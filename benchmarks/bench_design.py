@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import time
 from pathlib import Path
 
 import numpy as np
@@ -25,14 +24,7 @@ import hexlab
 from hexlab.designer import design_gait
 from hexlab.ik import inverse_kinematics, joint_range_deg
 
-
-def best_seconds(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
+from bench_model import best_of  # noqa: E402  (benchmarks/ is the script's folder)
 
 
 def main() -> None:
@@ -50,10 +42,10 @@ def main() -> None:
     solved = inverse_kinematics(robot, feet, prefer=angles).require()
     error = float(np.abs(hexlab.leg_points(robot, solved)[..., -1, :] - feet).max())
 
-    batched = best_seconds(lambda: inverse_kinematics(robot, feet, prefer=angles), args.repeats)
-    one = best_seconds(lambda: [inverse_kinematics(robot, f) for f in feet[:200]], args.repeats) / 200
+    batched = best_of(lambda: inverse_kinematics(robot, feet, prefer=angles), args.repeats)
+    one = best_of(lambda: [inverse_kinematics(robot, f) for f in feet[:200]], args.repeats) / 200
     design_gait(robot, pattern="tripod")
-    designed = best_seconds(lambda: design_gait(robot, pattern="tripod", direction_deg=30.0, turn_deg=2.0),
+    designed = best_of(lambda: design_gait(robot, pattern="tripod", direction_deg=30.0, turn_deg=2.0),
                             args.repeats)
     figures = {
         "ik_poses_per_s_batched": args.batch / batched,
