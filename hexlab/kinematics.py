@@ -25,12 +25,13 @@ import numpy as np
 from numba import njit, prange
 
 from hexlab.errors import InvalidInputError
+from hexlab.jit import kernel
 
 #: Points per leg, in order.
 POINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee", "foot")
 
 
-@njit(cache=True)
+@kernel
 def leg_points_kernel(angles_rad, geom, out):
     """Fill ``out (6, 4, 3)`` with body-frame points for ``angles_rad (18,)``.
 

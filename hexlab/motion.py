@@ -51,8 +51,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+
 from hexlab.errors import InvalidInputError
 from hexlab.gait import Gait, check_states
+from hexlab.jit import inline, kernel
 from hexlab.kinematics import foot_table, leg_points_kernel
 from hexlab.static import _TRIANGLES, CONTACT_TOL_MM, choose_support, ground_rotation, to_ground
 from hexlab.summary import CycleSummary
@@ -66,13 +68,13 @@ SERIAL_BELOW_GAITS = 4
 _N_REC = 8  # recorded scalars: x, y, psi, height, nx, ny, nz, stable
 
 
-@njit(cache=True)
+@kernel
 def _wrap(a):
     """Wrap an angle (rad) to (-pi, pi]."""
     return a - 2.0 * math.pi * math.ceil((a - math.pi) / (2.0 * math.pi))
 
 
-@njit(cache=True)
+@kernel
 def count_increments(states, start):
     """Increments of the lead-in and of one cycle for ``states (18, 9)`` from ``start (18,)``."""
     lead = 0
@@ -88,9 +90,9 @@ def count_increments(states, start):
     return lead, cycle
 
 
-@njit(cache=True)
-def _pose(cur, feet_table, geom, step_rad, zero_state, record, angles, body, feet, loc, sup, local, hint):
-    """Static model of the pose ``cur (18,)`` states: fill ``loc (6, 3)`` ground-frame feet and ``sup``.
+@inline
+def _pose(cur, feet_table, geom, step_rad, zero_state, record, angles, body, feet, loc, sup, p, local, hint):
+    """Static model of the pose ``cur (18,)`` states: fill ``loc[p] (6, 3)`` ground-frame feet and ``sup[p]``.
 
     The feet come from the per-leg table (:func:`hexlab.kinematics.foot_table`);
     only when recording are all the leg points computed and turned, into
@@ -107,10 +109,10 @@ def _pose(cur, feet_table, geom, step_rad, zero_state, record, angles, body, fee
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     for leg in range(6):
         fx, fy, fz = feet[leg, 0], feet[leg, 1], feet[leg, 2]
-        loc[leg, 0] = r00 * fx + r01 * fy + r02 * fz
-        loc[leg, 1] = r10 * fx + r11 * fy + r12 * fz
-        loc[leg, 2] = r20 * fx + r21 * fy + r22 * fz + h
-        sup[leg] = abs(loc[leg, 2]) <= CONTACT_TOL_MM
+        loc[p, leg, 0] = r00 * fx + r01 * fy + r02 * fz
+        loc[p, leg, 1] = r10 * fx + r11 * fy + r12 * fz
+        loc[p, leg, 2] = r20 * fx + r21 * fy + r22 * fz + h
+        sup[p, leg] = abs(loc[p, leg, 2]) <= CONTACT_TOL_MM
     if record:
         for s in range(18):
             angles[s] = step_rad * (cur[s] - zero_state)
@@ -119,24 +121,36 @@ def _pose(cur, feet_table, geom, step_rad, zero_state, record, angles, body, fee
     return h, nx, ny, nz, ok, best
 
 
-@njit(cache=True)
-def _foot_angles(loc, sup, out):
-    """Eqs. 13-14: ``out[leg] = atan2(y, x)`` of every supporting foot about the centre (rad)."""
+@inline
+def _foot_angles(loc, sup, p, out):
+    """Eqs. 13-14: ``out[p, leg] = atan2(y, x)`` of every supporting foot of pose ``p`` about the centre (rad)."""
     for leg in range(6):
-        if sup[leg]:
-            out[leg] = math.atan2(loc[leg, 1], loc[leg, 0])
+        if sup[p, leg]:
+            out[p, leg] = math.atan2(loc[p, leg, 1], loc[p, leg, 0])
 
 
-@njit(cache=True)
-def _count_support(sup, counts):
+@inline
+def _count_support(sup, p, counts):
     for leg in range(6):
-        if sup[leg]:
+        if sup[p, leg]:
             counts[leg] += 1
 
 
 @njit(cache=True)
+def workspace():
+    """The scratch arrays of one :func:`walk_kernel` call: ``(cur, angles, body, feet, local, loc, ang, sup)``.
+
+    ``loc (2, 6, 3)`` mm, ``ang (2, 6)`` rad and ``sup (2, 6)`` hold the ground-frame
+    feet, their angles about the centre and their contact for two poses, the
+    previous and the current one, swapped by index.
+    """
+    return (np.empty(18, dtype=np.int64), np.empty(18), np.empty((6, 4, 3)), np.empty((6, 3)),
+            np.empty((6, 4, 3)), np.empty((2, 6, 3)), np.zeros((2, 6)), np.empty((2, 6), dtype=np.bool_))
+
+
+@kernel
 def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_height, cycles, rule,
-                rec_states, rec_points, rec_support, rec_scalars, rec_target, support_counts):
+                rec_states, rec_points, rec_support, rec_scalars, rec_target, support_counts, work):
     """Walk one gait: lead-in, then ``cycles`` cycles; return the first cycle's summary.
 
     ``rule`` is a :data:`MOTION_RULES` code; ``feet_table`` the robot's
@@ -151,18 +165,12 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
     record = rec_points.shape[0] > 0
     count = support_counts.shape[0] == 6
     if count:
-        support_counts[:] = 0
-    cur = start.copy()
-    angles = np.empty(18)
-    body = np.empty((6, 4, 3))
-    feet = np.empty((6, 3))
-    local = np.empty((6, 4, 3))
-    loc_a = np.empty((6, 3))
-    loc_b = np.empty((6, 3))
-    ang_a = np.zeros(6)
-    ang_b = np.zeros(6)
-    sup_a = np.empty(6, dtype=np.bool_)
-    sup_b = np.empty(6, dtype=np.bool_)
+        for leg in range(6):
+            support_counts[leg] = 0
+    cur, angles, body, feet, local, loc, ang, sup = work
+    for s in range(18):
+        cur[s] = start[s]
+    a, b = 0, 1  # the previous pose and the current one: the first index of loc, ang and sup
     c0 = lead
     c1 = lead + per_cycle
     x = y = psi = 0.0
@@ -176,17 +184,17 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
     unstable = 0
     slide = 0.0
     h, nx, ny, nz, ok, tri = _pose(cur, feet_table, geom, step_rad, zero_state, record,
-                                   angles, body, feet, loc_a, sup_a, local, -1)
+                                   angles, body, feet, loc, sup, a, local, -1)
     if rule == 0:
-        _foot_angles(loc_a, sup_a, ang_a)
+        _foot_angles(loc, sup, a, ang)
     height = base_height + h
     if record:
-        _record(0, cur, local, sup_a, x, y, psi, height, nx, ny, nz, ok, -1,
+        _record(0, cur, local, sup[a], x, y, psi, height, nx, ny, nz, ok, -1,
                 rec_states, rec_points, rec_support, rec_scalars, rec_target)
     if c0 == 0 and per_cycle == 0:
         h_n, h_mean, unstable = 1, height, 0 if ok else 1
         if count:
-            _count_support(sup_a, support_counts)
+            _count_support(sup, a, support_counts)
     k = 0
     for seg in range(1 + cycles * 9):
         col = seg % 9  # seg 0 is the lead-in to position 1 (column 0)
@@ -203,36 +211,36 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
             if not moving:
                 break
             h, nx, ny, nz, ok, tri = _pose(cur, feet_table, geom, step_rad, zero_state, record,
-                                           angles, body, feet, loc_b, sup_b, local, tri)
+                                           angles, body, feet, loc, sup, b, local, tri)
             if rule == 0:
-                _foot_angles(loc_b, sup_b, ang_b)
+                _foot_angles(loc, sup, b, ang)
             height = base_height + h
             n_common = 0
             n_moved = 0
             for leg in range(6):
-                if sup_a[leg] and sup_b[leg]:
+                if sup[a, leg] and sup[b, leg]:
                     n_common += 1
-                    ddx = loc_b[leg, 0] - loc_a[leg, 0]
-                    ddy = loc_b[leg, 1] - loc_a[leg, 1]
+                    ddx = loc[b, leg, 0] - loc[a, leg, 0]
+                    ddy = loc[b, leg, 1] - loc[a, leg, 1]
                     if ddx * ddx + ddy * ddy > MOVE_TOL_MM * MOVE_TOL_MM:
                         n_moved += 1
             dpsi = 0.0
             if n_moved >= 2:  # assumption 3
                 if rule == 1:
-                    dpsi = _rigid_turn(loc_a, loc_b, sup_a, sup_b)
+                    dpsi = _rigid_turn(loc, sup, a, b)
                 else:
                     for leg in range(6):
-                        if sup_a[leg] and sup_b[leg]:
-                            dpsi += _wrap(ang_a[leg] - ang_b[leg])  # eqs. 13-15
+                        if sup[a, leg] and sup[b, leg]:
+                            dpsi += _wrap(ang[a, leg] - ang[b, leg])  # eqs. 13-15
                     dpsi /= n_common  # step 5: the mean
                 psi_b = psi + dpsi
                 c_b, s_b = math.cos(psi_b), math.sin(psi_b)
                 mx = 0.0
                 my = 0.0
                 for leg in range(6):
-                    if sup_a[leg] and sup_b[leg]:
-                        fax, fay = loc_a[leg, 0], loc_a[leg, 1]
-                        fbx, fby = loc_b[leg, 0], loc_b[leg, 1]
+                    if sup[a, leg] and sup[b, leg]:
+                        fax, fay = loc[a, leg, 0], loc[a, leg, 1]
+                        fbx, fby = loc[b, leg, 0], loc[b, leg, 1]
                         mx += (c_a * fax - s_a * fay) - (c_b * fbx - s_b * fby)
                         my += (s_a * fax + c_a * fay) - (s_b * fbx + c_b * fby)
                 x += mx / n_common
@@ -242,7 +250,7 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
             k += 1
             if c0 < k <= c1:
                 if n_common > 0:
-                    slide += _slide(loc_a, loc_b, sup_a, sup_b, dpsi, n_moved >= 2)
+                    slide += _slide(loc, sup, a, b, dpsi, n_moved >= 2)
                 h_n += 1
                 delta = height - h_mean
                 h_mean += delta / h_n
@@ -250,20 +258,18 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
                 if not ok:
                     unstable += 1
                 for leg in range(6):
-                    if sup_a[leg] and not sup_b[leg]:
+                    if sup[a, leg] and not sup[b, leg]:
                         steps += 1
                 if count:
-                    _count_support(sup_b, support_counts)
+                    _count_support(sup, b, support_counts)
             if k == c0 and per_cycle == 0:
                 h_n, h_mean, unstable = 1, height, 0 if ok else 1
                 if count:
-                    _count_support(sup_b, support_counts)
+                    _count_support(sup, b, support_counts)
             if record:
-                _record(k, cur, local, sup_b, x, y, psi, height, nx, ny, nz, ok, col,
+                _record(k, cur, local, sup[b], x, y, psi, height, nx, ny, nz, ok, col,
                         rec_states, rec_points, rec_support, rec_scalars, rec_target)
-            loc_a, loc_b = loc_b, loc_a
-            sup_a, sup_b = sup_b, sup_a
-            ang_a, ang_b = ang_b, ang_a
+            a, b = b, a
             if k == c0:
                 x0, y0, psi0 = x, y, psi
             if k == c1:
@@ -280,25 +286,25 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
     return dx, dy, _wrap(psi1 - psi0), h_mean, std, slide, steps, per_cycle, unstable
 
 
-@njit(cache=True)
-def _foot_sums(loc_a, loc_b, sup_a, sup_b):
-    """Count and coordinate sums (mm) of the feet supporting in both poses: ``(n, ax, ay, bx, by)``."""
+@inline
+def _foot_sums(loc, sup, a, b):
+    """Count and coordinate sums (mm) of the feet supporting in both poses ``a`` and ``b``: ``(n, ax, ay, bx, by)``."""
     n = 0
     ax = ay = bx = by = 0.0
     for leg in range(6):
-        if sup_a[leg] and sup_b[leg]:
+        if sup[a, leg] and sup[b, leg]:
             n += 1
-            ax += loc_a[leg, 0]
-            ay += loc_a[leg, 1]
-            bx += loc_b[leg, 0]
-            by += loc_b[leg, 1]
+            ax += loc[a, leg, 0]
+            ay += loc[a, leg, 1]
+            bx += loc[b, leg, 0]
+            by += loc[b, leg, 1]
     return n, ax, ay, bx, by
 
 
-@njit(cache=True)
-def _rigid_turn(loc_a, loc_b, sup_a, sup_b):
+@inline
+def _rigid_turn(loc, sup, a, b):
     """The turn (rad) of the least-squares 2-D rigid fit taking the common feet of pose b onto pose a."""
-    n, ax, ay, bx, by = _foot_sums(loc_a, loc_b, sup_a, sup_b)
+    n, ax, ay, bx, by = _foot_sums(loc, sup, a, b)
     ax /= n
     ay /= n
     bx /= n
@@ -306,23 +312,23 @@ def _rigid_turn(loc_a, loc_b, sup_a, sup_b):
     cross = 0.0
     dot = 0.0
     for leg in range(6):
-        if sup_a[leg] and sup_b[leg]:
-            pax, pay = loc_a[leg, 0] - ax, loc_a[leg, 1] - ay
-            pbx, pby = loc_b[leg, 0] - bx, loc_b[leg, 1] - by
+        if sup[a, leg] and sup[b, leg]:
+            pax, pay = loc[a, leg, 0] - ax, loc[a, leg, 1] - ay
+            pbx, pby = loc[b, leg, 0] - bx, loc[b, leg, 1] - by
             cross += pbx * pay - pby * pax
             dot += pbx * pax + pby * pay
     return math.atan2(cross, dot)
 
 
-@njit(cache=True)
-def _slide(loc_a, loc_b, sup_a, sup_b, dpsi, moved):
+@inline
+def _slide(loc, sup, a, b, dpsi, moved):
     """Summed horizontal world displacement (mm) of the feet supporting in both poses.
 
     The body turns by ``dpsi`` and moves so that the feet's centroid stays put
     (the translation rule), or, when it does not move (``moved`` false), stays.
     In the frame of pose a a foot then goes from ``a`` to ``Rot(dpsi) b + t``.
     """
-    n, ax, ay, bx, by = _foot_sums(loc_a, loc_b, sup_a, sup_b)
+    n, ax, ay, bx, by = _foot_sums(loc, sup, a, b)
     c, s = math.cos(dpsi), math.sin(dpsi)
     tx = ty = 0.0
     if moved:
@@ -330,10 +336,10 @@ def _slide(loc_a, loc_b, sup_a, sup_b, dpsi, moved):
         ty = (ay - (s * bx + c * by)) / n
     total = 0.0
     for leg in range(6):
-        if sup_a[leg] and sup_b[leg]:
-            fbx, fby = loc_b[leg, 0], loc_b[leg, 1]
-            ex = c * fbx - s * fby + tx - loc_a[leg, 0]
-            ey = s * fbx + c * fby + ty - loc_a[leg, 1]
+        if sup[a, leg] and sup[b, leg]:
+            fbx, fby = loc[b, leg, 0], loc[b, leg, 1]
+            ex = c * fbx - s * fby + tx - loc[a, leg, 0]
+            ey = s * fbx + c * fby + ty - loc[a, leg, 1]
             total += math.sqrt(ex * ex + ey * ey)
     return total
 
@@ -344,7 +350,7 @@ def _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base
     dx, dy, dpsi, hm, hs, sl, steps, inc, unst = walk_kernel(
         states[b], start, feet_table, geom, step_rad, zero_state, base_height, 1, rule,
         np.empty((0, 18), dtype=np.int64), np.empty((0, 6, 4, 3)), np.empty((0, 6), dtype=np.bool_),
-        np.empty((0, _N_REC)), np.empty(0, dtype=np.int64), out_i[b, 3:])
+        np.empty((0, _N_REC)), np.empty(0, dtype=np.int64), out_i[b, 3:], workspace())
     out_f[b, 0] = dx
     out_f[b, 1] = dy
     out_f[b, 2] = dpsi
@@ -372,7 +378,7 @@ def _evaluate_parallel(states, start, feet_table, geom, step_rad, zero_state, ba
                       out_f, out_i)
 
 
-@njit(cache=True)
+@kernel
 def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col,
             rec_states, rec_points, rec_support, rec_scalars, rec_target):
     c, s = math.cos(psi), math.sin(psi)
@@ -586,7 +592,8 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     rec_scalars = np.empty((T, _N_REC))
     rec_target = np.empty(T, dtype=np.int64)
     result = walk_kernel(states, start, table, geom, step, zero, base, int(cycles), rule,
-                         rec_states, rec_points, rec_support, rec_scalars, rec_target, np.empty(0, dtype=np.int64))
+                         rec_states, rec_points, rec_support, rec_scalars, rec_target, np.empty(0, dtype=np.int64),
+                         workspace())
     out_f = np.array([result[:6]], dtype=np.float64)
     out_i = np.array([result[6:]], dtype=np.int64)
     triangle = np.empty((T, 3), dtype=np.int64)

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from hexlab.jit import inline, kernel
 from hexlab.kinematics import as_angle_batch, leg_points_kernel
 
 #: A foot within this distance of the support plane is on the ground (mm).
@@ -62,7 +63,7 @@ SERIAL_BELOW_POSES = 256
 _TRIANGLES = np.array([(i, j, k) for i in range(6) for j in range(i + 1, 6) for k in range(j + 1, 6)], dtype=np.int64)
 
 
-@njit(cache=True)
+@inline
 def _candidate(feet, i, j, k):
     """The plane through feet ``i, j, k`` of ``feet (6, 3)`` mm.
 
@@ -101,7 +102,7 @@ def _candidate(feet, i, j, k):
     return True, nx, ny, nz, c, min(1.0 - v - w, min(v, w))
 
 
-@njit(cache=True)
+@inline
 def _prefer(key, depth, ahead, best_key, best_depth, best_ahead):
     """Rule 4 for candidates taken in list order: does a stable candidate replace the best so far?"""
     if key < best_key - _KEY_TOL:
@@ -114,7 +115,7 @@ def _prefer(key, depth, ahead, best_key, best_depth, best_ahead):
     return False
 
 
-@njit(cache=True)
+@kernel
 def choose_support(feet, hint=-1):
     """The support plane of ``feet (6, 3)`` mm by the module's rules 1-5.
 
@@ -209,7 +210,7 @@ def choose_support(feet, hint=-1):
     return -1, 0.0, 0.0, 1.0, feet[low, 2], False
 
 
-@njit(cache=True)
+@inline
 def ground_rotation(nx, ny, nz):
     """Smallest rotation taking ``n`` to ``+z``, row-major 9-tuple: ``R = I + [v]x + [v]x^2 / (1 + n.z)``, ``v = n x z``."""
     vx, vy = ny, -nx
@@ -219,7 +220,7 @@ def ground_rotation(nx, ny, nz):
             -vy, vx, 1.0 - f * (vx * vx + vy * vy))
 
 
-@njit(cache=True)
+@kernel
 def to_ground(body, rot, h, out):
     """``out (6, 4, 3)`` = ``rot`` (a :func:`ground_rotation`) applied to ``body (6, 4, 3)``, lifted by ``h`` mm."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
