@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit, prange
 
 from hexlab.errors import InvalidInputError
-from hexlab.jit import kernel
+from hexlab.jit import inline, kernel
 
 #: Points per leg, in order.
 POINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee", "foot")
@@ -76,46 +76,91 @@ def _leg_points_batch(angles_rad, geom, out):
 
 
 @njit(cache=True)
-def _foot_table_kernel(geom, grid_rad, out):
-    angles = np.empty(18)
-    body = np.empty((6, 4, 3))
+def _leg_tables_kernel(geom, grid_rad, pelvis, femur_t, tibia_t):
+    """Fill the tables of :func:`leg_tables` with the terms of :func:`leg_points_kernel`, for each state."""
+    radius, coxa = geom[0], geom[1]
+    pelvis0, hip0, knee0 = geom[4], geom[5], geom[6]
+    damaged = geom.shape[0] > 13
     n = grid_rad.shape[0]
-    for a in range(n):
-        for b in range(n):
-            for c in range(n):
-                for leg in range(6):
-                    angles[3 * leg], angles[3 * leg + 1], angles[3 * leg + 2] = grid_rad[a], grid_rad[b], grid_rad[c]
-                leg_points_kernel(angles, geom, body)
-                for leg in range(6):
-                    for q in range(3):
-                        out[leg, a, b, c, q] = body[leg, 3, q]
+    for leg in range(6):
+        d = geom[7 + leg]
+        femur, tibia = geom[2], geom[3]
+        if damaged:
+            femur *= geom[13 + leg]
+            tibia *= geom[19 + leg]
+        px, py = radius * math.cos(d), radius * math.sin(d)
+        for i in range(n):
+            g = grid_rad[i]
+            if damaged and not math.isnan(geom[25 + 3 * leg]):
+                g = geom[25 + 3 * leg]
+            a = d + pelvis0 + g
+            ca, sa = math.cos(a), math.sin(a)
+            pelvis[leg, i, 0], pelvis[leg, i, 1] = px + coxa * ca, py + coxa * sa
+            pelvis[leg, i, 2], pelvis[leg, i, 3] = ca, sa
+        for i in range(n):
+            h = grid_rad[i]
+            if damaged and not math.isnan(geom[26 + 3 * leg]):
+                h = geom[26 + 3 * leg]
+            e1 = hip0 + h
+            c1, s1 = math.cos(e1), math.sin(e1)
+            femur_t[leg, i, 0], femur_t[leg, i, 1] = femur * c1, femur * s1
+            for j in range(n):
+                k = grid_rad[j]
+                if damaged and not math.isnan(geom[27 + 3 * leg]):
+                    k = geom[27 + 3 * leg]
+                e2 = e1 + knee0 + k
+                c2, s2 = math.cos(e2), math.sin(e2)
+                tibia_t[leg, i, j, 0], tibia_t[leg, i, j, 1] = tibia * c2, tibia * s2
 
 
-_FOOT_TABLES: dict = {}  # geometry -> table, the few most recent robots
-_FOOT_TABLES_KEPT = 8
+@inline
+def table_foot(tables, cur, leg, out):
+    """``out[leg] (3,)`` mm: the body-frame foot of ``leg`` at states ``cur (18,)``, from :func:`leg_tables`.
+
+    The sums and products of :func:`leg_points_kernel`, in its order, so the
+    foot is bit for bit the computed one.
+    """
+    pelvis, femur, tibia = tables
+    g, h, k = cur[3 * leg], cur[3 * leg + 1], cur[3 * leg + 2]
+    ca, sa = pelvis[leg, g, 2], pelvis[leg, g, 3]
+    fc, tc = femur[leg, h, 0], tibia[leg, h, k, 0]
+    out[leg, 0] = pelvis[leg, g, 0] + fc * ca + tc * ca
+    out[leg, 1] = pelvis[leg, g, 1] + fc * sa + tc * sa
+    out[leg, 2] = femur[leg, h, 1] + tibia[leg, h, k, 1]
 
 
-def foot_table(robot) -> np.ndarray:
-    """``(6, S, S, S, 3)`` mm: body-frame foot of each leg for every (pelvis, hip, knee) state.
+_LEG_TABLES: dict = {}  # geometry -> tables, the few most recent robots
+_LEG_TABLES_KEPT = 8
 
-    ``S = robot.states``. The walk looks feet up here instead of evaluating eqs.
-    1-2 per increment; the entries are computed by :func:`leg_points_kernel` from
-    the same angles the walk uses (``step * (state - zero)`` in rad), so a
-    looked-up foot is bit for bit the computed one. About 1.2 MB for 20 states,
-    built once per robot geometry (a few ms).
+
+def leg_tables(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-leg terms of eqs. 1-2 for every servo state, for the walk to look feet up.
+
+    ``S = robot.states``; angles are the walk's, ``step * (state - zero)`` rad.
+
+    Returns:
+        ``pelvis (6, S, 4)``: the hip joint's x, y (mm) and the leg's ``cos a``,
+        ``sin a`` per pelvis state; ``femur (6, S, 2)``: ``femur cos e1``,
+        ``femur sin e1`` (mm) per hip state; ``tibia (6, S, S, 2)``: ``tibia cos
+        e2``, ``tibia sin e2`` (mm) per (hip, knee) state. :func:`table_foot`
+        combines them into the foot. About 40 kB for 20 states (the whole foot
+        per state triple would be 1.2 MB, more than this machine's L2 cache per
+        core), built once per robot geometry.
     """
     step = math.radians(robot.step_deg)
     key = (robot.kernel_params.tobytes(), robot.states, step, robot.zero_state)
-    table = _FOOT_TABLES.get(key)
-    if table is None:
-        grid = step * (np.arange(robot.states, dtype=np.int64) - robot.zero_state)
-        table = np.empty((6, robot.states, robot.states, robot.states, 3))
-        _foot_table_kernel(robot.kernel_params, grid, table)
-        table.setflags(write=False)
-        if len(_FOOT_TABLES) >= _FOOT_TABLES_KEPT:
-            del _FOOT_TABLES[next(iter(_FOOT_TABLES))]
-        _FOOT_TABLES[key] = table
-    return table
+    tables = _LEG_TABLES.get(key)
+    if tables is None:
+        n = robot.states
+        grid = step * (np.arange(n, dtype=np.int64) - robot.zero_state)
+        tables = (np.empty((6, n, 4)), np.empty((6, n, 2)), np.empty((6, n, n, 2)))
+        _leg_tables_kernel(robot.kernel_params, grid, *tables)
+        for table in tables:
+            table.setflags(write=False)
+        if len(_LEG_TABLES) >= _LEG_TABLES_KEPT:
+            del _LEG_TABLES[next(iter(_LEG_TABLES))]
+        _LEG_TABLES[key] = tables
+    return tables
 
 
 def as_angle_batch(angles, name: str = "angles") -> tuple[np.ndarray, tuple[int, ...]]:

@@ -55,7 +55,7 @@ from numba import njit, prange
 from hexlab.errors import InvalidInputError
 from hexlab.gait import Gait, check_states
 from hexlab.jit import inline, kernel
-from hexlab.kinematics import foot_table, leg_points_kernel
+from hexlab.kinematics import leg_points_kernel, leg_tables, table_foot
 from hexlab.static import _TRIANGLES, CONTACT_TOL_MM, choose_support, ground_rotation, to_ground
 from hexlab.summary import CycleSummary
 
@@ -91,18 +91,17 @@ def count_increments(states, start):
 
 
 @inline
-def _pose(cur, feet_table, geom, step_rad, zero_state, record, angles, body, feet, loc, sup, p, local, hint):
+def _pose(cur, legs, geom, step_rad, zero_state, record, angles, body, feet, loc, sup, p, local, hint):
     """Static model of the pose ``cur (18,)`` states: fill ``loc[p] (6, 3)`` ground-frame feet and ``sup[p]``.
 
-    The feet come from the per-leg table (:func:`hexlab.kinematics.foot_table`);
+    The feet come from the per-leg tables (:func:`hexlab.kinematics.leg_tables`);
     only when recording are all the leg points computed and turned, into
     ``local (6, 4, 3)``. ``hint`` is the previous increment's support triangle
     (:func:`hexlab.static.choose_support`). Returns ``(h, nx, ny, nz, stable,
     triangle)``, the first five as :func:`hexlab.static.solve_support_kernel`.
     """
     for leg in range(6):
-        for q in range(3):
-            feet[leg, q] = feet_table[leg, cur[3 * leg], cur[3 * leg + 1], cur[3 * leg + 2], q]
+        table_foot(legs, cur, leg, feet)
     best, nx, ny, nz, c, ok = choose_support(feet, hint)
     h = -c
     rot = ground_rotation(nx, ny, nz)
@@ -149,12 +148,12 @@ def workspace():
 
 
 @kernel
-def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_height, cycles, rule,
+def walk_kernel(states, start, legs, geom, step_rad, zero_state, base_height, cycles, rule,
                 rec_states, rec_points, rec_support, rec_scalars, rec_target, support_counts, work):
     """Walk one gait: lead-in, then ``cycles`` cycles; return the first cycle's summary.
 
-    ``rule`` is a :data:`MOTION_RULES` code; ``feet_table`` the robot's
-    :func:`hexlab.kinematics.foot_table`. Recording is on when ``rec_points``
+    ``rule`` is a :data:`MOTION_RULES` code; ``legs`` the robot's
+    :func:`hexlab.kinematics.leg_tables`. Recording is on when ``rec_points``
     has a first dimension > 0 (``T`` poses). Returns ``(dx, dy, dpsi,
     height_mean, height_std, slide, steps, increments, unstable)`` with the
     displacement in the frame of the first cycle's start. When
@@ -183,7 +182,7 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
     steps = 0
     unstable = 0
     slide = 0.0
-    h, nx, ny, nz, ok, tri = _pose(cur, feet_table, geom, step_rad, zero_state, record,
+    h, nx, ny, nz, ok, tri = _pose(cur, legs, geom, step_rad, zero_state, record,
                                    angles, body, feet, loc, sup, a, local, -1)
     if rule == 0:
         _foot_angles(loc, sup, a, ang)
@@ -210,7 +209,7 @@ def walk_kernel(states, start, feet_table, geom, step_rad, zero_state, base_heig
                     moving = True
             if not moving:
                 break
-            h, nx, ny, nz, ok, tri = _pose(cur, feet_table, geom, step_rad, zero_state, record,
+            h, nx, ny, nz, ok, tri = _pose(cur, legs, geom, step_rad, zero_state, record,
                                            angles, body, feet, loc, sup, b, local, tri)
             if rule == 0:
                 _foot_angles(loc, sup, b, ang)
@@ -345,10 +344,10 @@ def _slide(loc, sup, a, b, dpsi, moved):
 
 
 @njit(cache=True)
-def _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
+def _evaluate_one(b, states, start, legs, geom, step_rad, zero_state, base_height, rule,
                   out_f, out_i):
     dx, dy, dpsi, hm, hs, sl, steps, inc, unst = walk_kernel(
-        states[b], start, feet_table, geom, step_rad, zero_state, base_height, 1, rule,
+        states[b], start, legs, geom, step_rad, zero_state, base_height, 1, rule,
         np.empty((0, 18), dtype=np.int64), np.empty((0, 6, 4, 3)), np.empty((0, 6), dtype=np.bool_),
         np.empty((0, _N_REC)), np.empty(0, dtype=np.int64), out_i[b, 3:], workspace())
     out_f[b, 0] = dx
@@ -363,18 +362,18 @@ def _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base
 
 
 @njit(cache=True)
-def _evaluate_serial(states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
+def _evaluate_serial(states, start, legs, geom, step_rad, zero_state, base_height, rule,
                      out_f, out_i):
     for b in range(states.shape[0]):
-        _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
+        _evaluate_one(b, states, start, legs, geom, step_rad, zero_state, base_height, rule,
                       out_f, out_i)
 
 
 @njit(cache=True, parallel=True)
-def _evaluate_parallel(states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
+def _evaluate_parallel(states, start, legs, geom, step_rad, zero_state, base_height, rule,
                        out_f, out_i):
     for b in prange(states.shape[0]):
-        _evaluate_one(b, states, start, feet_table, geom, step_rad, zero_state, base_height, rule,
+        _evaluate_one(b, states, start, legs, geom, step_rad, zero_state, base_height, rule,
                       out_f, out_i)
 
 
@@ -403,19 +402,17 @@ def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col,
 
 
 @njit(cache=True)
-def _chosen_triangles(feet_table, rec_states, out):
+def _chosen_triangles(legs, rec_states, out):
     """``out (T, 3)``: the support triangle the static model chooses for each recorded pose.
 
-    Recomputed from the recorded states with the walk's own foot table and
+    Recomputed from the recorded states with the walk's own leg tables and
     :func:`hexlab.static.choose_support`, so it is the walk's choice, bit for bit;
     ``-1`` rows where no triangle is admissible (the level plane through the lowest foot).
     """
     feet = np.empty((6, 3))
     for k in range(rec_states.shape[0]):
         for leg in range(6):
-            for q in range(3):
-                feet[leg, q] = feet_table[leg, rec_states[k, 3 * leg], rec_states[k, 3 * leg + 1],
-                                          rec_states[k, 3 * leg + 2], q]
+            table_foot(legs, rec_states[k], leg, feet)
         t = choose_support(feet)[0]
         for i in range(3):
             out[k, i] = _TRIANGLES[t, i] if t >= 0 else -1
@@ -424,7 +421,7 @@ def _chosen_triangles(feet_table, rec_states, out):
 def _kernel_args(robot):
     start = np.full(18, robot.zero_state, dtype=np.int64)
     step = math.radians(robot.step_deg)
-    return (start, foot_table(robot), robot.kernel_params, step, robot.zero_state,
+    return (start, leg_tables(robot), robot.kernel_params, step, robot.zero_state,
             robot.base_height_mm)
 
 

@@ -157,18 +157,31 @@ def test_leg_points_follow_eq_1_and_2():
         np.testing.assert_allclose(length, expected)
 
 
-def test_the_per_leg_foot_table_is_the_forward_kinematics_bit_for_bit():
-    from hexlab.kinematics import _leg_points_batch, foot_table
+@pytest.mark.parametrize("damage", ["intact", "short_tibia:ML:0.5", "stuck:FL_hip:0", "leg_removed:FR"])
+def test_the_per_leg_tables_give_the_forward_kinematics_feet_bit_for_bit(damage):
+    from numba import njit
 
-    table = foot_table(ROBOT)
-    assert table.shape == (6, 20, 20, 20, 3) and foot_table(ROBOT) is table  # built once per robot
-    states = np.random.default_rng(1).integers(0, 20, size=(500, 18))
-    rad = math.radians(ROBOT.step_deg) * (states - ROBOT.zero_state)  # the walk's angles
-    body = np.empty((500, 6, 4, 3))
-    _leg_points_batch(np.ascontiguousarray(rad, dtype=np.float64), ROBOT.kernel_params, body)
-    legs = states.reshape(500, 6, 3)
-    looked_up = table[np.arange(6), legs[..., 0], legs[..., 1], legs[..., 2]]
-    np.testing.assert_array_equal(looked_up, body[:, :, 3])
+    from hexlab.damage import damaged
+    from hexlab.kinematics import _leg_points_batch, leg_tables, table_foot
+
+    @njit
+    def looked_up(tables, states, out):
+        for b in range(states.shape[0]):
+            for leg in range(6):
+                table_foot(tables, states[b], leg, out[b])
+
+    robot = damaged(ROBOT, damage)
+    tables = leg_tables(robot)
+    assert [t.shape for t in tables] == [(6, 20, 4), (6, 20, 2), (6, 20, 20, 2)]
+    assert leg_tables(robot) is tables  # built once per robot
+    grid = np.array(np.meshgrid(*[np.arange(20)] * 3, indexing="ij")).reshape(3, -1).T  # every state triple
+    states = np.ascontiguousarray(np.tile(grid, (1, 6)))  # (8000, 18): each leg at every triple
+    rad = math.radians(robot.step_deg) * (states - robot.zero_state)  # the walk's angles
+    body = np.empty((states.shape[0], 6, 4, 3))
+    _leg_points_batch(np.ascontiguousarray(rad, dtype=np.float64), robot.kernel_params, body)
+    feet = np.empty((states.shape[0], 6, 3))
+    looked_up(tables, states, feet)
+    np.testing.assert_array_equal(feet, body[:, :, 3])
 
 
 def test_small_batches_on_the_calling_thread_equal_the_parallel_batch():
