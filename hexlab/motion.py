@@ -328,7 +328,7 @@ def _slide(loc, sup, a, b, dpsi, moved):
     In the frame of pose a a foot then goes from ``a`` to ``Rot(dpsi) b + t``.
     """
     n, ax, ay, bx, by = _foot_sums(loc, sup, a, b)
-    c, s = math.cos(dpsi), math.sin(dpsi)
+    c, s = (1.0, dpsi) if dpsi == 0.0 else (math.cos(dpsi), math.sin(dpsi))  # cos, sin of +-0 exactly
     tx = ty = 0.0
     if moved:
         tx = (ax - (c * bx - s * by)) / n

@@ -135,7 +135,9 @@ def choose_support(feet, hint=-1):
     replace one keyed at most ``G`` and lets any of the latter replace any of the
     former, so the untried candidates cannot change the in-order answer: it is
     rule 4 in list order over the stable candidates tried. On the walk's poses
-    about 5 candidates are tried instead of 20.
+    about 5 candidates are tried instead of 20. Rule 4 is applied as the stable
+    candidates are found; only when a later pass finds one earlier in the list
+    are they gone through again in list order.
     """
     tried = 0  # bit t: candidate t has been tried
     stable_bits = 0
@@ -143,12 +145,16 @@ def choose_support(feet, hint=-1):
     top = -1e300  # the highest stable key tried
     snx = sny = sc = 0.0
     snz = 1.0
-    s_t = -1
+    last_t = -1  # the last stable candidate found
     fall = -1
     fall_depth = -1e300
     fnx = fny = fc = 0.0
     fnz = 1.0
     limit = -1e300  # no hint: the first pass only finds the lowest key
+    in_order = True  # the stable candidates were found in list order
+    b_t = -1  # rule 4 over the stable candidates found, in the order found
+    b_key = b_depth = b_ahead = bnx = bny = bc = 0.0
+    bnz = 1.0
     if hint >= 0:
         limit = feet[_TRIANGLES[hint, 0], 2] + feet[_TRIANGLES[hint, 1], 2] + feet[_TRIANGLES[hint, 2], 2]
         limit += 2.0 * _KEY_TOL
@@ -173,7 +179,12 @@ def choose_support(feet, hint=-1):
                         stable_bits |= 1 << t
                         n_stable += 1
                         top = max(top, key)
-                        s_t, snx, sny, snz, sc = t, nx, ny, nz, c
+                        in_order = in_order and t > last_t
+                        ahead = feet[i, 1] + feet[j, 1] + feet[k, 1]
+                        if b_t < 0 or _prefer(key, depth, ahead, b_key, b_depth, b_ahead):  # rule 4 so far
+                            b_t, b_key, b_depth, b_ahead = t, key, depth, ahead
+                            bnx, bny, bnz, bc = nx, ny, nz, c
+                        last_t = t
                     elif depth > fall_depth or (depth == fall_depth and t < fall):  # rule 5, first in list order
                         fall, fall_depth = t, depth
                         fnx, fny, fnz, fc = nx, ny, nz, c
@@ -185,8 +196,8 @@ def choose_support(feet, hint=-1):
             limit = top + 2.0 * _KEY_TOL
         else:
             limit = above + 2.0 * _KEY_TOL
-    if n_stable == 1:
-        return s_t, snx, sny, snz, sc, True
+    if n_stable > 0 and in_order:  # what the list-order loop below would find
+        return b_t, bnx, bny, bnz, bc, True
     if n_stable > 1:
         best = -1
         best_key = best_depth = best_ahead = 0.0
