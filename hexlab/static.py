@@ -130,6 +130,18 @@ def _prefer(key, depth, ahead, best_key, best_depth, best_ahead):
     return False
 
 
+@inline
+def _keys(feet):
+    """The 20 candidates' keys, in ``_TRIANGLES`` order: the sums of their feet's z (mm), left to right."""
+    z0, z1, z2, z3, z4, z5 = feet[0, 2], feet[1, 2], feet[2, 2], feet[3, 2], feet[4, 2], feet[5, 2]
+    return (z0 + z1 + z2, z0 + z1 + z3, z0 + z1 + z4, z0 + z1 + z5, z0 + z2 + z3, z0 + z2 + z4, z0 + z2 + z5,
+            z0 + z3 + z4, z0 + z3 + z5, z0 + z4 + z5, z1 + z2 + z3, z1 + z2 + z4, z1 + z2 + z5, z1 + z3 + z4,
+            z1 + z3 + z5, z1 + z4 + z5, z2 + z3 + z4, z2 + z3 + z5, z2 + z4 + z5, z3 + z4 + z5)
+
+
+_ALL_TRIED = (1 << 20) - 1
+
+
 @kernel
 def choose_support(feet, hint=-1):
     """The support plane of ``feet (6, 3)`` mm by the module's rules 1-5.
@@ -170,46 +182,42 @@ def choose_support(feet, hint=-1):
     b_t = -1  # rule 4 over the stable candidates found, in the order found
     b_key = b_depth = b_ahead = bnx = bny = bc = 0.0
     bnz = 1.0
+    keys = _keys(feet)
     if hint >= 0:
-        limit = feet[_TRIANGLES[hint, 0], 2] + feet[_TRIANGLES[hint, 1], 2] + feet[_TRIANGLES[hint, 2], 2]
-        limit += 2.0 * _KEY_TOL
+        limit = keys[hint] + 2.0 * _KEY_TOL
     while True:
-        above = 1e300  # the lowest key not tried
-        t = -1
-        for i in range(4):  # the candidates in _TRIANGLES order (constant indices for the compiler)
-            for j in range(i + 1, 5):
-                for k in range(j + 1, 6):
-                    t += 1
-                    if (tried >> t) & 1:
-                        continue
-                    key = feet[i, 2] + feet[j, 2] + feet[k, 2]
-                    if key > limit:
-                        above = min(above, key)
-                        continue
-                    tried |= 1 << t
-                    ok, nx, ny, nz, c, depth = _candidate(feet, i, j, k)
-                    if not ok:
-                        continue
-                    if depth >= -BARY_TOL:
-                        stable_bits |= 1 << t
-                        n_stable += 1
-                        top = max(top, key)
-                        in_order = in_order and t > last_t
-                        ahead = feet[i, 1] + feet[j, 1] + feet[k, 1]
-                        if b_t < 0 or _prefer(key, depth, ahead, b_key, b_depth, b_ahead):  # rule 4 so far
-                            b_t, b_key, b_depth, b_ahead = t, key, depth, ahead
-                            bnx, bny, bnz, bc = nx, ny, nz, c
-                        last_t = t
-                    elif depth > fall_depth or (depth == fall_depth and t < fall):  # rule 5, first in list order
-                        fall, fall_depth = t, depth
-                        fnx, fny, fnz, fc = nx, ny, nz, c
-        if above == 1e300:
-            break  # every candidate tried
+        for t in range(20):  # the candidates keyed at most the limit, not tried yet, in list order
+            if (tried >> t) & 1 or keys[t] > limit:
+                continue
+            tried |= 1 << t
+            i, j, k = _TRIANGLES[t, 0], _TRIANGLES[t, 1], _TRIANGLES[t, 2]
+            ok, nx, ny, nz, c, depth = _candidate(feet, i, j, k)
+            if not ok:
+                continue
+            if depth >= -BARY_TOL:
+                stable_bits |= 1 << t
+                n_stable += 1
+                top = max(top, keys[t])
+                in_order = in_order and t > last_t
+                ahead = feet[i, 1] + feet[j, 1] + feet[k, 1]
+                if b_t < 0 or _prefer(keys[t], depth, ahead, b_key, b_depth, b_ahead):  # rule 4 so far
+                    b_t, b_key, b_depth, b_ahead = t, keys[t], depth, ahead
+                    bnx, bny, bnz, bc = nx, ny, nz, c
+                last_t = t
+            elif depth > fall_depth or (depth == fall_depth and t < fall):  # rule 5, first in list order
+                fall, fall_depth = t, depth
+                fnx, fny, fnz, fc = nx, ny, nz, c
+        if tried == _ALL_TRIED:
+            break
         if n_stable > 0:
             if top + 2.0 * _KEY_TOL <= limit:
                 break
             limit = top + 2.0 * _KEY_TOL
-        else:
+        else:  # up to the lowest key not tried
+            above = 1e300
+            for t in range(20):
+                if not (tried >> t) & 1:
+                    above = min(above, keys[t])
             limit = above + 2.0 * _KEY_TOL
     if n_stable > 0 and in_order:  # what the list-order loop below would find
         return b_t, bnx, bny, bnz, bc, True

@@ -314,3 +314,14 @@ def test_the_early_rejection_of_a_candidate_never_changes_its_answer():
     for feet in _feet_near_contact(np.random.default_rng(13), 200):
         rejected_by_a_hair += not _candidate(np.ascontiguousarray(feet), 0, 1, 2)[0]
     assert 0 < rejected_by_a_hair < 200  # the near-contact feet fall on both sides of the tolerance
+
+
+def test_the_candidates_keys_are_in_the_triangles_order_bit_for_bit():
+    from numba import njit
+
+    from hexlab.static import _TRIANGLES, _keys
+
+    keys = njit(lambda feet: _keys(feet))
+    for feet in np.random.default_rng(14).normal(size=(50, 6, 3)) * 100.0:
+        want = [feet[i, 2] + feet[j, 2] + feet[k, 2] for i, j, k in _TRIANGLES]
+        assert np.array_equal(np.array(keys(feet)).view(np.int64), np.array(want).view(np.int64))
