@@ -177,7 +177,6 @@ def choose_support(feet, hint=-1):
     fall_depth = -1e300
     fnx = fny = fc = 0.0
     fnz = 1.0
-    limit = -1e300  # no hint: the first pass only finds the lowest key
     in_order = True  # the stable candidates were found in list order
     b_t = -1  # rule 4 over the stable candidates found, in the order found
     b_key = b_depth = b_ahead = bnx = bny = bc = 0.0
@@ -185,6 +184,8 @@ def choose_support(feet, hint=-1):
     keys = _keys(feet)
     if hint >= 0:
         limit = keys[hint] + 2.0 * _KEY_TOL
+    else:  # up to the lowest key
+        limit = min(keys) + 2.0 * _KEY_TOL
     while True:
         for t in range(20):  # the candidates keyed at most the limit, not tried yet, in list order
             if (tried >> t) & 1 or keys[t] > limit:
