@@ -121,19 +121,11 @@ def _pose(cur, legs, geom, step_rad, zero_state, record, angles, body, feet, loc
 
 
 @inline
-def _foot_angles(loc, sup, p, q, out):
-    """Eqs. 13-14: ``out[p, leg] = atan2(y, x)`` of every supporting foot of pose ``p`` about the centre (rad).
-
-    A foot that supported pose ``q`` (the previous one, or ``q = p``: none) at
-    the same nonzero x and y keeps its angle, bit for bit the same.
-    """
+def _foot_angles(loc, sup, p, out):
+    """Eqs. 13-14: ``out[p, leg] = atan2(y, x)`` of every supporting foot of pose ``p`` about the centre (rad)."""
     for leg in range(6):
         if sup[p, leg]:
-            x, y = loc[p, leg, 0], loc[p, leg, 1]
-            if q != p and sup[q, leg] and x == loc[q, leg, 0] and y == loc[q, leg, 1] and x != 0.0 and y != 0.0:
-                out[p, leg] = out[q, leg]
-            else:
-                out[p, leg] = math.atan2(y, x)
+            out[p, leg] = math.atan2(loc[p, leg, 1], loc[p, leg, 0])
 
 
 @inline
@@ -193,7 +185,7 @@ def walk_kernel(states, start, legs, geom, step_rad, zero_state, base_height, cy
     h, nx, ny, nz, ok, tri = _pose(cur, legs, geom, step_rad, zero_state, record,
                                    angles, body, feet, loc, sup, a, local, -1)
     if rule == 0:
-        _foot_angles(loc, sup, a, a, ang)
+        _foot_angles(loc, sup, a, ang)
     height = base_height + h
     if record:
         _record(0, cur, local, sup[a], x, y, psi, height, nx, ny, nz, ok, -1,
@@ -220,7 +212,7 @@ def walk_kernel(states, start, legs, geom, step_rad, zero_state, base_height, cy
             h, nx, ny, nz, ok, tri = _pose(cur, legs, geom, step_rad, zero_state, record,
                                            angles, body, feet, loc, sup, b, local, tri)
             if rule == 0:
-                _foot_angles(loc, sup, b, a, ang)
+                _foot_angles(loc, sup, b, ang)
             height = base_height + h
             n_common = 0
             n_moved = 0
