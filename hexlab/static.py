@@ -56,9 +56,6 @@ BARY_TOL = 1e-9
 _KEY_TOL = 1e-6
 _TIE_TOL = 1e-12
 _DEGENERATE = 1e-9
-# (2 CONTACT_TOL_MM)^2: a foot this far below a candidate's plane (mm, exact arithmetic) is below it
-# by more than CONTACT_TOL_MM in the rounded test too, whose error is ~1e-12 mm.
-_CLEARLY_BELOW_SQ = (2.0 * CONTACT_TOL_MM) ** 2
 #: Batches smaller than this run on the calling thread: starting the worker threads costs
 #: more than the work, and on a busy machine waiting for them costs milliseconds.
 SERIAL_BELOW_POSES = 256
@@ -74,24 +71,12 @@ def _candidate(feet, i, j, k):
     non-degenerate, non-vertical lower-hull facet (no foot below it), its upward
     unit normal, its offset ``n . foot`` and the smallest barycentric coordinate
     of the centre's projection ``c n`` (eq. 3; ``>= -BARY_TOL`` is stable).
-
-    A foot more than ``2 CONTACT_TOL_MM`` below the plane (tested with the
-    unnormalised normal, before the square root and divisions) rejects it early;
-    the normalised test would reject it too, its rounding error being about
-    1e-12 mm, so the answer is that of the test alone (tests/test_static.py).
     """
     ax, ay, az = feet[i, 0], feet[i, 1], feet[i, 2]
     ux, uy, uz = feet[j, 0] - ax, feet[j, 1] - ay, feet[j, 2] - az
     vx, vy, vz = feet[k, 0] - ax, feet[k, 1] - ay, feet[k, 2] - az
     nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
-    q = nx * nx + ny * ny + nz * nz
-    up = 1.0 if nz >= 0.0 else -1.0
-    for m in range(6):  # a foot clearly below the plane rejects it before any division (same answer)
-        if m != i and m != j and m != k:
-            d = up * (nx * (feet[m, 0] - ax) + ny * (feet[m, 1] - ay) + nz * (feet[m, 2] - az))
-            if d < 0.0 and d * d > q * _CLEARLY_BELOW_SQ:
-                return False, 0.0, 0.0, 0.0, 0.0, 0.0
-    norm = math.sqrt(q)
+    norm = math.sqrt(nx * nx + ny * ny + nz * nz)
     if norm < _DEGENERATE:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0
     if nz < 0.0:

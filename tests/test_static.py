@@ -254,68 +254,6 @@ def test_the_support_search_is_the_in_order_rule_bit_for_bit_whatever_the_hint()
     assert kinds == {"level", "stable", "tipping"}  # every branch of rules 4-5 was exercised
 
 
-def _candidate_as_written(feet, i, j, k):
-    """:func:`hexlab.static._candidate` without its early rejection: normalise, then test every foot (Python floats)."""
-    from hexlab.static import _DEGENERATE, CONTACT_TOL_MM
-
-    a, u, v = feet[i], feet[j] - feet[i], feet[k] - feet[i]
-    n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
-    norm = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
-    if norm < _DEGENERATE:
-        return (False, 0.0, 0.0, 0.0, 0.0, 0.0)
-    if n[2] < 0.0:
-        n = [-x for x in n]
-    n = [x / norm for x in n]
-    if n[2] < _DEGENERATE:
-        return (False, 0.0, 0.0, 0.0, 0.0, 0.0)
-    c = n[0] * a[0] + n[1] * a[1] + n[2] * a[2]
-    for m in set(range(6)) - {i, j, k}:
-        if n[0] * feet[m, 0] + n[1] * feet[m, 1] + n[2] * feet[m, 2] - c < -CONTACT_TOL_MM:
-            return (False, 0.0, 0.0, 0.0, 0.0, 0.0)
-    w = [c * n[q] - a[q] for q in range(3)]
-    d00 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
-    d01 = u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
-    d11 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
-    d20 = w[0] * u[0] + w[1] * u[1] + w[2] * u[2]
-    d21 = w[0] * v[0] + w[1] * v[1] + w[2] * v[2]
-    den = d00 * d11 - d01 * d01
-    bv, bw = (d11 * d20 - d01 * d21) / den, (d00 * d21 - d01 * d20) / den
-    return (True, n[0], n[1], n[2], c, min(1.0 - bv - bw, min(bv, bw)))
-
-
-def _feet_near_contact(rng, n):
-    """Feet with a fourth foot just above, on or just below the plane of three, by 0 to 4 CONTACT_TOL_MM."""
-    from hexlab.static import CONTACT_TOL_MM
-
-    feet = rng.normal(size=(n, 6, 3)) * 100.0
-    feet[:, :3, 2] = rng.normal(size=(n, 3)) * 20.0
-    a, u, v = feet[:, 0], feet[:, 1] - feet[:, 0], feet[:, 2] - feet[:, 0]
-    normal = np.cross(u, v)
-    normal *= np.sign(normal[:, 2:3]) / np.linalg.norm(normal, axis=1, keepdims=True)
-    depth = rng.choice([-4, -2.5, -2, -1.5, -1, -0.5, 0, 0.5, 1, 2], size=n) * CONTACT_TOL_MM
-    for m in range(3, 6):  # put every other foot on the plane, offset by depth along the normal
-        along = feet[:, m] - a
-        feet[:, m] = a + along - np.sum(along * normal, axis=1, keepdims=True) * normal + depth[:, None] * normal
-    return feet
-
-
-def test_the_early_rejection_of_a_candidate_never_changes_its_answer():
-    from hexlab.static import _TRIANGLES, _candidate
-
-    rng = np.random.default_rng(12)
-    feet_batch = np.concatenate([_hard_feet(rng), _feet_near_contact(rng, 3000)])
-    rejected_by_a_hair = 0
-    for feet in feet_batch:
-        feet = np.ascontiguousarray(feet)
-        for i, j, k in _TRIANGLES:
-            got, want = _candidate(feet, i, j, k), _candidate_as_written(feet, int(i), int(j), int(k))
-            assert got[0] == want[0]
-            assert np.array_equal(np.array(got[1:]).view(np.int64), np.array(want[1:]).view(np.int64))
-    for feet in _feet_near_contact(np.random.default_rng(13), 200):
-        rejected_by_a_hair += not _candidate(np.ascontiguousarray(feet), 0, 1, 2)[0]
-    assert 0 < rejected_by_a_hair < 200  # the near-contact feet fall on both sides of the tolerance
-
-
 def test_the_candidates_keys_are_in_the_triangles_order_bit_for_bit():
     from numba import njit
 
