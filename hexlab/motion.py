@@ -149,7 +149,7 @@ def workspace():
 
 @kernel
 def walk_kernel(states, start, legs, geom, step_rad, zero_state, base_height, cycles, rule,
-                rec_states, rec_points, rec_support, rec_scalars, rec_target, support_counts, work):
+                rec_states, rec_points, rec_support, rec_scalars, rec_target, rec_triangle, support_counts, work):
     """Walk one gait: lead-in, then ``cycles`` cycles; return the first cycle's summary.
 
     ``rule`` is a :data:`MOTION_RULES` code; ``legs`` the robot's
@@ -188,8 +188,8 @@ def walk_kernel(states, start, legs, geom, step_rad, zero_state, base_height, cy
         _foot_angles(loc, sup, a, ang)
     height = base_height + h
     if record:
-        _record(0, cur, local, sup[a], x, y, psi, height, nx, ny, nz, ok, -1,
-                rec_states, rec_points, rec_support, rec_scalars, rec_target)
+        _record(0, cur, local, sup[a], x, y, psi, height, nx, ny, nz, ok, -1, tri,
+                rec_states, rec_points, rec_support, rec_scalars, rec_target, rec_triangle)
     if c0 == 0 and per_cycle == 0:
         h_n, h_mean, unstable = 1, height, 0 if ok else 1
         if count:
@@ -266,8 +266,8 @@ def walk_kernel(states, start, legs, geom, step_rad, zero_state, base_height, cy
                 if count:
                     _count_support(sup, b, support_counts)
             if record:
-                _record(k, cur, local, sup[b], x, y, psi, height, nx, ny, nz, ok, col,
-                        rec_states, rec_points, rec_support, rec_scalars, rec_target)
+                _record(k, cur, local, sup[b], x, y, psi, height, nx, ny, nz, ok, col, tri,
+                        rec_states, rec_points, rec_support, rec_scalars, rec_target, rec_triangle)
             a, b = b, a
             if k == c0:
                 x0, y0, psi0 = x, y, psi
@@ -349,7 +349,7 @@ def _evaluate_one(b, states, start, legs, geom, step_rad, zero_state, base_heigh
     dx, dy, dpsi, hm, hs, sl, steps, inc, unst = walk_kernel(
         states[b], start, legs, geom, step_rad, zero_state, base_height, 1, rule,
         np.empty((0, 18), dtype=np.int64), np.empty((0, 6, 4, 3)), np.empty((0, 6), dtype=np.bool_),
-        np.empty((0, _N_REC)), np.empty(0, dtype=np.int64), out_i[b, 3:], workspace())
+        np.empty((0, _N_REC)), np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), out_i[b, 3:], workspace())
     out_f[b, 0] = dx
     out_f[b, 1] = dy
     out_f[b, 2] = dpsi
@@ -378,8 +378,8 @@ def _evaluate_parallel(states, start, legs, geom, step_rad, zero_state, base_hei
 
 
 @kernel
-def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col,
-            rec_states, rec_points, rec_support, rec_scalars, rec_target):
+def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col, tri,
+            rec_states, rec_points, rec_support, rec_scalars, rec_target, rec_triangle):
     c, s = math.cos(psi), math.sin(psi)
     for i in range(18):
         rec_states[k, i] = cur[i]
@@ -399,23 +399,7 @@ def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col,
     rec_scalars[k, 6] = nz
     rec_scalars[k, 7] = 1.0 if ok else 0.0
     rec_target[k] = col
-
-
-@njit(cache=True)
-def _chosen_triangles(legs, rec_states, out):
-    """``out (T, 3)``: the support triangle the static model chooses for each recorded pose.
-
-    Recomputed from the recorded states with the walk's own leg tables and
-    :func:`hexlab.static.choose_support`, so it is the walk's choice, bit for bit;
-    ``-1`` rows where no triangle is admissible (the level plane through the lowest foot).
-    """
-    feet = np.empty((6, 3))
-    for k in range(rec_states.shape[0]):
-        for leg in range(6):
-            table_foot(legs, rec_states[k], leg, feet)
-        t = choose_support(feet)[0]
-        for i in range(3):
-            out[k, i] = _TRIANGLES[t, i] if t >= 0 else -1
+    rec_triangle[k] = tri
 
 
 def _kernel_args(robot):
@@ -588,13 +572,13 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     rec_support = np.empty((T, 6), dtype=np.bool_)
     rec_scalars = np.empty((T, _N_REC))
     rec_target = np.empty(T, dtype=np.int64)
+    rec_triangle = np.empty(T, dtype=np.int64)
     result = walk_kernel(states, start, table, geom, step, zero, base, int(cycles), rule,
-                         rec_states, rec_points, rec_support, rec_scalars, rec_target, np.empty(0, dtype=np.int64),
+                         rec_states, rec_points, rec_support, rec_scalars, rec_target, rec_triangle, np.empty(0, dtype=np.int64),
                          workspace())
     out_f = np.array([result[:6]], dtype=np.float64)
     out_i = np.array([result[6:]], dtype=np.int64)
-    triangle = np.empty((T, 3), dtype=np.int64)
-    _chosen_triangles(table, rec_states, triangle)
+    triangle = np.where(rec_triangle[:, None] >= 0, _TRIANGLES[rec_triangle], -1)  # the walk's own choice
     normal = rec_scalars[:, 4:7]
     tilt = np.rad2deg(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
     trajectory = Trajectory(
