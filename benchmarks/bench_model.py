@@ -102,9 +102,9 @@ def versus_baseline(rev: str, repeats: int, busy: int, ga_generations: int = 0) 
     versions = {"baseline": base, "today": hexlab}
     robots = {name: mod.default_robot() for name, mod in versions.items()}
     best: dict[str, float] = {}
-    for name, mod in versions.items():  # compile / load caches
+    for name, mod in versions.items():  # compile / load caches, and touch the full batch's memory once
         mod.evaluate_gaits(robots[name], population)
-        mod.static_pose(robots[name], angles[:1000])
+        mod.static_pose(robots[name], angles)
         mod.simulate(robots[name], mod.Gait(population[0]))
     for _ in range(repeats):
         for name, mod in versions.items():
