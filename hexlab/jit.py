@@ -11,7 +11,9 @@
     stay separate functions to read and test).
 
 Functions that allocate (``np.empty``) or run in parallel use ``numba.njit``
-itself. Both decorators cache the machine code (``NUMBA_CACHE_DIR``).
+itself. Both decorators cache the machine code (``NUMBA_CACHE_DIR``). numba
+checks a cached function against its own source file only: after editing the
+flags here, clear the cache folder.
 """
 
 from __future__ import annotations
