@@ -62,6 +62,7 @@ __all__ = [
 ]
 
 N_GENES = N_SERVOS * N_POSITIONS  # 162
+_GENES_U8 = np.arange(N_GENES, dtype=np.uint8)
 #: Purposes of the independent random streams, in spawn order (never reorder).
 STREAMS = ("init", "crossover", "mutation", "shuffle")
 STOP_REASONS = ("target_fitness", "generations", "stagnation", "wall_time", "interrupted")
@@ -258,12 +259,12 @@ def two_point_crossover(
     a, b = np.minimum(first, second), np.maximum(first, second)
     crossed = rng.random(size) < rate
     a, b = np.where(crossed, a, 0), np.where(crossed, b, 0)
-    genes = np.arange(N_GENES)
-    take = (genes >= a[:, None]) & (genes < b[:, None])  # (P, 162), in gene_order numbering
+    a8, b8 = a.astype(np.uint8), b.astype(np.uint8)  # 0..162: the same comparisons on a quarter of the bytes
+    take = (_GENES_U8 >= a8[:, None]) & (_GENES_U8 < b8[:, None])  # (P, 162), in gene_order numbering
     if gene_order == "position":
         take = take.reshape(size, N_POSITIONS, N_SERVOS).transpose(0, 2, 1)
-    take = take.reshape(parents.shape)
-    offspring = np.where(take, parents[partner], parents)
+    offspring = parents.copy()
+    np.copyto(offspring, parents[partner], where=take.reshape(parents.shape))
     return offspring, partner, a, b
 
 
@@ -290,10 +291,11 @@ def mutate(
     which = rng.choice(size, size=mutants, replace=False)
     sites = np.argsort(rng.random((mutants, N_GENES)), axis=1)[:, :genes_per_mutant]
     offsets = rng.integers(1, n_states, size=(mutants, genes_per_mutant))
-    flat = population.reshape(size, N_GENES).copy()
-    rows = which[:, None]
-    flat[rows, sites] = ((flat[rows, sites].astype(np.int16) + offsets) % n_states).astype(flat.dtype)
-    return flat.reshape(population.shape), which, sites
+    mutated = population.copy()
+    flat = mutated.reshape(-1)  # a view: gene g of LUT i is flat[i * 162 + g]
+    at = (which[:, None] * N_GENES + sites).ravel()  # distinct: distinct LUTs, distinct genes in each
+    flat[at] = ((flat[at].astype(np.int16) + offsets.ravel()) % n_states).astype(flat.dtype)
+    return mutated, which, sites
 
 
 def pair_tournament(
@@ -420,7 +422,7 @@ class GeneticAlgorithm:
                 f"state.population must have shape ({cfg.population_size}, {N_SERVOS}, {N_POSITIONS}), "
                 f"got {state.population.shape}"
             )
-        rngs = {name: _generator(state.rng_states[name]) for name in STREAMS}
+        rngs = self._streams(state)
         offspring, _, _, _ = two_point_crossover(state.population, rngs["crossover"], cfg.crossover_rate,
                                               cfg.gene_order)
         offspring, _, _ = mutate(offspring, rngs["mutation"], cfg.mutants, cfg.genes_per_mutant, cfg.n_states)
@@ -434,12 +436,14 @@ class GeneticAlgorithm:
         best = int(np.argmax(fitness))
         improved = fitness[best] > state.best_fitness
         elapsed = state.elapsed_s + (time.perf_counter() - start)
+        rng_states = {name: g.bit_generator.state for name, g in rngs.items()}
+        self._live = rngs  # where they are now is what the new state records: the next step goes on with them
         return GAState(
             population=population,
             fitness=fitness,
             generation=generation,
             evaluations=evaluations,
-            rng_states={name: g.bit_generator.state for name, g in rngs.items()},
+            rng_states=rng_states,
             best_lut=population[best] if improved else state.best_lut,
             best_fitness=float(fitness[best]) if improved else state.best_fitness,
             best_generation=generation if improved else state.best_generation,
@@ -447,6 +451,20 @@ class GeneticAlgorithm:
             + (self._stats(generation, population, fitness, evaluations, int(won.sum()), elapsed),),
             elapsed_s=elapsed,
         )
+
+    def _streams(self, state: GAState) -> dict[str, np.random.Generator]:
+        """The random streams at ``state.rng_states``: the previous step's generators when they are exactly
+        there (a run's next step), else new ones set to those states (making one costs ~20 us)."""
+        live = self.__dict__.pop("_live", None) or {}  # taken, so two steps never draw from one generator
+        out = {}
+        for name in STREAMS:
+            recorded = state.rng_states[name]
+            rng = live.get(name)
+            out[name] = rng if rng is not None and rng.bit_generator.state == recorded else _generator(recorded)
+        return out
+
+    def __getstate__(self) -> dict[str, Any]:  # copies and pickles start from the recorded states
+        return {k: v for k, v in self.__dict__.items() if k != "_live"}
 
     def stop_reason(self, state: GAState) -> str | None:
         """Why the run should stop after ``state`` (``None``: keep going).

@@ -206,6 +206,23 @@ def test_caller_owned_step_equals_run():
     assert last.stop_reason == "generations" and state.generation == 15
 
 
+def test_a_step_depends_only_on_its_state():
+    """A step goes on with the previous step's generators only when they are where its state says."""
+    import copy
+
+    ga = GeneticAlgorithm(small(), linear_fitness, seed=4)
+    s1 = ga.step(ga.init())
+    s2 = ga.step(s1)
+    twin = copy.deepcopy(ga)
+    again = [ga.step(s1), ga.step(s1), twin.step(s1), GeneticAlgorithm(small(), linear_fitness, seed=4).step(s1)]
+    for other in again:  # branching from an earlier state, twice, from a copy, from a new GA
+        np.testing.assert_array_equal(other.population, s2.population)
+        assert other.rng_states == s2.rng_states
+    mixed = [ga.step(s2), ga.step(s2.replace(rng_states={**s2.rng_states, "mutation": s1.rng_states["mutation"]}))]
+    assert mixed[0].rng_states["crossover"] == mixed[1].rng_states["crossover"]
+    assert mixed[0].rng_states["mutation"] != mixed[1].rng_states["mutation"]
+
+
 def test_state_is_frozen():
     s = GeneticAlgorithm(small(), linear_fitness, seed=4).init()
     with pytest.raises(ValueError):
