@@ -138,8 +138,17 @@ class Strategy:
 
     def __call__(self, summary: CycleSummary, **params: Any) -> FitnessResult:
         """Score ``summary`` (``B`` gaits). Returns a :class:`FitnessResult` of ``(B,)`` arrays."""
+        return self._score(summary, params, resolved=False)
+
+    def bind(self, params: Mapping[str, Any] | None = None) -> Callable[[CycleSummary], FitnessResult]:
+        """``summary -> FitnessResult`` with ``params`` resolved (checked) once, here: for a caller that
+        scores many batches with the same parameters, as a GA's evaluator does every generation."""
+        resolved = self.resolve(params)
+        return lambda summary: self._score(summary, resolved, resolved=True)
+
+    def _score(self, summary: CycleSummary, params: Mapping[str, Any], resolved: bool) -> FitnessResult:
         batch = _check_summary(summary)
-        result = self.func(summary, **self.resolve(params))
+        result = self.func(summary, **(params if resolved else self.resolve(params)))
         if not isinstance(result, FitnessResult):
             raise InvalidInputError(f"strategy {self.name!r} must return a FitnessResult, got {type(result).__name__}")
         total = np.asarray(result.total, dtype=np.float64)
@@ -151,16 +160,23 @@ class Strategy:
         return FitnessResult(total=total, components=MappingProxyType(comps))
 
 
+_SUMMARY_FIELDS = tuple(f.name for f in fields(CycleSummary))
+
+
 def _check_summary(summary: CycleSummary) -> int:
     if not isinstance(summary, CycleSummary):
         raise InvalidInputError(f"summary must be a CycleSummary, got {type(summary).__name__}")
     batch = len(summary)
-    for f in fields(summary):
-        value = np.asarray(getattr(summary, f.name))
+    values = [getattr(summary, name) for name in _SUMMARY_FIELDS]
+    if all(isinstance(v, np.ndarray) and v.shape == (batch,) and v.dtype.kind in "biuf" for v in values) \
+            and np.isfinite(np.stack(values)).all():
+        return batch  # the usual case in one test; else the first bad field is named below
+    for name, value in zip(_SUMMARY_FIELDS, values):
+        value = np.asarray(value)
         if value.shape != (batch,):
-            raise InvalidInputError(f"summary.{f.name} must have shape ({batch},), got {value.shape}")
+            raise InvalidInputError(f"summary.{name} must have shape ({batch},), got {value.shape}")
         if not np.all(np.isfinite(value)):
-            raise InvalidInputError(f"summary.{f.name} contains non-finite values")
+            raise InvalidInputError(f"summary.{name} contains non-finite values")
     return batch
 
 

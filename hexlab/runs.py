@@ -180,12 +180,12 @@ def make_evaluator(robot, strategy: str, params: Mapping[str, Any] | None = None
     strategy names, parameters or readings raise :class:`InvalidInputError` here,
     before any run starts.
     """
-    strat = get_strategy(strategy)
     full, resolved, _ = apply_readings(strategy, params, readings)
+    score = get_strategy(strategy).bind(resolved)
     summarize = summarize or _summarizer(full)
 
     def evaluate(states: np.ndarray) -> np.ndarray:
-        return strat(summarize(robot, states), **resolved).total
+        return score(summarize(robot, states)).total
 
     return evaluate
 

@@ -74,6 +74,26 @@ def test_contract_perfect_gait_scores_100(name):
     assert get_strategy(name)(make_summary()).total[0] == pytest.approx(100.0)
 
 
+@pytest.mark.parametrize("name", strategy_names())
+def test_a_bound_strategy_scores_as_a_call(name):
+    strat, s = get_strategy(name), random_summary(seed=4)
+    params = {"cycles": 50}
+    a, b = strat(s, **params), strat.bind(params)(s)
+    assert a.total.tobytes() == b.total.tobytes()
+    assert {k: v.tobytes() for k, v in a.components.items()} == {k: v.tobytes() for k, v in b.components.items()}
+    with pytest.raises(InvalidInputError, match="valid parameters"):
+        strat.bind({"no_such_param": 1})  # checked when bound
+    with pytest.raises(InvalidInputError, match="summary.slide_mm contains non-finite"):
+        strat.bind()(make_summary(slide_mm=np.inf))  # the summary is checked every call
+
+
+def test_the_summary_check_names_the_first_bad_field():
+    with pytest.raises(InvalidInputError, match=r"summary.steps must have shape \(1,\), got \(2,\)"):
+        get_strategy("paper")(CycleSummary(**{**make_summary().__dict__, "steps": np.array([6.0, 6.0])}))
+    with pytest.raises(InvalidInputError, match="summary.dy_mm contains non-finite"):
+        get_strategy("paper")(make_summary(dy_mm=-np.inf, height_std_mm=np.nan))
+
+
 def test_unknown_strategy_lists_names():
     with pytest.raises(InvalidInputError, match="valid strategies: distance, target, bounded, paper"):
         get_strategy("fastest")
