@@ -11,12 +11,14 @@ from __future__ import annotations
 import argparse
 import difflib
 import json
+import math
 import os
 import re
 import signal
 import socket
 import sys
 import threading
+import time
 from pathlib import Path
 
 from hexlab.errors import HexlabError, InvalidInputError
@@ -220,6 +222,22 @@ def _ga_config(args):
     return GAConfig(**{k: v for k, v in changes.items() if v is not None})
 
 
+#: Shortest time between two redraws of a progress bar (s): a generation takes a few ms, a redraw ~0.2 ms.
+_PROGRESS_EVERY_S = 0.1
+
+
+def _advance(bar, shown: list[float], n: int, last: bool, postfix) -> None:
+    """Move ``bar`` to ``n``; redraw it, with the text ``postfix()``, if it was last drawn (``shown[0]``,
+    ``time.monotonic``) at least :data:`_PROGRESS_EVERY_S` ago, or if this is the ``last`` update."""
+    bar.n = n
+    now = time.monotonic()
+    if bar.disable or (now - shown[0] < _PROGRESS_EVERY_S and not last):
+        return
+    shown[0] = now
+    bar.set_postfix_str(postfix(), refresh=False)
+    bar.refresh()
+
+
 def _drive(run, quiet: bool) -> int:
     """Run to the end with a progress bar on stderr; Ctrl-C saves and says how to resume."""
     from tqdm import tqdm
@@ -230,19 +248,22 @@ def _drive(run, quiet: bool) -> int:
     bar = tqdm(total=run.ga.config.generations, initial=start, unit="gen", file=sys.stderr,
                disable=quiet, dynamic_ncols=True, desc="evolve")
     first = {}
+    shown = [-math.inf]
 
     def update(state):
         first.setdefault("t", state.elapsed_s)
         first.setdefault("e", state.evaluations)
-        bar.n = state.generation
-        rate = (state.evaluations - first["e"]) / max(state.elapsed_s - first["t"], 1e-9)
-        bar.set_postfix_str(f"best {state.best_fitness:.2f} | {rate:,.0f} eval/s", refresh=False)
-        bar.refresh()
+
+        def postfix():
+            rate = (state.evaluations - first["e"]) / max(state.elapsed_s - first["t"], 1e-9)
+            return f"best {state.best_fitness:.2f} | {rate:,.0f} eval/s"
+
+        _advance(bar, shown, state.generation, state.stop_reason is not None, postfix)
 
     try:
         state = run.execute(update)
     except KeyboardInterrupt as err:
-        bar.close()
+        bar.close()  # at the last finished generation (bar.n)
         if run.saved_generation < 0:
             print(f"hexlab: interrupted before generation 0 was saved; restart it with: {run.resume_hint()}",
                   file=sys.stderr)
@@ -671,8 +692,6 @@ def _lesson_selection(only: str | None):
 
 
 def cmd_lessons(args) -> int:
-    import time
-
     from hexlab.lessons import export_html, parameter_names, read_lesson
 
     lessons = _lesson_selection(args.only)
@@ -739,11 +758,11 @@ def cmd_illuminate(args) -> int:
               f"seed {ill.seed}", file=sys.stderr)
     bar = tqdm(total=ill.config.evaluations, initial=ill.evaluations, unit="eval", file=sys.stderr,
                disable=args.quiet, dynamic_ncols=True, desc="illuminate")
+    shown = [-math.inf]
 
     def update(stats):
-        bar.n = stats.evaluations
-        bar.set_postfix_str(f"coverage {100 * stats.coverage:.1f}% | best {stats.best:.2f}", refresh=False)
-        bar.refresh()
+        _advance(bar, shown, stats.evaluations, stats.evaluations >= ill.config.evaluations,
+                 lambda: f"coverage {100 * stats.coverage:.1f}% | best {stats.best:.2f}")
 
     try:
         stats = run.execute(update)
