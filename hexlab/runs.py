@@ -194,6 +194,17 @@ def _sha256(text: str | bytes) -> str:
     return hashlib.sha256(text.encode("utf-8") if isinstance(text, str) else text).hexdigest()
 
 
+def _signed_json(doc: Mapping[str, str]) -> str:
+    """``compact_json({**doc, "sha256": sha256 of compact_json(doc)})``, each value encoded once (not twice)."""
+    parts = {key: compact_json(value) for key, value in doc.items()}
+
+    def joined() -> str:  # what compact_json makes of a dict: sorted keys, no spaces
+        return "{" + ",".join(f"{json.dumps(key)}:{parts[key]}" for key in sorted(parts)) + "}"
+
+    parts["sha256"] = json.dumps(_sha256(joined()))
+    return joined()
+
+
 def run_sha256(manifest: Mapping[str, Any]) -> str:
     """Content hash of what defines a run: every manifest key but the session and progress ones.
 
@@ -1105,8 +1116,7 @@ class Run:
                     "stop_reason": state.stop_reason if status == "finished" else None,
                 },
             }
-            doc["sha256"] = _sha256(compact_json(doc))
-            atomic_write_bytes(self.run_dir / CHECKPOINT, (compact_json(doc) + "\n").encode(), sync=sync)
+            atomic_write_bytes(self.run_dir / CHECKPOINT, (_signed_json(doc) + "\n").encode(), sync=sync)
             if sync:
                 fsync_folder(self.run_dir / BEST_DIR)
                 self._last_sync = time.monotonic()

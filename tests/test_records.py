@@ -109,6 +109,14 @@ TAMPERINGS = {
 }
 
 
+def test_a_checkpoint_is_its_compact_json_with_its_own_hash(tmp_path):
+    text = (make(tmp_path / "r") / CHECKPOINT).read_text()
+    doc = json.loads(text)
+    claimed = doc.pop("sha256")
+    assert claimed == runs._sha256(compact_json(doc))
+    assert text == compact_json({**doc, "sha256": claimed}) + "\n"
+
+
 @pytest.mark.parametrize("name", list(TAMPERINGS))
 def test_tampered_record_is_refused_naming_the_file(tmp_path, name):
     out = make(tmp_path / "run")
