@@ -1,7 +1,7 @@
 """Where the time of ``hexlab evolve --generations 700`` goes: kernel, model wrapper, fitness, GA, records, CLI.
 
-Run: ``.venv/bin/python benchmarks/bench_evolve.py [--generations 700] [--repeats 3] [--baseline REV]
-[--json out.json]``
+Run: ``.venv/bin/python benchmarks/bench_evolve.py [--generations 700] [--repeats 3] [--baseline REV] [--cpu]
+[--no-split] [--json out.json]``
 
 1. **Split.** In a fresh process, ``hexlab.cli.main(["evolve", ...])`` runs with
    the progress bar on (written to a file, as it would be to a terminal) and timers
@@ -46,6 +46,7 @@ import io
 import json
 import os
 import platform
+import resource
 import shutil
 import subprocess
 import sys
@@ -53,6 +54,8 @@ import tarfile
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 #: --cpu: time.process_time with NUMBA_NUM_THREADS=1 (one core's work, which other load changes least)
@@ -166,14 +169,18 @@ def _package(rev: str | None) -> Path:
     return folder
 
 
-def end_to_end(package: Path, generations: int, seed: int, out: Path) -> float:
-    """Wall seconds of ``python -m hexlab evolve`` in a fresh process, importing hexlab from ``package``."""
-    env = {**os.environ, "PYTHONPATH": str(package)}
+def end_to_end(package: Path, generations: int, seed: int, out: Path, cpu: bool = False) -> float:
+    """Wall seconds of ``python -m hexlab evolve`` in a fresh process, importing hexlab from ``package``
+    (``cpu``: the process's CPU seconds, user + system, with one numba thread)."""
+    env = {**os.environ, "PYTHONPATH": str(package), **({"NUMBA_NUM_THREADS": "1"} if cpu else {})}
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "hexlab", "evolve", "--generations", str(generations), "--seed",
                     str(seed), "--out", str(out), "--force"], check=True, env=env, cwd=package,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    return time.perf_counter() - start
+    wall = time.perf_counter() - start
+    now = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return now.ru_utime + now.ru_stime - used.ru_utime - used.ru_stime if cpu else wall
 
 
 #: What differs between two identical runs' records: wall-clock times and the session.
@@ -237,8 +244,8 @@ def main() -> None:
     parser.add_argument("--baseline", metavar="REV", help="also measure git revision REV, alternating")
     parser.add_argument("--no-split", action="store_true", help="only the end-to-end figures")
     parser.add_argument("--json", type=Path, help="also write the figures to this JSON file")
-    parser.add_argument("--cpu", action="store_true", help="split in CPU seconds of the process with one numba "
-                        "thread (time.process_time, NUMBA_NUM_THREADS=1); the end-to-end times stay wall times")
+    parser.add_argument("--cpu", action="store_true", help="CPU seconds with one numba thread (NUMBA_NUM_THREADS=1): "
+                        "time.process_time for the split, the child's user + system time end to end")
     parser.add_argument("--split-into", type=Path, help=argparse.SUPPRESS)  # the child process of split_in
     args = parser.parse_args()
     global CLOCK
@@ -262,13 +269,14 @@ def main() -> None:
         for i in range(args.repeats):
             order = list(versions) if i % 2 == 0 else list(versions)[::-1]
             for name in order:
-                walls[name].append(end_to_end(versions[name], args.generations, args.seed, tmp / "run"))
+                walls[name].append(end_to_end(versions[name], args.generations, args.seed, tmp / "run", args.cpu))
                 shutil.rmtree(tmp / f"run_{name}", ignore_errors=True)
                 (tmp / "run").rename(tmp / f"run_{name}")  # one path for both: it is in the records
                 if not args.no_split:
                     splits[name].append(split_in(versions[name], args.generations, args.seed, tmp / "split",
                                                  args.cpu))
         results["end_to_end_s"] = walls
+        results["end_to_end_clock"] = "cpu, 1 numba thread" if args.cpu else "wall"
         results["split_s"] = splits
         results["load_average_end"] = os.getloadavg()
         for name in versions:
@@ -276,7 +284,9 @@ def main() -> None:
                 ranked = sorted(splits[name], key=lambda parts: parts["generations_s"])
                 _print_split(f"{name} (median of {len(ranked)})", ranked[len(ranked) // 2], args.generations)
         for name, times in walls.items():
-            print(f"end to end ({name}): " + ", ".join(f"{t:.2f}" for t in times) + f" s; best {min(times):.2f} s")
+            clock = "CPU s, 1 numba thread" if args.cpu else "s"
+            print(f"end to end ({name}): " + ", ".join(f"{t:.2f}" for t in times) + f" {clock}; best {min(times):.2f}"
+                  f", median {float(np.median(times)):.2f}")
         if args.baseline:
             differ = same_records(tmp / "run_baseline", tmp / "run_today")
             results["records_differ"] = differ
