@@ -39,6 +39,7 @@ from types import MappingProxyType
 from typing import Any, Callable, Iterator, Mapping
 
 import numpy as np
+from numba import njit
 
 from hexlab.errors import InvalidInputError
 from hexlab.gait import N_POSITIONS, N_SERVOS
@@ -322,12 +323,29 @@ def gene_diversity(population: np.ndarray, n_states: int = 20) -> float:
     uniformly random population.
     """
     size = population.shape[0]
-    flat = population.reshape(size, -1).astype(np.int64)
+    flat = population.reshape(size, -1)
     genes = flat.shape[1]
-    counts = np.bincount((np.arange(genes) * n_states + flat).ravel(), minlength=genes * n_states)
-    counts = counts.reshape(genes, n_states)
+    counts = np.empty((genes, n_states), dtype=np.int64)
+    if not _count_states(flat, n_states, counts):  # a state out of range: counted as before, bin by bin
+        flat = flat.astype(np.int64)
+        counts = np.bincount((np.arange(genes) * n_states + flat).ravel(), minlength=genes * n_states)
+        counts = counts.reshape(genes, n_states)
     share = counts / size
     return float(size / (size - 1) * np.mean(1.0 - np.sum(share * share, axis=1)))
+
+
+@njit(cache=True)
+def _count_states(flat, n_states, counts):
+    """``counts[g, k]``: the LUTs (rows of ``flat``) whose gene ``g`` is in state ``k``; ``False`` if a state
+    is outside ``0..n_states-1`` (``counts`` is then unfinished)."""
+    counts[:] = 0
+    for i in range(flat.shape[0]):
+        for g in range(flat.shape[1]):
+            k = flat[i, g]
+            if k < 0 or k >= n_states:
+                return False
+            counts[g, k] += 1
+    return True
 
 
 # ------------------------------------------------------------------ the GA

@@ -130,6 +130,30 @@ def test_gene_diversity():
 # ---------------------------------------------------------------- the GA
 
 
+
+def _diversity_by_bincount(population, n_states=20):
+    """gene_diversity as it was written with numpy's bincount (the compiled count must give its bits)."""
+    size = population.shape[0]
+    flat = population.reshape(size, -1).astype(np.int64)
+    genes = flat.shape[1]
+    counts = np.bincount((np.arange(genes) * n_states + flat).ravel(), minlength=genes * n_states)
+    share = counts.reshape(genes, n_states) / size
+    return float(size / (size - 1) * np.mean(1.0 - np.sum(share * share, axis=1)))
+
+
+def test_gene_diversity_is_the_bincount_formulas_bit_for_bit():
+    rng = np.random.default_rng(8)
+    for dtype in (np.int8, np.uint8, np.int16, np.int64):
+        for _ in range(50):
+            n_states, size = int(rng.integers(2, 128)), int(rng.integers(2, 120))
+            pop = rng.integers(0, min(n_states, np.iinfo(dtype).max + 1), size=(size, 18, 9)).astype(dtype)
+            assert gene_diversity(pop, n_states) == _diversity_by_bincount(pop, n_states)
+    high = rng.integers(0, 20, size=(10, 18, 9))
+    high[3, 4, 5] = 25  # out of range: counted as before, whatever that gives
+    assert gene_diversity(high, 20) == _diversity_by_bincount(high, 20)
+    with pytest.raises(ValueError):
+        gene_diversity(-high, 20)
+
 def test_best_never_decreases_and_best_is_kept():
     ga = GeneticAlgorithm(small(generations=60), linear_fitness, seed=11)
     states = list(ga.run())
