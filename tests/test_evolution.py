@@ -130,6 +130,30 @@ def test_gene_diversity():
 # ---------------------------------------------------------------- the GA
 
 
+
+def _diversity_by_bincount(population, n_states=20):
+    """gene_diversity as it was written with numpy's bincount (the compiled count must give its bits)."""
+    size = population.shape[0]
+    flat = population.reshape(size, -1).astype(np.int64)
+    genes = flat.shape[1]
+    counts = np.bincount((np.arange(genes) * n_states + flat).ravel(), minlength=genes * n_states)
+    share = counts.reshape(genes, n_states) / size
+    return float(size / (size - 1) * np.mean(1.0 - np.sum(share * share, axis=1)))
+
+
+def test_gene_diversity_is_the_bincount_formulas_bit_for_bit():
+    rng = np.random.default_rng(8)
+    for dtype in (np.int8, np.uint8, np.int16, np.int64):
+        for _ in range(50):
+            n_states, size = int(rng.integers(2, 128)), int(rng.integers(2, 120))
+            pop = rng.integers(0, min(n_states, np.iinfo(dtype).max + 1), size=(size, 18, 9)).astype(dtype)
+            assert gene_diversity(pop, n_states) == _diversity_by_bincount(pop, n_states)
+    high = rng.integers(0, 20, size=(10, 18, 9))
+    high[3, 4, 5] = 25  # out of range: counted as before, whatever that gives
+    assert gene_diversity(high, 20) == _diversity_by_bincount(high, 20)
+    with pytest.raises(ValueError):
+        gene_diversity(-high, 20)
+
 def test_best_never_decreases_and_best_is_kept():
     ga = GeneticAlgorithm(small(generations=60), linear_fitness, seed=11)
     states = list(ga.run())
@@ -204,6 +228,23 @@ def test_caller_owned_step_equals_run():
     last = list(ga.run())[-1]
     np.testing.assert_array_equal(state.population, last.population)
     assert last.stop_reason == "generations" and state.generation == 15
+
+
+def test_a_step_depends_only_on_its_state():
+    """A step goes on with the previous step's generators only when they are where its state says."""
+    import copy
+
+    ga = GeneticAlgorithm(small(), linear_fitness, seed=4)
+    s1 = ga.step(ga.init())
+    s2 = ga.step(s1)
+    twin = copy.deepcopy(ga)
+    again = [ga.step(s1), ga.step(s1), twin.step(s1), GeneticAlgorithm(small(), linear_fitness, seed=4).step(s1)]
+    for other in again:  # branching from an earlier state, twice, from a copy, from a new GA
+        np.testing.assert_array_equal(other.population, s2.population)
+        assert other.rng_states == s2.rng_states
+    mixed = [ga.step(s2), ga.step(s2.replace(rng_states={**s2.rng_states, "mutation": s1.rng_states["mutation"]}))]
+    assert mixed[0].rng_states["crossover"] == mixed[1].rng_states["crossover"]
+    assert mixed[0].rng_states["mutation"] != mixed[1].rng_states["mutation"]
 
 
 def test_state_is_frozen():
