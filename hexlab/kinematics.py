@@ -31,6 +31,24 @@ from hexlab.jit import inline, kernel
 POINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee", "foot")
 
 
+@inline
+def _leg_lengths(geom, leg):
+    """Femur and tibia of ``leg`` (mm), scaled when ``geom`` is a damaged robot's (:mod:`hexlab.damage`)."""
+    femur, tibia = geom[2], geom[3]
+    if geom.shape[0] > 13:
+        femur *= geom[13 + leg]
+        tibia *= geom[19 + leg]
+    return femur, tibia
+
+
+@inline
+def _servo_angle(geom, servo, commanded):
+    """The angle (rad) servo ``servo`` (0..17) is at: ``commanded``, unless a damaged ``geom`` holds it stuck."""
+    if geom.shape[0] > 13 and not math.isnan(geom[25 + servo]):
+        return geom[25 + servo]
+    return commanded
+
+
 @kernel
 def leg_points_kernel(angles_rad, geom, out):
     """Fill ``out (6, 4, 3)`` with body-frame points for ``angles_rad (18,)``.
@@ -41,17 +59,12 @@ def leg_points_kernel(angles_rad, geom, out):
     """
     radius, coxa = geom[0], geom[1]
     pelvis0, hip0, knee0 = geom[4], geom[5], geom[6]
-    damaged = geom.shape[0] > 13  # hexlab.damage: per-leg length scales, stuck servos
     for leg in range(6):
         d = geom[7 + leg]
-        femur, tibia = geom[2], geom[3]
-        g, h, k = angles_rad[3 * leg], angles_rad[3 * leg + 1], angles_rad[3 * leg + 2]
-        if damaged:
-            femur *= geom[13 + leg]
-            tibia *= geom[19 + leg]
-            g = g if math.isnan(geom[25 + 3 * leg]) else geom[25 + 3 * leg]
-            h = h if math.isnan(geom[26 + 3 * leg]) else geom[26 + 3 * leg]
-            k = k if math.isnan(geom[27 + 3 * leg]) else geom[27 + 3 * leg]
+        femur, tibia = _leg_lengths(geom, leg)
+        g = _servo_angle(geom, 3 * leg, angles_rad[3 * leg])
+        h = _servo_angle(geom, 3 * leg + 1, angles_rad[3 * leg + 1])
+        k = _servo_angle(geom, 3 * leg + 2, angles_rad[3 * leg + 2])
         a = d + pelvis0 + g
         e1 = hip0 + h
         e2 = e1 + knee0 + k
@@ -80,34 +93,24 @@ def _leg_tables_kernel(geom, grid_rad, pelvis, femur_t, tibia_t):
     """Fill the tables of :func:`leg_tables` with the terms of :func:`leg_points_kernel`, for each state."""
     radius, coxa = geom[0], geom[1]
     pelvis0, hip0, knee0 = geom[4], geom[5], geom[6]
-    damaged = geom.shape[0] > 13
     n = grid_rad.shape[0]
     for leg in range(6):
         d = geom[7 + leg]
-        femur, tibia = geom[2], geom[3]
-        if damaged:
-            femur *= geom[13 + leg]
-            tibia *= geom[19 + leg]
+        femur, tibia = _leg_lengths(geom, leg)
         px, py = radius * math.cos(d), radius * math.sin(d)
         for i in range(n):
-            g = grid_rad[i]
-            if damaged and not math.isnan(geom[25 + 3 * leg]):
-                g = geom[25 + 3 * leg]
+            g = _servo_angle(geom, 3 * leg, grid_rad[i])
             a = d + pelvis0 + g
             ca, sa = math.cos(a), math.sin(a)
             pelvis[leg, i, 0], pelvis[leg, i, 1] = px + coxa * ca, py + coxa * sa
             pelvis[leg, i, 2], pelvis[leg, i, 3] = ca, sa
         for i in range(n):
-            h = grid_rad[i]
-            if damaged and not math.isnan(geom[26 + 3 * leg]):
-                h = geom[26 + 3 * leg]
+            h = _servo_angle(geom, 3 * leg + 1, grid_rad[i])
             e1 = hip0 + h
             c1, s1 = math.cos(e1), math.sin(e1)
             femur_t[leg, i, 0], femur_t[leg, i, 1] = femur * c1, femur * s1
             for j in range(n):
-                k = grid_rad[j]
-                if damaged and not math.isnan(geom[27 + 3 * leg]):
-                    k = geom[27 + 3 * leg]
+                k = _servo_angle(geom, 3 * leg + 2, grid_rad[j])
                 e2 = e1 + knee0 + k
                 c2, s2 = math.cos(e2), math.sin(e2)
                 tibia_t[leg, i, j, 0], tibia_t[leg, i, j, 1] = tibia * c2, tibia * s2

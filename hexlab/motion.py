@@ -51,7 +51,6 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-
 from hexlab.errors import InvalidInputError
 from hexlab.gait import Gait, check_states
 from hexlab.jit import inline, kernel

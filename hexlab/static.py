@@ -207,18 +207,17 @@ def choose_support(feet, hint=-1):
             limit = above + 2.0 * _KEY_TOL
     if n_stable > 0 and in_order:  # what the list-order loop below would find
         return b_t, bnx, bny, bnz, bc, True
-    if n_stable > 1:
+    if n_stable > 0:  # found out of list order: rule 4 over them again, in list order
         best = -1
         best_key = best_depth = best_ahead = 0.0
-        for t in range(_TRIANGLES.shape[0]):
+        for t in range(20):
             if not (stable_bits >> t) & 1:
                 continue
             i, j, k = _TRIANGLES[t, 0], _TRIANGLES[t, 1], _TRIANGLES[t, 2]
             ok, nx, ny, nz, c, depth = _candidate(feet, i, j, k)
-            key = feet[i, 2] + feet[j, 2] + feet[k, 2]
             ahead = feet[i, 1] + feet[j, 1] + feet[k, 1]
-            if best < 0 or _prefer(key, depth, ahead, best_key, best_depth, best_ahead):
-                best, best_key, best_depth, best_ahead = t, key, depth, ahead
+            if best < 0 or _prefer(keys[t], depth, ahead, best_key, best_depth, best_ahead):
+                best, best_key, best_depth, best_ahead = t, keys[t], depth, ahead
                 snx, sny, snz, sc = nx, ny, nz, c
         return best, snx, sny, snz, sc, True
     if fall >= 0:
