@@ -930,12 +930,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"hexlab: error: {_one_line(str(err))}", file=sys.stderr)
         return 2
     finally:
-        for name, handler in previous.items():
-            signal.signal(getattr(signal, name), handler)
         if argv is None and threading.current_thread() is threading.main_thread():
             # the command is over and its record saved: from here a Ctrl-C just ends the process (as a
             # shell's does), instead of raising KeyboardInterrupt in an exit handler with a traceback
             signal.signal(signal.SIGINT, signal.SIG_DFL)
+        for name, handler in previous.items():
+            signal.signal(getattr(signal, name), handler)
 
 
 if __name__ == "__main__":

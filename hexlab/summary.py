@@ -116,7 +116,8 @@ def extrapolate_path(summary: CycleSummary, cycles: int) -> np.ndarray:
     safe = np.where(straight, 1.0 + 0j, 1.0 - rot)
     # with n1 = arange(1, N + 1): np.where(straight[:, None], n1, (1 - rot[:, None] ** n1) / safe[:, None]),
     # bit for bit, without numpy's temporaries
-    series = _series(_integer_powers(rot, cycles), safe, straight)  # (B, N)
+    series = _integer_powers(rot, cycles)  # (B, N)
+    _series(series, safe, straight)  # in place (a compiled call that returns nothing converts nothing back)
     z = step[:, None] * series  # (B, N)
     return np.stack([z.real, z.imag], axis=-1)
 
@@ -213,4 +214,3 @@ def _series(powers, safe, straight):
                 powers[b, n] = complex((ar + ai * rat) * scl, (ai - ar * rat) * scl)
             else:
                 powers[b, n] = complex((ar * rat + ai) * scl, (ai * rat - ar) * scl)
-    return powers
