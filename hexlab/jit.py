@@ -10,6 +10,12 @@
     increment is one function the compiler optimises as a whole (the helpers
     stay separate functions to read and test).
 
+Both divide as IEEE 754 does (numba's ``error_model="numpy"``: ``x / 0`` is
+inf or nan instead of a raised ``ZeroDivisionError``), so a division adds no
+test and branch, and a loop of them can be vectorised (the static model's
+support search, :func:`hexlab.static.choose_support_all`); no kernel divides by
+zero on the inputs it is given, and the results are the same bit for bit.
+
 Functions that allocate (``np.empty``) or run in parallel use ``numba.njit``
 itself. Both decorators cache the machine code (``NUMBA_CACHE_DIR``). numba
 checks a cached function against its own source file only: after editing the
@@ -20,5 +26,5 @@ from __future__ import annotations
 
 from numba import njit
 
-kernel = njit(cache=True, _nrt=False)
-inline = njit(cache=True, _nrt=False, inline="always")
+kernel = njit(cache=True, _nrt=False, error_model="numpy")
+inline = njit(cache=True, _nrt=False, error_model="numpy", inline="always")

@@ -30,6 +30,11 @@ Algorithm (equivalent to the paper's iteration, but closed-form and deterministi
    is used. Either way the result is finite: a batch never raises or yields NaN
    for one bad pose.
 
+Two searches give this answer bit for bit: :func:`choose_support` tries the
+candidates from a hint outwards (the walk, where the previous increment's
+triangle usually wins) and :func:`choose_support_all` works out all 20 at once,
+four per vector instruction (the static model, where nothing hints).
+
 Tilt ``phi`` is the angle between ``n`` and the body's ``z`` axis, tilt
 direction ``theta`` the azimuth of ``n`` in the body frame (eqs. 4-6's spherical
 coordinates). The pose is turned by the smallest rotation taking ``n`` to
@@ -61,6 +66,8 @@ _DEGENERATE = 1e-9
 SERIAL_BELOW_POSES = 256
 
 _TRIANGLES = np.array([(i, j, k) for i in range(6) for j in range(i + 1, 6) for k in range(j + 1, 6)], dtype=np.int64)
+_OTHER = np.array([[m not in t for t in _TRIANGLES] for m in range(6)])  # (6, 20): foot m is not a vertex of t
+_WORK_ROWS = 16  # rows of the support search's scratch: see _planes
 
 
 @inline
@@ -147,7 +154,7 @@ def choose_support(feet, hint=-1):
     replace one keyed at most ``G`` and lets any of the latter replace any of the
     former, so the untried candidates cannot change the in-order answer: it is
     rule 4 in list order over the stable candidates tried. On the walk's poses
-    about 5 candidates are tried instead of 20. Rule 4 is applied as the stable
+    about 4 of the 20 candidates are tried. Rule 4 is applied as the stable
     candidates are found; only when a later pass finds one earlier in the list
     are they gone through again in list order.
     """
@@ -229,6 +236,126 @@ def choose_support(feet, hint=-1):
     return -1, 0.0, 0.0, 1.0, feet[low, 2], False
 
 
+def support_work() -> np.ndarray:
+    """Scratch for one :func:`choose_support_all` call at a time: ``(16, 20)`` float64."""
+    return np.empty((_WORK_ROWS, 20))
+
+
+@inline
+def _planes(feet, work):
+    """Rules 1-3 for all 20 candidates of ``feet (6, 3)`` mm at once, into ``work (16, 20)``.
+
+    Column ``t`` is the plane through the feet of ``_TRIANGLES[t]``:
+
+    * rows 0-3: its upward unit normal and offset ``c = n . foot``;
+    * row 4: the smallest barycentric coordinate of the centre's projection ``c n`` (eq. 3);
+    * row 5: its class, 0 not admissible (degenerate, vertical, or a foot more
+      than ``CONTACT_TOL_MM`` below), 1 admissible, 2 admissible and stable
+      (``depth >= -BARY_TOL``);
+    * rows 6-14: its three feet (x, y, z of each, in leg order);
+    * row 15: rule 4's key of a stable candidate (the sum of its feet's z, left
+      to right, as :func:`_keys`), inf for the others.
+
+    The arithmetic is :func:`_candidate`'s without a branch, on feet copied into
+    rows 6-14 first, so that the loop reads no index and the compiler runs it four
+    candidates at a time (AVX2). A vector lane rounds as a scalar does, so every
+    number is :func:`_candidate`'s; lanes of degenerate candidates may hold inf
+    or nan and are classed 0.
+    """
+    for t in range(20):
+        i, j, k = _TRIANGLES[t, 0], _TRIANGLES[t, 1], _TRIANGLES[t, 2]
+        work[6, t], work[7, t], work[8, t] = feet[i, 0], feet[i, 1], feet[i, 2]
+        work[9, t], work[10, t], work[11, t] = feet[j, 0], feet[j, 1], feet[j, 2]
+        work[12, t], work[13, t], work[14, t] = feet[k, 0], feet[k, 1], feet[k, 2]
+    f0x, f0y, f0z = feet[0, 0], feet[0, 1], feet[0, 2]
+    f1x, f1y, f1z = feet[1, 0], feet[1, 1], feet[1, 2]
+    f2x, f2y, f2z = feet[2, 0], feet[2, 1], feet[2, 2]
+    f3x, f3y, f3z = feet[3, 0], feet[3, 1], feet[3, 2]
+    f4x, f4y, f4z = feet[4, 0], feet[4, 1], feet[4, 2]
+    f5x, f5y, f5z = feet[5, 0], feet[5, 1], feet[5, 2]
+    for t in range(20):
+        ax, ay, az = work[6, t], work[7, t], work[8, t]
+        bz, cz = work[11, t], work[14, t]
+        ux, uy, uz = work[9, t] - ax, work[10, t] - ay, bz - az
+        vx, vy, vz = work[12, t] - ax, work[13, t] - ay, cz - az
+        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+        up = -1.0 if nz < 0.0 else 1.0  # the normal pointing up; a product by +-1 is exact
+        nx, ny, nz = (up * nx) / norm, (up * ny) / norm, (up * nz) / norm
+        c = nx * ax + ny * ay + nz * az
+        below = (((nx * f0x + ny * f0y + nz * f0z - c < -CONTACT_TOL_MM) & _OTHER[0, t])
+                 | ((nx * f1x + ny * f1y + nz * f1z - c < -CONTACT_TOL_MM) & _OTHER[1, t])
+                 | ((nx * f2x + ny * f2y + nz * f2z - c < -CONTACT_TOL_MM) & _OTHER[2, t])
+                 | ((nx * f3x + ny * f3y + nz * f3z - c < -CONTACT_TOL_MM) & _OTHER[3, t])
+                 | ((nx * f4x + ny * f4y + nz * f4z - c < -CONTACT_TOL_MM) & _OTHER[4, t])
+                 | ((nx * f5x + ny * f5y + nz * f5z - c < -CONTACT_TOL_MM) & _OTHER[5, t]))
+        wx, wy, wz = c * nx - ax, c * ny - ay, c * nz - az  # barycentric coordinates of P = c n (eq. 3)
+        d00 = ux * ux + uy * uy + uz * uz
+        d01 = ux * vx + uy * vy + uz * vz
+        d11 = vx * vx + vy * vy + vz * vz
+        d20 = wx * ux + wy * uy + wz * uz
+        d21 = wx * vx + wy * vy + wz * vz
+        den = d00 * d11 - d01 * d01
+        v = (d11 * d20 - d01 * d21) / den
+        w = (d00 * d21 - d01 * d20) / den
+        u = 1.0 - v - w
+        vw = v if v < w else w
+        depth = u if u < vw else vw
+        admissible = (norm >= _DEGENERATE) & (nz >= _DEGENERATE) & ~below
+        stable = admissible & (depth >= -BARY_TOL)
+        work[0, t], work[1, t], work[2, t], work[3, t], work[4, t] = nx, ny, nz, c, depth
+        work[5, t] = 2.0 if stable else 1.0 if admissible else 0.0
+        work[15, t] = az + bz + cz if stable else math.inf
+
+
+@kernel
+def choose_support_all(feet, work):
+    """The support plane of ``feet (6, 3)`` mm by the module's rules 1-5: :func:`choose_support`'s answer.
+
+    Found another way, bit for bit: all 20 candidates are worked out together
+    (:func:`_planes`). When one stable candidate is keyed more than ``2
+    _KEY_TOL`` below every other, rule 4 chooses it in any order (it replaces
+    any candidate keyed above its key plus ``_KEY_TOL``, and none of those
+    replaces it). Otherwise rule 4 goes through the stable ones in list order
+    (the loop ``tests/test_static.py`` keeps as the oracle) and, failing any,
+    rule 5 through the admissible ones. Faster than :func:`choose_support`
+    when nothing hints at the answer (the static model's batches), slower when
+    the previous pose does (the walk, where about 3.7 candidates are tried);
+    docs/benchmarks.md has both. ``work`` is a :func:`support_work` array.
+    """
+    _planes(feet, work)
+    low, first = math.inf, -1  # the lowest stable key and the first candidate with it
+    for t in range(20):
+        if work[15, t] < low:
+            low, first = work[15, t], t
+    near = 0
+    for t in range(20):
+        near += work[15, t] <= low + 2.0 * _KEY_TOL
+    if near == 1:  # no other stable key within 2 _KEY_TOL: it wins in any order, and nothing else does
+        return first, work[0, first], work[1, first], work[2, first], work[3, first], True
+    best = -1
+    best_key = best_depth = best_ahead = 0.0
+    fall = -1
+    fall_depth = -1e300
+    for t in range(20):
+        kind = work[5, t]
+        if kind == 2.0:
+            ahead = work[7, t] + work[10, t] + work[13, t]
+            if best < 0 or _prefer(work[15, t], work[4, t], ahead, best_key, best_depth, best_ahead):
+                best, best_key, best_depth, best_ahead = t, work[15, t], work[4, t], ahead
+        elif kind == 1.0 and work[4, t] > fall_depth:  # rule 5, first in list order
+            fall, fall_depth = t, work[4, t]
+    if best < 0:
+        best = fall
+    if best >= 0:
+        return best, work[0, best], work[1, best], work[2, best], work[3, best], work[5, best] == 2.0
+    low_leg = 0
+    for m in range(1, 6):
+        if feet[m, 2] < feet[low_leg, 2]:
+            low_leg = m
+    return -1, 0.0, 0.0, 1.0, feet[low_leg, 2], False
+
+
 @inline
 def ground_rotation(nx, ny, nz):
     """Smallest rotation taking ``n`` to ``+z``, row-major 9-tuple: ``R = I + [v]x + [v]x^2 / (1 + n.z)``, ``v = n x z``."""
@@ -251,8 +378,8 @@ def to_ground(body, rot, h, out):
             out[leg, p, 2] = r20 * x + r21 * y + r22 * z + h
 
 
-@njit(cache=True)
-def solve_support_kernel(body, triangles, out_local, support, tri):
+@kernel
+def solve_support_kernel(body, triangles, out_local, support, tri, work):
     """Static model for one pose.
 
     Args:
@@ -261,13 +388,14 @@ def solve_support_kernel(body, triangles, out_local, support, tri):
         out_local: ``(6, 4, 3)`` filled with ground-frame points, mm.
         support: ``(6,)`` bool filled: feet on the support plane.
         tri: ``(3,)`` int filled: the chosen triangle.
+        work: a :func:`support_work` scratch array.
 
     Returns:
         ``(h, nx, ny, nz, stable)``: centre height above the plane (mm), the
         body-frame unit normal, and whether the chosen triangle contains the centre.
     """
     feet = body[:, 3, :]
-    best, bnx, bny, bnz, bc, stable = choose_support(feet)
+    best, bnx, bny, bnz, bc, stable = choose_support_all(feet, work)
     if best < 0:
         low = 0
         for m in range(1, 6):
@@ -283,10 +411,10 @@ def solve_support_kernel(body, triangles, out_local, support, tri):
     return h, bnx, bny, bnz, stable
 
 
-@njit(cache=True)
-def _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable):
+@kernel
+def _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable, work):
     leg_points_kernel(angles_rad[b], geom, body[b])
-    h, nx, ny, nz, ok = solve_support_kernel(body[b], triangles, local[b], support[b], tri[b])
+    h, nx, ny, nz, ok = solve_support_kernel(body[b], triangles, local[b], support[b], tri[b], work)
     scalars[b, 0] = h
     scalars[b, 1] = nx
     scalars[b, 2] = ny
@@ -296,14 +424,21 @@ def _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scala
 
 @njit(cache=True)
 def _static_serial(angles_rad, geom, triangles, body, local, support, tri, scalars, stable):
+    work = np.empty((_WORK_ROWS, 20))
     for b in range(angles_rad.shape[0]):
-        _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable)
+        _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable, work)
+
+
+_CHUNK = 64  # poses per task of the parallel loop, which share one scratch array
 
 
 @njit(cache=True, parallel=True)
 def _static_parallel(angles_rad, geom, triangles, body, local, support, tri, scalars, stable):
-    for b in prange(angles_rad.shape[0]):
-        _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable)
+    n = angles_rad.shape[0]
+    for chunk in prange((n + _CHUNK - 1) // _CHUNK):
+        work = np.empty((_WORK_ROWS, 20))
+        for b in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
+            _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable, work)
 
 
 @dataclass(frozen=True)

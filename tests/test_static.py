@@ -196,7 +196,7 @@ def test_small_batches_on_the_calling_thread_equal_the_parallel_batch():
 
 
 def _choose_support_in_order(feet):
-    """The oracle for :func:`hexlab.static.choose_support`: rule 4 over all 20 candidates in list order."""
+    """The oracle for both support searches: rule 4 over all 20 candidates in list order, one at a time."""
     from hexlab.static import _KEY_TOL, _TIE_TOL, _TRIANGLES, BARY_TOL, _candidate
 
     best, best_key, best_depth, best_ahead, chosen = -1, 0.0, 0.0, 0.0, None
@@ -236,18 +236,18 @@ def _hard_feet(rng):
     return np.concatenate([grid, few, wild, steps, near, flat])
 
 
-def test_the_support_search_is_the_in_order_rule_bit_for_bit_whatever_the_hint():
-    from hexlab.static import choose_support
+def test_both_support_searches_are_the_in_order_rule_bit_for_bit_whatever_the_hint():
+    from hexlab.static import choose_support, choose_support_all, support_work
 
     rng = np.random.default_rng(11)
     feet_batch = _hard_feet(rng)
     hints = rng.integers(-1, 20, size=len(feet_batch))
+    work = support_work()
     kinds = set()
     for feet, hint in zip(feet_batch, hints):
         feet = np.ascontiguousarray(feet)
         want = _choose_support_in_order(feet)
-        for h in (-1, int(hint), want[0]):
-            got = choose_support(feet, h)
+        for got in [choose_support(feet, h) for h in (-1, int(hint), want[0])] + [choose_support_all(feet, work)]:
             assert got[0] == want[0] and got[5] == want[5]
             assert np.array_equal(np.array(got[1:5]).view(np.int64), np.array(want[1:5]).view(np.int64))
         kinds.add("level" if want[0] < 0 else "stable" if want[5] else "tipping")
