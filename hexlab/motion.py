@@ -198,14 +198,11 @@ def walk_kernel(states, start, legs, geom, step_rad, zero_state, base_height, cy
         col = seg % 9  # seg 0 is the lead-in to position 1 (column 0)
         while True:
             moving = False
-            for s in range(18):
+            for s in range(18):  # one state towards the target, without a branch
                 t = states[s, col]
-                if cur[s] < t:
-                    cur[s] += 1
-                    moving = True
-                elif cur[s] > t:
-                    cur[s] -= 1
-                    moving = True
+                step = (cur[s] < t) - (cur[s] > t)
+                cur[s] += step
+                moving |= step != 0
             if not moving:
                 break
             h, nx, ny, nz, ok, tri = _pose(cur, legs, geom, step_rad, zero_state, record,
