@@ -25,6 +25,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import hexlab  # noqa: E402
 import reference  # noqa: E402  (the slow, obviously-correct oracle in tests/)
+from test_kernel_fingerprint import near_presets  # noqa: E402
 from hexlab.evolution import GAConfig, GeneticAlgorithm  # noqa: E402
 from hexlab.runs import make_evaluator  # noqa: E402
 
@@ -91,6 +92,67 @@ def _ga_versus(versions: dict, generations: int) -> dict[str, float]:
     return out
 
 
+def scaling(robot, repeats: int) -> dict[str, dict[str, float]]:
+    """Evaluations/s against the population size (a call per population), and `simulate` against cycles."""
+    rng = np.random.default_rng(2)
+    out: dict[str, dict[str, float]] = {"evaluations_per_s_by_population": {}, "simulate_ms_by_cycles": {}}
+    for size in (1, 3, 4, 10, 30, 100, 300, 1000, 10_000):
+        gaits = rng.integers(0, 20, size=(size, 18, 9))
+        calls = max(1, 3000 // size)
+        hexlab.evaluate_gaits(robot, gaits)
+        t = best_of(lambda: [hexlab.evaluate_gaits(robot, gaits) for _ in range(calls)], repeats)
+        out["evaluations_per_s_by_population"][str(size)] = calls * size / t
+    gait = hexlab.Gait(rng.integers(0, 20, size=(18, 9)))
+    for cycles in (1, 2, 5, 10, 100, 1000):
+        hexlab.simulate(robot, gait, cycles=cycles)
+        out["simulate_ms_by_cycles"][str(cycles)] = best_of(lambda: hexlab.simulate(robot, gait, cycles=cycles),
+                                                            repeats) * 1e3
+    return out
+
+
+def support_search(robot, repeats: int) -> dict[str, float]:
+    """ns per call of the two support searches: on the walk's poses (hinted by the pose before) and on grid poses."""
+    from numba import njit
+
+    from hexlab.static import choose_support, choose_support_all, support_work
+
+    @njit(cache=False)
+    def hinted(feet, hint_from_previous):
+        hint, total = -1, 0.0
+        for n in range(feet.shape[0]):
+            t, nx, ny, nz, c, ok = choose_support(feet[n], hint)
+            hint = t if hint_from_previous else -1
+            total += c
+        return total
+
+    @njit(cache=False)
+    def all_at_once(feet, work):
+        total = 0.0
+        for n in range(feet.shape[0]):
+            total += choose_support_all(feet[n], work)[4]
+        return total
+
+    rng = np.random.default_rng(3)
+    walk = []
+    for _ in range(100):
+        states = hexlab.simulate(robot, rng.integers(0, 20, size=(18, 9))).trajectory.states
+        walk.append(hexlab.leg_points(robot, robot.states_to_angles(states))[:, :, 3])
+    poses = {"walk": np.ascontiguousarray(np.concatenate(walk)),
+             "grid": np.ascontiguousarray(hexlab.leg_points(
+                 robot, robot.states_to_angles(rng.integers(0, 20, size=(50_000, 18))))[:, :, 3])}
+    work = support_work()
+    out = {}
+    for name, feet in poses.items():
+        jobs = {"hinted": lambda: hinted(feet, True), "lowest_key_first": lambda: hinted(feet, False),
+                "all_at_once": lambda: all_at_once(feet, work)}
+        for job_name, job in jobs.items():
+            if name == "grid" and job_name == "hinted":
+                continue  # a grid pose says nothing about the next
+            job()
+            out[f"{name}_{job_name}_ns"] = best_of(job, repeats) / len(feet) * 1e9
+    return out
+
+
 def versus_baseline(rev: str, repeats: int, busy: int, ga_generations: int = 0) -> dict[str, float]:
     """Today's kernels against those of git revision ``rev``, alternating in one process."""
     from baseline import load_baseline
@@ -141,6 +203,8 @@ def main() -> None:
     parser.add_argument("--busy", type=int, default=2, help="CPU-burning processes during the latency figures")
     parser.add_argument("--cpu", action="store_true", help="time in CPU seconds of this process (time.process_time); "
                         "with NUMBA_NUM_THREADS=1 the work of one core, which other load changes least")
+    parser.add_argument("--scaling", action="store_true",
+                        help="also evaluations/s against the population size and simulate's time against cycles")
     parser.add_argument("--ga", type=int, default=0, metavar="GENERATIONS",
                         help="with --baseline: also time a GA of this many generations, seeds 1-3, both versions")
     args = parser.parse_args()
@@ -190,6 +254,12 @@ def main() -> None:
     t_ref = best_of(lambda: [reference.cycle_summary(robot, g) for g in ref_gaits], 1)
     results["gait_reference_evaluations_per_s"] = len(ref_gaits) / t_ref
     results["gait_speedup"] = results["gait_evaluations_per_s_pop100"] / results["gait_reference_evaluations_per_s"]
+    late = near_presets(3, 100)  # what a GA evaluates late in a run: presets with a few genes moved
+    hexlab.evaluate_gaits(robot, late)
+    t = best_of(lambda: [hexlab.evaluate_gaits(robot, late) for _ in range(calls)], repeats)
+    results["gait_evaluations_per_s_pop100_near_presets"] = calls * len(late) / t
+    results["increments_per_near_preset_cycle_mean"] = float(hexlab.evaluate_gaits(robot, late).increments.mean())
+    results.update({f"support_search_{k}": v for k, v in support_search(robot, repeats).items()})
 
     # -- the paper's GA: 700 generations of the `paper` strategy, default preset
     generations = 100 if args.quick else 700
@@ -219,9 +289,14 @@ def main() -> None:
     width = max(map(len, results))
     for key, value in results.items():
         print(f"{key:<{width}}  {value:,.3f}" if value < 100 else f"{key:<{width}}  {value:,.0f}")
+    doc = {"results": results, "machine": info}
+    if args.scaling:
+        doc["scaling"] = scaling(robot, repeats)
+        for table, rows in doc["scaling"].items():
+            print(table, {k: round(v, 3) if v < 100 else round(v) for k, v in rows.items()})
     print("   ", info)
     if args.json:
-        args.json.write_text(json.dumps({"results": results, "machine": info}, indent=2) + "\n")
+        args.json.write_text(json.dumps(doc, indent=2) + "\n")
 
 
 if __name__ == "__main__":
