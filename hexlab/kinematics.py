@@ -124,7 +124,7 @@ def table_foot(tables, cur, leg, out):
     foot is bit for bit the computed one.
     """
     pelvis, femur, tibia = tables
-    g, h, k = cur[3 * leg], cur[3 * leg + 1], cur[3 * leg + 2]
+    g, h, k = np.uint64(cur[3 * leg]), np.uint64(cur[3 * leg + 1]), np.uint64(cur[3 * leg + 2])  # states >= 0
     ca, sa = pelvis[leg, g, 2], pelvis[leg, g, 3]
     fc, tc = femur[leg, h, 0], tibia[leg, h, k, 0]
     out[leg, 0] = pelvis[leg, g, 0] + fc * ca + tc * ca
