@@ -229,6 +229,8 @@ def main() -> None:
     hexlab.static_pose(robot, angles[:10])  # compile / load cache
     t = best_of(lambda: hexlab.static_pose(robot, angles), repeats)
     results["static_poses_per_s"] = len(angles) / t
+    hexlab.leg_points(robot, angles[:10])
+    results["leg_points_poses_per_s"] = len(angles) / best_of(lambda: hexlab.leg_points(robot, angles), repeats)
     few = angles[:300]
     t_ref = best_of(lambda: [reference.static_pose(robot, a) for a in few], 1)
     results["static_reference_poses_per_s"] = len(few) / t_ref
