@@ -96,7 +96,13 @@ def _candidate(feet, i, j, k):
         if m != i and m != j and m != k:
             if nx * feet[m, 0] + ny * feet[m, 1] + nz * feet[m, 2] - c < -CONTACT_TOL_MM:
                 return False, 0.0, 0.0, 0.0, 0.0, 0.0
-    # Barycentric coordinates of the centre's projection P = c n (eq. 3).
+    return True, nx, ny, nz, c, _depth(ax, ay, az, ux, uy, uz, vx, vy, vz, nx, ny, nz, c)
+
+
+@inline
+def _depth(ax, ay, az, ux, uy, uz, vx, vy, vz, nx, ny, nz, c):
+    """Eq. 3: the smallest barycentric coordinate of the centre's projection ``P = c n`` in the triangle
+    ``a, a + u, a + v`` (mm); without a branch, so that :func:`_planes` vectorises it."""
     wx, wy, wz = c * nx - ax, c * ny - ay, c * nz - az
     d00 = ux * ux + uy * uy + uz * uz
     d01 = ux * vx + uy * vy + uz * vz
@@ -106,7 +112,19 @@ def _candidate(feet, i, j, k):
     den = d00 * d11 - d01 * d01
     v = (d11 * d20 - d01 * d21) / den
     w = (d00 * d21 - d01 * d20) / den
-    return True, nx, ny, nz, c, min(1.0 - v - w, min(v, w))
+    u = 1.0 - v - w
+    vw = v if v < w else w
+    return u if u < vw else vw
+
+
+@inline
+def _lowest_foot(feet):
+    """The leg (0..5) of the lowest foot of ``feet (6, 3)``, the first on a tie."""
+    low = 0
+    for m in range(1, 6):
+        if feet[m, 2] < feet[low, 2]:
+            low = m
+    return low
 
 
 @inline
@@ -229,11 +247,7 @@ def choose_support(feet, hint=-1):
         return best, snx, sny, snz, sc, True
     if fall >= 0:
         return fall, fnx, fny, fnz, fc, False
-    low = 0
-    for m in range(1, 6):
-        if feet[m, 2] < feet[low, 2]:
-            low = m
-    return -1, 0.0, 0.0, 1.0, feet[low, 2], False
+    return -1, 0.0, 0.0, 1.0, feet[_lowest_foot(feet), 2], False
 
 
 def support_work() -> np.ndarray:
@@ -289,18 +303,7 @@ def _planes(feet, work):
                  | ((nx * f3x + ny * f3y + nz * f3z - c < -CONTACT_TOL_MM) & _OTHER[3, t])
                  | ((nx * f4x + ny * f4y + nz * f4z - c < -CONTACT_TOL_MM) & _OTHER[4, t])
                  | ((nx * f5x + ny * f5y + nz * f5z - c < -CONTACT_TOL_MM) & _OTHER[5, t]))
-        wx, wy, wz = c * nx - ax, c * ny - ay, c * nz - az  # barycentric coordinates of P = c n (eq. 3)
-        d00 = ux * ux + uy * uy + uz * uz
-        d01 = ux * vx + uy * vy + uz * vz
-        d11 = vx * vx + vy * vy + vz * vz
-        d20 = wx * ux + wy * uy + wz * uz
-        d21 = wx * vx + wy * vy + wz * vz
-        den = d00 * d11 - d01 * d01
-        v = (d11 * d20 - d01 * d21) / den
-        w = (d00 * d21 - d01 * d20) / den
-        u = 1.0 - v - w
-        vw = v if v < w else w
-        depth = u if u < vw else vw
+        depth = _depth(ax, ay, az, ux, uy, uz, vx, vy, vz, nx, ny, nz, c)
         admissible = (norm >= _DEGENERATE) & (nz >= _DEGENERATE) & ~below
         stable = admissible & (depth >= -BARY_TOL)
         work[0, t], work[1, t], work[2, t], work[3, t], work[4, t] = nx, ny, nz, c, depth
@@ -320,7 +323,7 @@ def choose_support_all(feet, work):
     (the loop ``tests/test_static.py`` keeps as the oracle) and, failing any,
     rule 5 through the admissible ones. Faster than :func:`choose_support`
     when nothing hints at the answer (the static model's batches), slower when
-    the previous pose does (the walk, where about 3.7 candidates are tried);
+    the previous pose does (the walk, where about 4 candidates are tried);
     docs/benchmarks.md has both. ``work`` is a :func:`support_work` array.
     """
     _planes(feet, work)
@@ -349,11 +352,7 @@ def choose_support_all(feet, work):
         best = fall
     if best >= 0:
         return best, work[0, best], work[1, best], work[2, best], work[3, best], work[5, best] == 2.0
-    low_leg = 0
-    for m in range(1, 6):
-        if feet[m, 2] < feet[low_leg, 2]:
-            low_leg = m
-    return -1, 0.0, 0.0, 1.0, feet[low_leg, 2], False
+    return -1, 0.0, 0.0, 1.0, feet[_lowest_foot(feet), 2], False
 
 
 @inline
@@ -397,10 +396,7 @@ def solve_support_kernel(body, triangles, out_local, support, tri, work):
     feet = body[:, 3, :]
     best, bnx, bny, bnz, bc, stable = choose_support_all(feet, work)
     if best < 0:
-        low = 0
-        for m in range(1, 6):
-            if feet[m, 2] < feet[low, 2]:
-                low = m
+        low = _lowest_foot(feet)
         tri[0], tri[1], tri[2] = low, low, low
     else:
         tri[0], tri[1], tri[2] = triangles[best, 0], triangles[best, 1], triangles[best, 2]
