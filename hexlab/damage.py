@@ -157,7 +157,7 @@ class DamagedRobot(Robot):
 
     @property
     def kernel_params(self) -> np.ndarray:
-        """``(43,)``: the intact robot's 13 values, then :meth:`Damage.kernel_tail`."""
+        """``(55,)``: the intact robot's 25 values, then :meth:`Damage.kernel_tail`."""
         return np.concatenate([super().kernel_params, self.damage.kernel_tail(self)])
 
     def to_dict(self) -> dict:

@@ -29,23 +29,25 @@ from hexlab.jit import inline, kernel
 
 #: Points per leg, in order.
 POINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee", "foot")
+_PELVIS = 13  # geom[13:19], geom[19:25]: the pelvis joints' x, y (mm), Robot.kernel_params
+_INTACT = 25  # the intact robot's geometry values; a damaged robot's follow (hexlab.damage)
 
 
 @inline
 def _leg_lengths(geom, leg):
     """Femur and tibia of ``leg`` (mm), scaled when ``geom`` is a damaged robot's (:mod:`hexlab.damage`)."""
     femur, tibia = geom[2], geom[3]
-    if geom.shape[0] > 13:
-        femur *= geom[13 + leg]
-        tibia *= geom[19 + leg]
+    if geom.shape[0] > _INTACT:
+        femur *= geom[_INTACT + leg]
+        tibia *= geom[_INTACT + 6 + leg]
     return femur, tibia
 
 
 @inline
 def _servo_angle(geom, servo, commanded):
     """The angle (rad) servo ``servo`` (0..17) is at: ``commanded``, unless a damaged ``geom`` holds it stuck."""
-    if geom.shape[0] > 13 and not math.isnan(geom[25 + servo]):
-        return geom[25 + servo]
+    if geom.shape[0] > _INTACT and not math.isnan(geom[_INTACT + 12 + servo]):
+        return geom[_INTACT + 12 + servo]
     return commanded
 
 
@@ -53,11 +55,11 @@ def _servo_angle(geom, servo, commanded):
 def leg_points_kernel(angles_rad, geom, out):
     """Fill ``out (6, 4, 3)`` with body-frame points for ``angles_rad (18,)``.
 
-    ``geom`` is ``Robot.kernel_params`` (13 values), or 43 for a damaged robot
+    ``geom`` is ``Robot.kernel_params`` (25 values), or 55 for a damaged robot
     (:mod:`hexlab.damage`): 6 femur scales, 6 tibia scales and 18 stuck servo
     angles in rad (NaN: the servo follows its command) appended.
     """
-    radius, coxa = geom[0], geom[1]
+    coxa = geom[1]
     pelvis0, hip0, knee0 = geom[4], geom[5], geom[6]
     for leg in range(6):
         d = geom[7 + leg]
@@ -71,7 +73,7 @@ def leg_points_kernel(angles_rad, geom, out):
         ca, sa = math.cos(a), math.sin(a)
         c1, s1 = math.cos(e1), math.sin(e1)
         c2, s2 = math.cos(e2), math.sin(e2)
-        px, py = radius * math.cos(d), radius * math.sin(d)
+        px, py = geom[_PELVIS + leg], geom[_PELVIS + 6 + leg]
         hx, hy = px + coxa * ca, py + coxa * sa
         kx, ky, kz = hx + femur * c1 * ca, hy + femur * c1 * sa, femur * s1
         out[leg, 0, 0], out[leg, 0, 1], out[leg, 0, 2] = px, py, 0.0
@@ -91,13 +93,13 @@ def _leg_points_batch(angles_rad, geom, out):
 @njit(cache=True)
 def _leg_tables_kernel(geom, grid_rad, pelvis, femur_t, tibia_t):
     """Fill the tables of :func:`leg_tables` with the terms of :func:`leg_points_kernel`, for each state."""
-    radius, coxa = geom[0], geom[1]
+    coxa = geom[1]
     pelvis0, hip0, knee0 = geom[4], geom[5], geom[6]
     n = grid_rad.shape[0]
     for leg in range(6):
         d = geom[7 + leg]
         femur, tibia = _leg_lengths(geom, leg)
-        px, py = radius * math.cos(d), radius * math.sin(d)
+        px, py = geom[_PELVIS + leg], geom[_PELVIS + 6 + leg]
         for i in range(n):
             g = _servo_angle(geom, 3 * leg, grid_rad[i])
             a = d + pelvis0 + g

@@ -177,14 +177,21 @@ class Robot:
 
     @property
     def kernel_params(self) -> np.ndarray:
-        """``(13,)`` float64 geometry vector consumed by the compiled kernels.
+        """``(25,)`` float64 geometry vector consumed by the compiled kernels.
 
-        ``[radius, coxa, femur, tibia, pelvis0, hip0, knee0, delta_0..delta_5]``,
-        lengths in mm, angles in rad.
+        ``[radius, coxa, femur, tibia, pelvis0, hip0, knee0, delta_0..delta_5,
+        pelvis_x_0..pelvis_x_5, pelvis_y_0..pelvis_y_5]``, lengths in mm, angles
+        in rad. The pelvis joints (eq. 1, ``radius (cos delta, sin delta)``) are
+        worked out here once, with the C library's ``cos`` and ``sin`` that the
+        kernels call, so that a pose does not repeat 12 of its 48 sines and
+        cosines and its numbers stay the same bit for bit.
         """
         head = [self.radius_mm, self.coxa_mm, self.femur_mm, self.tibia_mm]
         zeros = np.deg2rad([self.pelvis_zero_deg, self.hip_zero_deg, self.knee_zero_deg])
-        return np.concatenate([head, zeros, self.mount_polar_rad]).astype(np.float64)
+        delta = self.mount_polar_rad
+        pelvis_x = [self.radius_mm * math.cos(d) for d in delta]
+        pelvis_y = [self.radius_mm * math.sin(d) for d in delta]
+        return np.concatenate([head, zeros, delta, pelvis_x, pelvis_y]).astype(np.float64)
 
     def states_to_angles(self, states) -> np.ndarray:
         """Servo angles (deg) of integer LUT states, any shape."""

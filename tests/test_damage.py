@@ -17,7 +17,7 @@ GAITS = np.random.default_rng(3).integers(0, 20, (200, 18, 9))
 def test_a_damage_of_factors_one_walks_exactly_like_the_intact_robot():
     # the kernel's damaged branch with nothing broken gives the same bits as the intact robot
     same = DamagedRobot(**{k: getattr(ROBOT, k) for k in ROBOT.__dataclass_fields__}, damage=Damage(spec="none"))
-    assert same.kernel_params.shape == (43,)
+    assert same.kernel_params.shape == (55,)
     a, b = hexlab.evaluate_gaits(ROBOT, GAITS), hexlab.evaluate_gaits(same, GAITS)
     for name in ("dx_mm", "dy_mm", "heading_change_deg", "height_std_mm", "steps"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
