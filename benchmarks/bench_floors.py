@@ -204,6 +204,7 @@ def kernels(repeats: int) -> dict[str, float]:
         "walk_increment_ns": _best_ns(
             lambda: motion._evaluate_serial(*walk_args), increments, repeats),
         "supporting_feet_per_increment": float(sum(t.support[1:].sum() for t in walk) / increments),
+        "increments_per_evaluation": increments / len(walk),
         "relaxed_leg_points_ns": _best_ns(lambda: _leg_points_relaxed(rad, geom, out), n, repeats),
         "relaxed_static_pose_ns": _best_ns(lambda: _static_relaxed(rad, geom, static._TRIANGLES, *relaxed), n, repeats),
         "relaxed_max_point_difference_mm": float(np.abs(relaxed[1] - outs[1]).max()),

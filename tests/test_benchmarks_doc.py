@@ -53,16 +53,21 @@ def test_the_fourth_round_table_is_the_committed_runs():
     assert f"| {statistics.median(base):.2f} s | **{statistics.median(today):.2f} s** (best {min(today):.2f}) |" in LATEST
 
 
-def test_the_fourth_round_revisions_table_is_the_committed_one():
-    rounds = load("revisions_round4.json")["rounds"]
-    assert set(rounds) == {"265e3e9", "7a0d0dc"} and all(len(r) == 6 for r in rounds.values())
+def assert_revisions_table(name: str, before: str, after: str) -> None:
+    """The table of a ``bench_revisions.py --rounds 6`` file: each revision's ranges, and the ratio of the medians."""
+    rounds = load(name)["rounds"]
+    assert set(rounds) == {before, after} and all(len(r) == 6 for r in rounds.values())
     keys = ("walk_paper_per_s", "walk_rigid_per_s", "static_poses_per_s", "evaluate_gaits_pop100_per_s")
     for rev, rows in rounds.items():
         cells = [f"{min(r[k] for r in rows):,.0f}-{max(r[k] for r in rows):,.0f}" for k in keys]
-        assert f"| `{rev}`" in LATEST and " | ".join(cells) + " |" in LATEST, rev
-    ratios = [statistics.median(r[k] for r in rounds["7a0d0dc"]) / statistics.median(r[k] for r in rounds["265e3e9"])
+        assert f"| `{rev}` (" in LATEST and " | ".join(cells) + " |" in LATEST, rev
+    ratios = [statistics.median(r[k] for r in rounds[after]) / statistics.median(r[k] for r in rounds[before])
               for k in keys]
     assert "| ratio of the medians | " + " | ".join(f"**{x:.2f}x**" for x in ratios) + " |" in LATEST
+
+
+def test_the_fourth_round_revisions_table_is_the_committed_one():
+    assert_revisions_table("revisions_round4.json", "265e3e9", "7a0d0dc")
 
 
 def test_the_fourth_round_figures_of_todays_code_are_the_best_of_its_runs():
@@ -93,3 +98,76 @@ def test_the_mithi_comparison_is_the_committed_one():
     m = load("mithi.json")
     assert f"({m['hexlab_one_per_call_over_mithi_fast']:.1f}x the fast solver" in LATEST
     assert f"({m['hexlab_batched_over_mithi_fast']:,.0f}x and {m['hexlab_batched_over_mithi_general']:,.0f}x;" in LATEST
+
+
+def test_the_fifth_round_revisions_and_end_to_end_are_the_committed_runs():
+    assert_revisions_table("revisions_round5.json", "9d6eb43", "1b6cae1")
+    evolve = load("evolve_vs_9d6eb43.json")
+    base, today = evolve["end_to_end_s"]["baseline"], evolve["end_to_end_s"]["today"]
+    assert len(base) == len(today) == 5 and evolve["records_differ"] == []
+    assert (f"takes **{statistics.median(today):.2f} s** (median of 5, best {min(today):.2f} s) against "
+            f"{statistics.median(base):.2f} s") in LATEST
+
+
+def _fifth_round_floors():
+    """floors.json and the arithmetic docs/benchmarks.md does on it ("What the goals need")."""
+    floors = load("floors.json")
+    k, start = floors["kernels"], floors["start_up"]
+    evolve = load("evolve_vs_9d6eb43.json")
+    gens = evolve["generations"]
+    split = evolve["split_s"]["today"]
+    kernel_ms = statistics.median(s["kernel"] for s in split) / gens * 1e3
+    outside_ms = statistics.median(sum(s[p] for p in ("model", "fitness", "ga", "records", "cli", "loop"))
+                                   for s in split) / gens * 1e3
+    per_generation_ms = (3.0 - start["evolve_1_generation_s"]) / (gens - 1) * 1e3
+    return {
+        "k": k, "start": start, "scaling": floors["scaling"], "kernel_ms": kernel_ms, "outside_ms": outside_ms,
+        "trig_ns": 18 * k["sin_cos_pair_ns"],
+        "atan2_per_increment_ns": k["supporting_feet_per_increment"] * k["atan2_ns"],
+        "increment_budget_ns": 1e9 / (20_000 * k["increments_per_evaluation"]),  # 40,000/s on 2 threads at best
+        "per_generation_ms": per_generation_ms,
+    }
+
+
+def test_the_floors_table_is_the_committed_measurement():
+    f = _fifth_round_floors()
+    k, start = f["k"], f["start"]
+    rows = [
+        f"| {k['sin_cos_pair_ns']:.1f} ns | a pose takes 18 pairs: {f['trig_ns']:.0f} ns |",
+        f"| {k['atan2_ns']:.1f} ns | the walk takes one per supporting foot, {k['supporting_feet_per_increment']:.2f} "
+        f"per increment: {f['atan2_per_increment_ns']:.0f} ns |",
+        f"| {k['leg_points_ns']:.0f} ns | the 18 pairs are {f['trig_ns'] / k['leg_points_ns']:.0%} of it |",
+        f"| the all-at-once support search, one pose | {k['support_all_ns']:.0f} ns |",
+        f"| a static pose (the serial batch kernel) | {k['static_pose_ns']:.0f} ns |",
+        f"{k['increments_per_evaluation']:.0f} increments per evaluation) | {k['walk_increment_ns']:.0f} ns | "
+        f"the `atan2` calls are {f['atan2_per_increment_ns'] / k['walk_increment_ns']:.0%} of it |",
+        f"| {start['evolve_1_generation_s']:.2f} s | `import numba` alone {start['import_numba_s']:.2f} s, "
+        f"`import hexlab` {start['import_hexlab_s']:.2f} s |",
+        f"made the static kernel {f['scaling']['static_2_threads_over_1']:.2f}x and the walk "
+        f"{f['scaling']['walk_2_threads_over_1']:.2f}x faster",
+    ]
+    for row in rows:
+        assert row in LATEST, row
+
+
+def test_what_the_goals_need_is_the_arithmetic_of_the_floors():
+    f = _fifth_round_floors()
+    k = f["k"]
+    support_left = 500 - f["trig_ns"]  # 4 M/s on 2 threads at twice one thread's speed: 500 ns per pose
+    assert support_left > 0 and k["support_all_ns"] > support_left  # why the goal is out of reach
+    assert (f"take {f['trig_ns']:.0f} ns of it. The other {support_left:.0f} ns would have to hold the support "
+            f"search, which takes {k['support_all_ns']:.0f} ns today ({k['support_all_ns'] / support_left:.1f}x too long)"
+            ) in LATEST
+    assert k["relaxed_poses_with_another_triangle"] == k["relaxed_poses_with_other_support"] == 0
+    assert k["relaxed_max_point_difference_mm"] < 1e-9  # the issue's tolerance, had bit for bit been given up
+    assert (f"is at most {k['relaxed_sin_cos_max_difference']:.1e} from the C library's and puts the points within "
+            f"{k['relaxed_max_point_difference_mm']:.1e} mm of the model's") in LATEST
+    assert (f"It takes `leg_points` to {k['relaxed_leg_points_ns']:.0f} ns, but a pose only to "
+            f"{k['relaxed_static_pose_ns']:.0f} ns ({k['static_pose_ns'] / k['relaxed_static_pose_ns']:.2f}x)") in LATEST
+    budget = f["increment_budget_ns"]
+    assert (f"10^9 / (20,000 x {k['increments_per_evaluation']:.0f}) = {budget:.0f} ns per increment, against "
+            f"{k['walk_increment_ns']:.0f} ns ({k['walk_increment_ns'] / budget:.2f}x)") in LATEST
+    per, today = f["per_generation_ms"], f["kernel_ms"] + f["outside_ms"]
+    assert f"A generation takes {f['kernel_ms']:.2f} ms in the compiled walk and {f['outside_ms']:.2f} ms outside it" in LATEST
+    assert (f"{per:.2f} ms each. A generation takes {today:.2f} ms today ({today / per:.2f}x too long). Even with "
+            f"nothing outside the walk, the walk would have to be {f['kernel_ms'] / per:.2f}x faster") in LATEST
