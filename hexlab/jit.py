@@ -18,8 +18,13 @@ zero on the inputs it is given, and the results are the same bit for bit.
 
 Functions that allocate (``np.empty``) or run in parallel use ``numba.njit``
 itself. Both decorators cache the machine code (``NUMBA_CACHE_DIR``). numba
-checks a cached function against its own source file only: after editing the
-flags here, clear the cache folder.
+checks a cached function against its own source file only, not against the
+kernels it calls from other modules: after editing the flags here, or a kernel
+that another module's kernels call (``leg_points_kernel`` in
+:mod:`hexlab.kinematics` is compiled into the walk of :mod:`hexlab.motion`),
+clear the cache folder. Otherwise the caller's cached code keeps the old callee,
+silently (a changed geometry layout once gave trajectories 20 km off, which only
+``tests/test_kernel_fingerprint.py`` caught).
 """
 
 from __future__ import annotations
