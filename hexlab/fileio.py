@@ -25,9 +25,9 @@ import errno
 import json
 import os
 import re
+import secrets
 import stat
-import tempfile
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any, Iterator
 
@@ -86,10 +86,12 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes, *, sync: bool = Tru
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise _write_error(path, err) from None
-    tmp = None
-    try:  # from the temporary file's creation on, so that an interrupt anywhere removes it
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp makes 0600; a written file gets the usual mode
+    # Named before it exists (64 random bits), so that an interrupt at any point below -- even
+    # between the file's creation and the assignment of its name, where tempfile.mkstemp left
+    # one behind -- removes it.
+    tmp = path.parent / f".{path.name}.{secrets.token_hex(8)}.tmp"
+    try:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666 & ~_UMASK)
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
@@ -97,8 +99,9 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes, *, sync: bool = Tru
                 os.fsync(handle.fileno())
         os.replace(tmp, path)
     except BaseException as err:
-        if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
+        if not isinstance(err, FileExistsError):  # only os.open raises it: the name was another writer's
+            with suppress(OSError):  # never in place of the error being raised
+                tmp.unlink(missing_ok=True)
         if isinstance(err, OSError) and not isinstance(err, FileWriteError):
             raise _write_error(path, err) from None
         raise

@@ -128,6 +128,40 @@ def test_save_is_atomic_and_leaves_no_temporary_files(tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["g.csv"]
 
 
+def test_an_interrupt_just_after_the_temporary_file_is_made_leaves_nothing_behind(tmp_path, monkeypatch):
+    # A signal handler raises between bytecodes; the narrowest window is right after the temporary
+    # file is created (with tempfile.mkstemp, before its name was known: a CI run left one there).
+    import os
+
+    path = tmp_path / "g.csv"
+    hexlab.save_gait(hexlab.load_preset("wave"), path)
+    before, tripod = path.read_bytes(), hexlab.load_preset("tripod")
+    real_open = os.open
+
+    def open_then_interrupt(*args, **kwargs):
+        real_open(*args, **kwargs)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("hexlab.fileio.os.open", open_then_interrupt)  # os's own: tempfile's too
+    with pytest.raises(KeyboardInterrupt):
+        hexlab.save_gait(tripod, path)
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["g.csv"]
+
+
+def test_a_temporary_name_already_taken_is_an_error_and_the_other_file_is_kept(tmp_path, monkeypatch):
+    path = tmp_path / "g.csv"
+    taken = tmp_path / ".g.csv.0000000000000000.tmp"
+    taken.write_text("another writer's")
+    tripod = hexlab.load_preset("tripod")
+    monkeypatch.setattr("hexlab.fileio.secrets.token_hex", lambda n: "0" * (2 * n))
+    from hexlab.errors import FileWriteError
+
+    with pytest.raises(FileWriteError, match="cannot write"):
+        hexlab.save_gait(tripod, path)
+    assert taken.read_text() == "another writer's" and not path.exists()
+
+
 def test_saved_files_get_the_usual_permissions(tmp_path):
     import os
     import stat

@@ -255,7 +255,7 @@ def unwritable(folder: Path):
     A non-root owner gets ``chmod 0555``; root ignores permission bits, so it gets the immutable
     attribute (``chattr +i``), which the kernel enforces for every user. Both leave the files already
     in the folder writable (the run's ``.lock`` and its appended log), so the refusal comes where a
-    real read-only folder refuses: at the save's ``mkstemp`` for the next atomic write.
+    real read-only folder refuses: at the save's temporary file for the next atomic write.
     """
     if os.geteuid() != 0:
         folder.chmod(0o555)
