@@ -23,6 +23,7 @@ from pathlib import Path
 
 import streamlit.components.v1 as components
 
+from hexlab.fileio import atomic_write_bytes
 from hexlab.viz import viewer_bundle_path
 
 FRONTEND = Path(__file__).resolve().with_name("viewer_frontend")  # index.html (protocol) + viewer.html (meshcat)
@@ -34,24 +35,12 @@ def _cache_root() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "hexlab"
 
 
-def _write_atomic(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)  # another server process may be writing the same file
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
 def _fill(folder: Path, files: dict[str, bytes]) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     for name, data in files.items():
         target = folder / name
         if not (target.is_file() and target.read_bytes() == data):
-            _write_atomic(target, data)
+            atomic_write_bytes(target, data, sync=False)  # another server process may write it too
     return folder
 
 
