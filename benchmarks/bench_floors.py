@@ -106,7 +106,7 @@ def _sincos_poly(x):
 
 @kernel
 def _leg_points_poly(angles_rad, geom, tmp, out):
-    """:func:`hexlab.kinematics.leg_points_kernel` (intact robots) with :func:`_sincos_poly`: not bit for bit."""
+    """:func:`hexlab.kinematics.leg_points_kernel` (no stuck servos) with :func:`_sincos_poly`: not bit for bit."""
     pelvis0, hip0, knee0 = geom[4], geom[5], geom[6]
     for leg in range(6):  # the 18 angles, then their sines and cosines in one loop without a call
         tmp[0, 3 * leg] = geom[7 + leg] + pelvis0 + angles_rad[3 * leg]
@@ -115,20 +115,10 @@ def _leg_points_poly(angles_rad, geom, tmp, out):
         tmp[0, 3 * leg + 2] = e1 + knee0 + angles_rad[3 * leg + 2]
     for i in range(18):
         tmp[1, i], tmp[2, i] = _sincos_poly(tmp[0, i])
-    coxa, femur, tibia = geom[1], geom[2], geom[3]
     for leg in range(6):
-        sa, ca = tmp[1, 3 * leg], tmp[2, 3 * leg]
-        s1, c1 = tmp[1, 3 * leg + 1], tmp[2, 3 * leg + 1]
-        s2, c2 = tmp[1, 3 * leg + 2], tmp[2, 3 * leg + 2]
-        px, py = geom[kinematics._PELVIS + leg], geom[kinematics._PELVIS + 6 + leg]
-        hx, hy = px + coxa * ca, py + coxa * sa
-        kx, ky, kz = hx + femur * c1 * ca, hy + femur * c1 * sa, femur * s1
-        out[leg, 0, 0], out[leg, 0, 1], out[leg, 0, 2] = px, py, 0.0
-        out[leg, 1, 0], out[leg, 1, 1], out[leg, 1, 2] = hx, hy, 0.0
-        out[leg, 2, 0], out[leg, 2, 1], out[leg, 2, 2] = kx, ky, kz
-        out[leg, 3, 0] = kx + tibia * c2 * ca
-        out[leg, 3, 1] = ky + tibia * c2 * sa
-        out[leg, 3, 2] = kz + tibia * s2
+        femur, tibia = kinematics._leg_lengths(geom, leg)
+        kinematics.leg_from_trig(geom, leg, femur, tibia, tmp[2, 3 * leg], tmp[1, 3 * leg], tmp[2, 3 * leg + 1],
+                                 tmp[1, 3 * leg + 1], tmp[2, 3 * leg + 2], tmp[1, 3 * leg + 2], out)
 
 
 @njit(cache=False)
@@ -153,6 +143,12 @@ def _support_all(feet, work):
     for b in range(feet.shape[0]):
         total += static.choose_support_all(feet[b], work)[4]
     return total
+
+
+def _static_outputs(n: int) -> tuple[np.ndarray, ...]:
+    """The output arrays of the static batch kernels for ``n`` poses: body, local, support, triangle, scalars, stable."""
+    return (np.empty((n, 6, 4, 3)), np.empty((n, 6, 4, 3)), np.empty((n, 6), dtype=np.bool_),
+            np.empty((n, 3), dtype=np.int64), np.empty((n, 4)), np.empty(n, dtype=np.bool_))
 
 
 def _best_ns(job, count: int, repeats: int) -> float:
@@ -184,12 +180,11 @@ def kernels(repeats: int) -> dict[str, float]:
     feet = np.concatenate([t.points[:, :, 3, :2][t.support] for t in walk])  # supporting feet, world frame
     fy, fx = np.ascontiguousarray(feet[:, 1]), np.ascontiguousarray(feet[:, 0])
     out = np.empty((n, 6, 4, 3))
-    outs = (np.empty((n, 6, 4, 3)), np.empty((n, 6, 4, 3)), np.empty((n, 6), dtype=np.bool_),
-            np.empty((n, 3), dtype=np.int64), np.empty((n, 4)), np.empty(n, dtype=np.bool_))
+    outs = _static_outputs(n)
     geom = robot.kernel_params
     _leg_points(rad, geom, out)
     feet_of_poses = np.ascontiguousarray(out[:, :, 3])
-    relaxed = tuple(np.empty_like(a) for a in outs)
+    relaxed = _static_outputs(n)
     static._static_serial(rad, geom, static._TRIANGLES, *outs)
     _static_relaxed(rad, geom, static._TRIANGLES, *relaxed)
     increments = sum(len(t) - 1 for t in walk)  # lead-in and one cycle, as evaluate_gaits walks
@@ -228,8 +223,7 @@ def scaling(repeats: int) -> dict[str, float]:
     robot = hexlab.default_robot()
     rad, _ = static.as_angle_batch(robot.states_to_angles(np.random.default_rng(0).integers(0, 20, (100_000, 18))))
     n = rad.shape[0]
-    outs = (np.empty((n, 6, 4, 3)), np.empty((n, 6, 4, 3)), np.empty((n, 6), dtype=np.bool_),
-            np.empty((n, 3), dtype=np.int64), np.empty((n, 4)), np.empty(n, dtype=np.bool_))
+    outs = _static_outputs(n)
     gaits = np.random.default_rng(3).integers(0, 20, (1000, 18, 9))
     walk_args = (gaits, *motion._kernel_args(robot), motion.MOTION_RULES["paper"],
                  np.empty((len(gaits), 6)), np.empty((len(gaits), 3), dtype=np.int64))

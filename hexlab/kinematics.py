@@ -59,7 +59,6 @@ def leg_points_kernel(angles_rad, geom, out):
     (:mod:`hexlab.damage`): 6 femur scales, 6 tibia scales and 18 stuck servo
     angles in rad (NaN: the servo follows its command) appended.
     """
-    coxa = geom[1]
     pelvis0, hip0, knee0 = geom[4], geom[5], geom[6]
     for leg in range(6):
         d = geom[7 + leg]
@@ -70,18 +69,23 @@ def leg_points_kernel(angles_rad, geom, out):
         a = d + pelvis0 + g
         e1 = hip0 + h
         e2 = e1 + knee0 + k
-        ca, sa = math.cos(a), math.sin(a)
-        c1, s1 = math.cos(e1), math.sin(e1)
-        c2, s2 = math.cos(e2), math.sin(e2)
-        px, py = geom[_PELVIS + leg], geom[_PELVIS + 6 + leg]
-        hx, hy = px + coxa * ca, py + coxa * sa
-        kx, ky, kz = hx + femur * c1 * ca, hy + femur * c1 * sa, femur * s1
-        out[leg, 0, 0], out[leg, 0, 1], out[leg, 0, 2] = px, py, 0.0
-        out[leg, 1, 0], out[leg, 1, 1], out[leg, 1, 2] = hx, hy, 0.0
-        out[leg, 2, 0], out[leg, 2, 1], out[leg, 2, 2] = kx, ky, kz
-        out[leg, 3, 0] = kx + tibia * c2 * ca
-        out[leg, 3, 1] = ky + tibia * c2 * sa
-        out[leg, 3, 2] = kz + tibia * s2
+        leg_from_trig(geom, leg, femur, tibia, math.cos(a), math.sin(a), math.cos(e1), math.sin(e1),
+                      math.cos(e2), math.sin(e2), out)
+
+
+@inline
+def leg_from_trig(geom, leg, femur, tibia, ca, sa, c1, s1, c2, s2, out):
+    """``out[leg] (4, 3)`` mm: eqs. 1-2's points of ``leg`` from the cosines and sines of its angles ``a, e1, e2``."""
+    coxa = geom[1]
+    px, py = geom[_PELVIS + leg], geom[_PELVIS + 6 + leg]
+    hx, hy = px + coxa * ca, py + coxa * sa
+    kx, ky, kz = hx + femur * c1 * ca, hy + femur * c1 * sa, femur * s1
+    out[leg, 0, 0], out[leg, 0, 1], out[leg, 0, 2] = px, py, 0.0
+    out[leg, 1, 0], out[leg, 1, 1], out[leg, 1, 2] = hx, hy, 0.0
+    out[leg, 2, 0], out[leg, 2, 1], out[leg, 2, 2] = kx, ky, kz
+    out[leg, 3, 0] = kx + tibia * c2 * ca
+    out[leg, 3, 1] = ky + tibia * c2 * sa
+    out[leg, 3, 2] = kz + tibia * s2
 
 
 @njit(cache=True, parallel=True)
