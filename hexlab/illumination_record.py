@@ -66,13 +66,17 @@ _ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
     """An ``.npz`` (as :func:`numpy.savez`) with fixed entry timestamps: same arrays, same bytes."""
     buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
-        for name in sorted(arrays):
-            member = io.BytesIO()
-            np.lib.format.write_array(member, np.ascontiguousarray(arrays[name]), allow_pickle=False)
-            info = zipfile.ZipInfo(f"{name}.npy", date_time=_ZIP_TIME)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            zf.writestr(info, member.getvalue())
+    # Closed only when complete, not by a `with`: an interrupt inside writestr (a signal pending when the
+    # save began) would make ZipFile's exit raise "Can't close the ZIP file ..." in place of the interrupt,
+    # and the CLI would fail with a traceback instead of saving; the unfinished in-memory archive is dropped.
+    zf = zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED)
+    for name in sorted(arrays):
+        member = io.BytesIO()
+        np.lib.format.write_array(member, np.ascontiguousarray(arrays[name]), allow_pickle=False)
+        info = zipfile.ZipInfo(f"{name}.npy", date_time=_ZIP_TIME)
+        info.compress_type = zipfile.ZIP_DEFLATED
+        zf.writestr(info, member.getvalue())
+    zf.close()
     return buf.getvalue()
 
 

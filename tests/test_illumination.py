@@ -191,3 +191,16 @@ def test_record_is_data_and_guarded(tmp_path):
         assert {i.date_time for i in zf.infolist()} == {(1980, 1, 1, 0, 0, 0)}
     with pytest.raises(RunRecordError, match="not found"):
         read_elites(tmp_path / "nothing")
+
+
+def test_an_interrupt_while_the_archive_is_built_stays_an_interrupt(monkeypatch):
+    # a signal pending when a save begins is raised inside zipfile, here where a CI run had it (making an
+    # entry's compressor, with the entry open for writing); it must reach the CLI's handler as itself
+    from hexlab.illumination_record import _npz_bytes
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(zipfile, "_get_compressor", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        _npz_bytes({"a": np.zeros(3)})
