@@ -1,5 +1,3 @@
-import sys
+from hexlab.cli import run
 
-from hexlab.cli import main
-
-sys.exit(main())
+run()

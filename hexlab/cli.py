@@ -9,6 +9,7 @@ mistake.
 from __future__ import annotations
 
 import argparse
+import atexit
 import difflib
 import json
 import math
@@ -938,5 +939,33 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(getattr(signal, name), handler)
 
 
+def run() -> None:
+    """The ``hexlab`` command: :func:`main`, then the process ends without tearing the interpreter down.
+
+    A normal exit frees every object and module one by one, which after numba has
+    loaded its kernels takes about 0.2 s, as long as a 50-generation run
+    (docs/benchmarks.md, "Sixth round"). Once the command is over, its records
+    written and closed, the exit handlers are run (``atexit``: a plugin's, and
+    ``weakref.finalize`` ones such as temporary folders), the standard streams
+    flushed, and the process ends with ``os._exit``. While another thread that the
+    interpreter would wait for is alive (a server's), or without the handlers'
+    runner, it exits the normal way.
+    """
+    code = main()
+    others = [t for t in threading.enumerate() if t is not threading.current_thread() and not t.daemon]
+    run_handlers = getattr(atexit, "_run_exitfuncs", None)
+    if others or run_handlers is None:
+        sys.exit(code)
+    run_handlers()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except BrokenPipeError:  # a reader that went away, as main() treats it
+        pass
+    except OSError:
+        code = code or 1
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

@@ -75,6 +75,55 @@ def test_score_every_strategy(tmp_path):
         assert name in text
 
 
+_EXIT_PLUGIN = """
+import atexit, os, pathlib, tempfile, threading, time
+from hexlab.fitness import FitnessResult, register_strategy
+
+MARKS = pathlib.Path(__file__).with_name("marks")
+
+
+def mark(text):
+    with open(MARKS, "a") as handle:
+        handle.write(text + "\\n")
+
+
+class Teardown:  # freed when the interpreter is torn down at exit, with nothing left to look up by then
+    def __del__(self, write=os.write, fd=os.open(MARKS, os.O_WRONLY | os.O_CREAT | os.O_APPEND)):
+        write(fd, b"teardown\\n")
+
+
+KEEP = Teardown()
+SCRATCH = tempfile.TemporaryDirectory(dir=MARKS.parent, prefix="scratch")  # removed by a weakref.finalize at exit
+atexit.register(mark, "atexit")
+if WAIT:
+    threading.Thread(target=lambda: (time.sleep(0.5), mark("thread"))).start()  # not a daemon: exit waits for it
+
+
+@register_strategy("flat")
+def flat(summary):
+    "Zero for every gait."
+    return FitnessResult(total=0.0 * summary.dy_mm, components={})
+"""
+
+
+@pytest.mark.parametrize("wait", [False, True])
+def test_the_command_ends_after_the_exit_handlers_and_for_the_threads_it_must_wait_for(tmp_path, wait):
+    """``hexlab`` ends with os._exit once the exit handlers ran (hexlab.cli.run), unless a thread the
+    interpreter waits for is alive: then it waits and exits the normal way."""
+    plugin = tmp_path / "exiting.py"
+    plugin.write_text(f"WAIT = {wait}\n" + _EXIT_PLUGIN)
+    gait = tmp_path / "g.json"
+    save_gait(Gait([[10] * 9] * 18), gait)
+    report = json.loads(hexlab("score", gait, "--plugin", plugin, "--json").stdout)  # the whole output arrived
+    assert "flat" in report["strategies"]
+    marks = (tmp_path / "marks").read_text().split()
+    assert not list(tmp_path.glob("scratch*")), "a weakref.finalize exit handler did not run"
+    if wait:
+        assert marks == ["thread", "atexit", "teardown"], marks  # waited, then the normal exit
+    else:
+        assert marks == ["atexit"], marks  # the handlers ran, the interpreter was not torn down
+
+
 def test_plugin_strategy_in_score_and_evolve(tmp_path):
     plugin = tmp_path / "my_fitness.py"
     plugin.write_text(
