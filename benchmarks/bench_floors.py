@@ -15,6 +15,9 @@ gives them, beside the kernels that make them (one thread, CPU seconds, best of
   supporting foot per increment (eqs. 13-14).
 * ``leg_points_ns``, ``support_all_ns``, ``static_pose_ns``, ``walk_increment_ns``:
   the kernels themselves (the serial batch kernels), per pose or per increment;
+* ``walk_support_ns``: the walk's support search (:func:`hexlab.static.choose_support`,
+  each pose hinted by the previous one's triangle) on the walk's own feet, per pose;
+  ``lead_in_share``: the lead-in's share of the walk's increments;
 * ``relaxed_*``: what giving up bit for bit would buy -- the pose's sines and cosines
   by a polynomial the compiler vectorises (fdlibm's; ``relaxed_sin_cos_max_difference``
   from the C library's), its speed, and how far its poses land from the model's (mm, and poses whose support
@@ -25,8 +28,12 @@ with ``numba.set_num_threads(1)`` and ``(2)`` in alternation, best of ``--repeat
 the machine's 2 cores may share more than they show;
 
 and, in fresh processes (median of ``--repeats``, wall time), where start-up goes:
-``import numba``, ``import hexlab``, ``import hexlab`` and a first ``evaluate_gaits``
-(numba's cache warm), and ``hexlab evolve --generations 1`` from process start to exit.
+``import numba``, ``import hexlab`` (with its bytecode compiled, and from a copy of its sources
+without it, as every command would be where Python may not write it and nothing compiled it),
+``import hexlab`` and a first ``evaluate_gaits``
+(numba's cache warm), and ``hexlab evolve --generations 1`` from process start to exit, as the
+``hexlab`` command ends (:func:`hexlab.cli.run`, ``os._exit`` after the exit handlers) and with the
+interpreter torn down as a normal exit does it (``evolve_1_generation_normal_exit_s``).
 
 The bounds in docs/benchmarks.md ("What the goals need") are these figures'
 arithmetic; ``tests/test_benchmarks_doc.py`` checks them against the JSON.
@@ -38,6 +45,7 @@ import argparse
 import json
 import math
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -138,6 +146,20 @@ def _static_relaxed(rad, geom, triangles, body, local, support, tri, scalars, st
 
 
 @njit(cache=False)
+def _support_walk(feet, first):
+    """:func:`hexlab.static.choose_support` on the walk's feet, each pose hinted by the one before, as the walk does."""
+    total = 0.0
+    hint = -1
+    for p in range(feet.shape[0]):
+        if first[p]:  # a walk's first pose: nothing hints
+            hint = -1
+        t, nx, ny, nz, c, ok = static.choose_support(feet[p], hint)
+        hint = t
+        total += c
+    return total
+
+
+@njit(cache=False)
 def _support_all(feet, work):
     total = 0.0
     for b in range(feet.shape[0]):
@@ -188,6 +210,10 @@ def kernels(repeats: int) -> dict[str, float]:
     static._static_serial(rad, geom, static._TRIANGLES, *outs)
     _static_relaxed(rad, geom, static._TRIANGLES, *relaxed)
     increments = sum(len(t) - 1 for t in walk)  # lead-in and one cycle, as evaluate_gaits walks
+    walk_feet = np.ascontiguousarray(np.concatenate(
+        [hexlab.leg_points(robot, robot.states_to_angles(t.states))[:, :, 3] for t in walk]))  # body frame
+    first = np.zeros(walk_feet.shape[0], dtype=np.bool_)
+    first[np.cumsum([0] + [len(t) for t in walk[:-1]])] = True
     walk_args = (gaits, *motion._kernel_args(robot), motion.MOTION_RULES["paper"],
                  np.empty((len(gaits), 6)), np.empty((len(gaits), 3), dtype=np.int64))
     return {
@@ -198,6 +224,8 @@ def kernels(repeats: int) -> dict[str, float]:
         "static_pose_ns": _best_ns(lambda: static._static_serial(rad, geom, static._TRIANGLES, *outs), n, repeats),
         "walk_increment_ns": _best_ns(
             lambda: motion._evaluate_serial(*walk_args), increments, repeats),
+        "walk_support_ns": _best_ns(lambda: _support_walk(walk_feet, first), walk_feet.shape[0], repeats),
+        "lead_in_share": sum(t.cycle_start for t in walk) / increments,
         "supporting_feet_per_increment": float(sum(t.support[1:].sum() for t in walk) / increments),
         "increments_per_evaluation": increments / len(walk),
         "relaxed_leg_points_ns": _best_ns(lambda: _leg_points_relaxed(rad, geom, out), n, repeats),
@@ -242,29 +270,42 @@ def scaling(repeats: int) -> dict[str, float]:
     return {f"{name}_2_threads_over_1": best[name, 1] / best[name, 2] for name in jobs}
 
 
-def _fresh(command, repeats: int) -> float:
-    """Median wall time (s) of ``command(i)``, a fresh process each, over ``repeats`` runs after one that fills caches."""
-    times = []
+def _fresh(commands: dict, repeats: int) -> dict[str, float]:
+    """Median wall time (s) of each ``commands[name](i)``, a fresh process each, the commands in turn, over
+    ``repeats`` rounds after one that fills caches."""
+    times: dict[str, list[float]] = {name: [] for name in commands}
     for i in range(repeats + 1):
-        start = time.perf_counter()
-        subprocess.run(command(i), check=True, capture_output=True, cwd=ROOT)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times[1:])
+        for name, command in commands.items():
+            start = time.perf_counter()
+            subprocess.run(command(i), check=True, capture_output=True, cwd=ROOT)
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(t[1:]) for name, t in times.items()}
 
 
 def start_up(repeats: int) -> dict[str, float]:
     py = sys.executable
     first = ("import numpy as np, hexlab; "
              "hexlab.evaluate_gaits(hexlab.default_robot(), np.random.default_rng(0).integers(0, 20, (100, 18, 9)))")
+    normal_exit = "import sys; from hexlab.cli import main; sys.exit(main())"  # the interpreter torn down at exit
     with tempfile.TemporaryDirectory() as tmp:
-        return {
-            "python_s": _fresh(lambda i: [py, "-c", "pass"], repeats),
-            "import_numba_s": _fresh(lambda i: [py, "-c", "import numba"], repeats),
-            "import_hexlab_s": _fresh(lambda i: [py, "-c", "import hexlab"], repeats),
-            "first_evaluation_s": _fresh(lambda i: [py, "-c", first], repeats),
-            "evolve_1_generation_s": _fresh(lambda i: [py, "-m", "hexlab", "evolve", "--generations", "1", "--seed",
-                                                       "1", "--quiet", "--out", os.path.join(tmp, f"run{i}")], repeats),
-        }
+        def evolve(name: str) -> list[str]:
+            return ["evolve", "--generations", "1", "--seed", "1", "--quiet", "--out", os.path.join(tmp, name)]
+
+        # hexlab's sources without their bytecode, as an editable install leaves them where
+        # PYTHONDONTWRITEBYTECODE is set (.ci/setup compiles them)
+        shutil.copytree(ROOT / "hexlab", Path(tmp, "src", "hexlab"), ignore=shutil.ignore_patterns("__pycache__"))
+        no_bytecode = (f"import sys; sys.dont_write_bytecode = True; sys.path.insert(0, {os.path.join(tmp, 'src')!r}); "
+                       f"import hexlab; assert hexlab.__file__.startswith({tmp!r})")
+
+        return _fresh({
+            "python_s": lambda i: [py, "-c", "pass"],
+            "import_numba_s": lambda i: [py, "-c", "import numba"],
+            "import_hexlab_s": lambda i: [py, "-c", "import hexlab"],
+            "import_hexlab_without_its_bytecode_s": lambda i: [py, "-c", no_bytecode],
+            "first_evaluation_s": lambda i: [py, "-c", first],
+            "evolve_1_generation_s": lambda i: [py, "-m", "hexlab", *evolve(f"run{i}")],
+            "evolve_1_generation_normal_exit_s": lambda i: [py, "-c", normal_exit, *evolve(f"old{i}")],
+        }, repeats)
 
 
 def main() -> None:

@@ -942,14 +942,14 @@ def main(argv: list[str] | None = None) -> int:
 def run() -> None:
     """The ``hexlab`` command: :func:`main`, then the process ends without tearing the interpreter down.
 
-    A normal exit frees every object and module one by one, which after numba has
-    loaded its kernels takes about 0.2 s, as long as a 50-generation run
-    (docs/benchmarks.md, "Sixth round"). Once the command is over, its records
-    written and closed, the exit handlers are run (``atexit``: a plugin's, and
-    ``weakref.finalize`` ones such as temporary folders), the standard streams
-    flushed, and the process ends with ``os._exit``. While another thread that the
-    interpreter would wait for is alive (a server's), or without the handlers'
-    runner, it exits the normal way.
+    A normal exit frees every object and module one by one. After numba has loaded
+    its kernels that takes as long as 35 generations of a run: ``hexlab evolve
+    --generations 1`` took 0.90 s with it and 0.75 s without (docs/benchmarks.md,
+    sixth round). So once the command is over, its records written and closed, the
+    exit handlers are run (``atexit``: a plugin's, and ``weakref.finalize`` ones such
+    as temporary folders), the standard streams flushed, and the process ends with
+    ``os._exit``. While another thread that the interpreter would wait for is alive
+    (a server's), or without the handlers' runner, it exits the normal way.
     """
     code = main()
     others = [t for t in threading.enumerate() if t is not threading.current_thread() and not t.daemon]

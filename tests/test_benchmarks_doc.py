@@ -109,16 +109,22 @@ def test_the_fifth_round_revisions_and_end_to_end_are_the_committed_runs():
             f"{statistics.median(base):.2f} s") in LATEST
 
 
+def _generation_ms(evolve):
+    """A ``bench_evolve.py`` file's ms per generation in the compiled walk and outside it (today's medians)."""
+    gens, split = evolve["generations"], evolve["split_s"]["today"]
+    kernel = statistics.median(s["kernel"] for s in split) / gens * 1e3
+    outside = statistics.median(sum(s[p] for p in ("model", "fitness", "ga", "records", "cli", "loop"))
+                                for s in split) / gens * 1e3
+    return kernel, outside
+
+
 def _fifth_round_floors():
     """floors.json and the arithmetic docs/benchmarks.md does on it ("What the goals need")."""
     floors = load("floors.json")
     k, start = floors["kernels"], floors["start_up"]
     evolve = load("evolve_vs_9d6eb43.json")
     gens = evolve["generations"]
-    split = evolve["split_s"]["today"]
-    kernel_ms = statistics.median(s["kernel"] for s in split) / gens * 1e3
-    outside_ms = statistics.median(sum(s[p] for p in ("model", "fitness", "ga", "records", "cli", "loop"))
-                                   for s in split) / gens * 1e3
+    kernel_ms, outside_ms = _generation_ms(evolve)
     per_generation_ms = (3.0 - start["evolve_1_generation_s"]) / (gens - 1) * 1e3
     return {
         "k": k, "start": start, "scaling": floors["scaling"], "kernel_ms": kernel_ms, "outside_ms": outside_ms,
@@ -171,3 +177,79 @@ def test_what_the_goals_need_is_the_arithmetic_of_the_floors():
     assert f"A generation takes {f['kernel_ms']:.2f} ms in the compiled walk and {f['outside_ms']:.2f} ms outside it" in LATEST
     assert (f"{per:.2f} ms each. A generation takes {today:.2f} ms today ({today / per:.2f}x too long). Even with "
             f"nothing outside the walk, the walk would have to be {f['kernel_ms'] / per:.2f}x faster") in LATEST
+
+
+def _sixth_round():
+    """floors_round6.json, evolve_vs_8fe5165.json and the arithmetic the sixth round does on them."""
+    floors = load("floors_round6.json")
+    k, start, scaling = floors["kernels"], floors["start_up"], floors["scaling"]
+    evolve = load("evolve_vs_8fe5165.json")
+    gens = evolve["generations"]
+    kernel_ms, outside_ms = _generation_ms(evolve)
+    atan2_ns = k["supporting_feet_per_increment"] * k["atan2_ns"]
+    return {
+        "k": k, "start": start, "scaling": scaling, "evolve": evolve, "kernel_ms": kernel_ms,
+        "outside_ms": outside_ms, "trig_ns": 18 * k["sin_cos_pair_ns"], "atan2_per_increment_ns": atan2_ns,
+        # 40,000/s: one thread does 40,000 / (the walk's 2-thread speed-up) evaluations/s
+        "increment_budget_ns": 1e9 * scaling["walk_2_threads_over_1"] / (40_000 * k["increments_per_evaluation"]),
+        "pose_budget_ns": 1e9 * scaling["static_2_threads_over_1"] / 4e6,
+        "relaxed_increment_ns": (k["walk_increment_ns"] - atan2_ns) * (1 - k["lead_in_share"]),
+        "per_generation_ms": (3.0 - start["evolve_1_generation_s"]) / (gens - 1) * 1e3,
+    }
+
+
+def test_the_sixth_round_start_up_and_end_to_end_are_the_committed_runs():
+    f = _sixth_round()
+    start, evolve = f["start"], f["evolve"]
+    assert (f"`hexlab evolve --generations 1` takes **{start['evolve_1_generation_s']:.2f} s**, against "
+            f"{start['evolve_1_generation_normal_exit_s']:.2f} s when the same command is run with a normal exit") in LATEST
+    assert start["evolve_1_generation_s"] < start["evolve_1_generation_normal_exit_s"]
+    assert (f"`import hexlab` takes {start['import_hexlab_s']:.2f} s with the bytecode, against "
+            f"{start['import_hexlab_without_its_bytecode_s']:.2f} s from a copy of the sources without it") in LATEST
+    base, today = evolve["end_to_end_s"]["baseline"], evolve["end_to_end_s"]["today"]
+    assert len(base) == len(today) == 5 and evolve["records_differ"] == []
+    assert (f"takes **{statistics.median(today):.2f} s** (median of 5, best {min(today):.2f} s) against "
+            f"{statistics.median(base):.2f} s") in LATEST
+    assert (f"A generation takes {f['kernel_ms']:.2f} ms in the compiled walk and {f['outside_ms']:.2f} ms outside "
+            f"it (median of the 5 runs)") in LATEST
+
+
+def test_the_sixth_round_floors_and_what_the_goals_need_are_the_committed_measurement():
+    f = _sixth_round()
+    k, scaling = f["k"], f["scaling"]
+    rows = [
+        f"| {k['sin_cos_pair_ns']:.1f} ns | a pose takes 18 pairs: {f['trig_ns']:.0f} ns |",
+        f"| {k['atan2_ns']:.1f} ns | {k['supporting_feet_per_increment']:.2f} per walk increment: "
+        f"{f['atan2_per_increment_ns']:.0f} ns |",
+        f"| `leg_points`, one pose | {k['leg_points_ns']:.0f} ns |",
+        f"| the all-at-once support search, one pose | {k['support_all_ns']:.0f} ns |",
+        f"| a static pose (the serial batch kernel) | {k['static_pose_ns']:.0f} ns |",
+        f"(random gaits, {k['increments_per_evaluation']:.0f} increments per evaluation) | "
+        f"{k['walk_increment_ns']:.0f} ns |",
+        f"| {k['walk_support_ns']:.0f} ns | {k['walk_support_ns'] / k['walk_increment_ns']:.0%} of an increment |",
+        f"| the lead-in | {k['lead_in_share']:.1%} of the walk's increments |",
+        f"| a second thread | static kernel {scaling['static_2_threads_over_1']:.2f}x, walk "
+        f"{scaling['walk_2_threads_over_1']:.2f}x |",
+        f"| {f['start']['evolve_1_generation_s']:.2f} s |",
+    ]
+    for row in rows:
+        assert row in LATEST, row
+    budget = f["increment_budget_ns"]
+    assert k["walk_increment_ns"] > budget and f["relaxed_increment_ns"] > budget  # why the goal stays out of reach
+    assert (f"at {scaling['walk_2_threads_over_1']:.2f}x, one thread must do 20,000 evaluations/s, which leaves "
+            f"{budget:.0f} ns per increment. An increment takes {k['walk_increment_ns']:.0f} ns, so it would have to "
+            f"be {k['walk_increment_ns'] / budget:.2f}x faster") in LATEST
+    assert (f"({k['walk_increment_ns']:.0f} - {f['atan2_per_increment_ns']:.0f}) x (1 - {k['lead_in_share']:.3f}) = "
+            f"{f['relaxed_increment_ns']:.0f} ns") in LATEST
+    pose = f["pose_budget_ns"]
+    floor = f["trig_ns"] + k["support_all_ns"]
+    assert floor > pose and k["relaxed_static_pose_ns"] > pose
+    assert (f"at {scaling['static_2_threads_over_1']:.2f}x, a pose may take {pose:.0f} ns on each thread, against "
+            f"{k['static_pose_ns']:.0f} ns ({k['static_pose_ns'] / pose:.2f}x). The 18 sine-cosine pairs and the "
+            f"support search alone take {f['trig_ns']:.0f} + {k['support_all_ns']:.0f} = {floor:.0f} ns") in LATEST
+    assert f"a pose takes {k['relaxed_static_pose_ns']:.0f} ns" in LATEST
+    per, today = f["per_generation_ms"], f["kernel_ms"] + f["outside_ms"]
+    assert (f"{3.0 - f['start']['evolve_1_generation_s']:.2f} s are left for the other 699 generations, which is "
+            f"{per:.2f} ms each. A generation takes {today:.2f} ms ({today / per:.2f}x too long). The walk alone would "
+            f"fit, at {f['kernel_ms']:.2f} ms, but only with {per - f['kernel_ms']:.2f} ms left for the GA, the "
+            f"fitness and the records, which take {f['outside_ms']:.2f} ms today") in LATEST

@@ -76,7 +76,7 @@ def test_score_every_strategy(tmp_path):
 
 
 _EXIT_PLUGIN = """
-import atexit, os, pathlib, tempfile, threading, time
+import atexit, pathlib, tempfile, threading, time
 from hexlab.fitness import FitnessResult, register_strategy
 
 MARKS = pathlib.Path(__file__).with_name("marks")
@@ -87,14 +87,9 @@ def mark(text):
         handle.write(text + "\\n")
 
 
-class Teardown:  # freed when the interpreter is torn down at exit, with nothing left to look up by then
-    def __del__(self, write=os.write, fd=os.open(MARKS, os.O_WRONLY | os.O_CREAT | os.O_APPEND)):
-        write(fd, b"teardown\\n")
-
-
-KEEP = Teardown()
 SCRATCH = tempfile.TemporaryDirectory(dir=MARKS.parent, prefix="scratch")  # removed by a weakref.finalize at exit
 atexit.register(mark, "atexit")
+threading._register_atexit(mark, "threads")  # called by every normal exit (it waits for the threads), not by os._exit
 if WAIT:
     threading.Thread(target=lambda: (time.sleep(0.5), mark("thread"))).start()  # not a daemon: exit waits for it
 
@@ -119,9 +114,9 @@ def test_the_command_ends_after_the_exit_handlers_and_for_the_threads_it_must_wa
     marks = (tmp_path / "marks").read_text().split()
     assert not list(tmp_path.glob("scratch*")), "a weakref.finalize exit handler did not run"
     if wait:
-        assert marks == ["thread", "atexit", "teardown"], marks  # waited, then the normal exit
+        assert marks == ["threads", "thread", "atexit"], marks  # the normal exit, which waited for the thread
     else:
-        assert marks == ["atexit"], marks  # the handlers ran, the interpreter was not torn down
+        assert marks == ["atexit"], marks  # the handlers ran, and the process ended before a normal exit
 
 
 def test_plugin_strategy_in_score_and_evolve(tmp_path):

@@ -41,6 +41,6 @@ def test_the_speed_figures_are_the_committed_benchmark():
     assert f"{r['static_poses_per_s'] / 1e6:.1f} million static poses/s" in text
     assert f"{round(r['gait_evaluations_per_s_pop100'], -2):,.0f} full gait evaluations/s" in text
     assert f"about {round(r['static_speedup'], -2):,.0f}x and {round(r['gait_speedup'], -2):,.0f}x" in text
-    evolve = json.loads((ROOT / "benchmarks" / "results" / "evolve_vs_9d6eb43.json").read_text())
+    evolve = json.loads((ROOT / "benchmarks" / "results" / "evolve_vs_8fe5165.json").read_text())
     assert f"takes {np.median(evolve['end_to_end_s']['today']):.1f} s from process start to exit (median of 5)" in text
     assert len(evolve["end_to_end_s"]["today"]) == 5 and evolve["records_differ"] == []
