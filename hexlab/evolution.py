@@ -39,10 +39,10 @@ from types import MappingProxyType
 from typing import Any, Callable, Iterator, Mapping
 
 import numpy as np
-from numba import njit
 
 from hexlab.errors import InvalidInputError
 from hexlab.gait import N_POSITIONS, N_SERVOS
+from hexlab.jit import njit
 from hexlab.readings import READINGS
 
 __all__ = [

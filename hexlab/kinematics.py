@@ -22,10 +22,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from hexlab.errors import InvalidInputError
-from hexlab.jit import inline, kernel
+from hexlab.jit import inline, kernel, njit
 
 #: Points per leg, in order.
 POINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee", "foot")

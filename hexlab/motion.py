@@ -49,11 +49,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from hexlab.errors import InvalidInputError
 from hexlab.gait import Gait, check_states
-from hexlab.jit import inline, kernel
+from hexlab.jit import inline, kernel, njit
 from hexlab.kinematics import leg_points_kernel, leg_tables, table_foot
 from hexlab.static import _TRIANGLES, CONTACT_TOL_MM, choose_support, ground_rotation, to_ground
 from hexlab.summary import CycleSummary

@@ -49,9 +49,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from hexlab.jit import inline, kernel
+from hexlab.jit import inline, kernel, njit
 from hexlab.kinematics import as_angle_batch, leg_points_kernel
 
 #: A foot within this distance of the support plane is on the ground (mm).

@@ -20,9 +20,9 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
-from numba import njit
 
 from hexlab.errors import InvalidInputError
+from hexlab.jit import njit
 
 #: Heading changes smaller than this (radians) use the straight-line limit of eq. 16.
 STRAIGHT_LIMIT_RAD = 1e-9
