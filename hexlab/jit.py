@@ -18,15 +18,16 @@ zero on the inputs it is given, and the results are the same bit for bit.
 
 Functions that allocate (``np.empty``) or run in parallel use ``numba.njit``
 itself, imported from here (``from hexlab.jit import njit``) so that the cache
-locator below is in place before they are decorated. All of them cache their machine code (``NUMBA_CACHE_DIR``, else
-``hexlab/__pycache__``). numba checks a cached function against its own source
-file only, but a kernel is compiled with the kernels it calls from other modules
-inside it (``leg_points_kernel`` of :mod:`hexlab.kinematics` is compiled into the
-walk of :mod:`hexlab.motion`). After an edit of the callee, numba would load the
-caller's old machine code, silently: a changed geometry layout once gave
-trajectories 20 km off, which only ``tests/test_kernel_fingerprint.py`` caught.
-So hexlab's functions are cached by :class:`KernelCacheLocator`: numba's own
-place and name, checked against every hexlab module that compiles code.
+locator below is in place before they are decorated. All of them cache their
+machine code (``NUMBA_CACHE_DIR``, else ``hexlab/__pycache__``). numba checks a
+cached function against its own source file only, but a kernel is compiled with
+the kernels it calls from other modules inside it (``leg_points_kernel`` of
+:mod:`hexlab.kinematics` is compiled into the walk of :mod:`hexlab.motion`).
+After an edit of the callee, numba would load the caller's old machine code,
+silently: a changed geometry layout once gave trajectories 20 km off, which only
+``tests/test_kernel_fingerprint.py`` caught. So hexlab's functions are cached by
+:class:`KernelCacheLocator`: numba's own place and file names, checked against
+every hexlab module that compiles code.
 """
 
 from __future__ import annotations
