@@ -253,3 +253,15 @@ def test_the_sixth_round_floors_and_what_the_goals_need_are_the_committed_measur
             f"{per:.2f} ms each. A generation takes {today:.2f} ms ({today / per:.2f}x too long). The walk alone would "
             f"fit, at {f['kernel_ms']:.2f} ms, but only with {per - f['kernel_ms']:.2f} ms left for the GA, the "
             f"fitness and the records, which take {f['outside_ms']:.2f} ms today") in LATEST
+
+
+def test_the_sixth_round_cache_potential_is_the_committed_count():
+    cache = load("cache_potential.json")
+    assert cache["generations"] == 700 and len(cache["runs"]) == 3
+    runs = cache["runs"].values()
+    assert all(run["gaits"] == 100 * 701 for run in runs)
+    gaits = sum(run["repeated_gaits"] for run in runs) / sum(run["gaits"] for run in runs)
+    increments = sum(run["repeated_increments"] for run in runs) / sum(run["increments"] for run in runs)
+    assert gaits == cache["repeated_gaits_share"] and increments == cache["repeated_transition_increments_share"]
+    assert (f"Of the gaits a run evaluates, {gaits:.1%} had been evaluated before in that run. Of a cycle's "
+            f"increments, {increments:.1%} are in a transition") in LATEST
