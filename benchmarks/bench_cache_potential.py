@@ -31,6 +31,7 @@ sys.path.insert(0, str(ROOT))
 
 import hexlab  # noqa: E402
 from hexlab.evolution import GAConfig, GeneticAlgorithm  # noqa: E402
+from hexlab.fileio import atomic_write_text  # noqa: E402
 from hexlab.runs import make_evaluator  # noqa: E402
 
 
@@ -77,9 +78,7 @@ def main() -> None:
     text = json.dumps(doc, indent=2) + "\n"
     print(text, end="")
     if args.json:
-        tmp = args.json.with_suffix(".tmp")
-        tmp.write_text(text)
-        tmp.replace(args.json)
+        atomic_write_text(args.json, text)
 
 
 if __name__ == "__main__":

@@ -61,6 +61,7 @@ sys.path.insert(0, str(ROOT))
 
 import hexlab  # noqa: E402
 from hexlab import kinematics, motion, static  # noqa: E402
+from hexlab.fileio import atomic_write_text  # noqa: E402
 from hexlab.jit import inline, kernel  # noqa: E402
 
 
@@ -322,9 +323,7 @@ def main() -> None:
     text = json.dumps(doc, indent=2) + "\n"
     print(text, end="")
     if args.json:
-        tmp = args.json.with_suffix(".tmp")
-        tmp.write_text(text)
-        tmp.replace(args.json)
+        atomic_write_text(args.json, text)
 
 
 if __name__ == "__main__":
