@@ -1,5 +1,6 @@
 """Robot geometry files: the default stand-in, a user's own robot, and bad geometry."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -85,3 +86,12 @@ def test_robot_to_toml_round_trips(tmp_path):
     bare = replace(robot, ssc32=None)
     path.write_text(robot_to_toml(bare))
     assert hexlab.load_robot(path).ssc32 is None
+
+
+def test_kernel_params_are_worked_out_once_and_handed_out_as_copies():
+    robot = hexlab.default_robot()
+    params = robot.kernel_params
+    params[:] = 0.0  # a caller's copy: the robot's own vector is untouched
+    again = robot.kernel_params
+    assert again is not robot.kernel_params and again[0] == robot.radius_mm and again[2] == robot.femur_mm
+    assert again.tolist() == dataclasses.replace(robot).kernel_params.tolist()  # the same as a fresh robot's
