@@ -185,7 +185,8 @@ class Robot:
         worked out here once, with the C library's ``cos`` and ``sin`` that the
         kernels call, so that a pose does not repeat 12 of its 48 sines and
         cosines and its numbers stay the same bit for bit. The vector is worked
-        out once per robot (it took 10 us, an eighth of evaluating one gait).
+        out once per robot: it takes about 10 us, and one static pose or one
+        gait's walk asks for it more than once (docs/benchmarks.md, sixth round).
         """
         return self._kernel_params.copy()
 
