@@ -76,7 +76,7 @@ def test_score_every_strategy(tmp_path):
 
 
 _EXIT_PLUGIN = """
-import atexit, pathlib, tempfile, threading, time
+import atexit, pathlib, tempfile, threading
 from hexlab.fitness import FitnessResult, register_strategy
 
 MARKS = pathlib.Path(__file__).with_name("marks")
@@ -88,10 +88,18 @@ def mark(text):
 
 
 SCRATCH = tempfile.TemporaryDirectory(dir=MARKS.parent, prefix="scratch")  # removed by a weakref.finalize at exit
+RELEASE = threading.Event()
 atexit.register(mark, "atexit")
-threading._register_atexit(mark, "threads")  # called by every normal exit (it waits for the threads), not by os._exit
-if WAIT:
-    threading.Thread(target=lambda: (time.sleep(0.5), mark("thread"))).start()  # not a daemon: exit waits for it
+
+
+def release():  # called by every normal exit before it waits for the threads, never by os._exit
+    mark("threads")
+    RELEASE.set()
+
+
+threading._register_atexit(release)
+if WAIT:  # a thread alive until the exit: not a daemon, so the interpreter waits for it
+    threading.Thread(target=lambda: (RELEASE.wait(60), mark("thread"))).start()
 
 
 @register_strategy("flat")
