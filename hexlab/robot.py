@@ -185,8 +185,8 @@ class Robot:
         worked out here once, with the C library's ``cos`` and ``sin`` that the
         kernels call, so that a pose does not repeat 12 of its 48 sines and
         cosines and its numbers stay the same bit for bit. The vector is worked
-        out once per robot: it takes about 10 us, and one static pose or one
-        gait's walk asks for it more than once (docs/benchmarks.md, sixth round).
+        out once per robot: working it out took a third of one static pose's
+        time (docs/benchmarks.md, sixth round), and a walk asks for it twice.
         """
         return self._kernel_params.copy()
 

@@ -265,3 +265,17 @@ def test_the_sixth_round_cache_potential_is_the_committed_count():
     assert gaits == cache["repeated_gaits_share"] and increments == cache["repeated_transition_increments_share"]
     assert (f"Of the gaits a run evaluates, {gaits:.1%} had been evaluated before in that run. Of a cycle's "
             f"increments, {increments:.1%} are in a transition") in LATEST
+
+
+def test_the_sixth_round_latencies_are_the_committed_runs():
+    idle, busy = load("vs_8fe5165_idle.json")["results"], load("vs_8fe5165_busy.json")["results"]
+    assert idle["busy_processes"] == 0 and busy["busy_processes"] == 2
+    assert (f"one `static_pose` takes **{idle['today_one_static_pose_us_median']:.1f} µs** against "
+            f"{idle['baseline_one_static_pose_us_median']:.1f} µs") in LATEST
+    assert (f"one random gait's `simulate` {idle['today_one_gait_simulate_us_median']:.0f} µs against "
+            f"{idle['baseline_one_gait_simulate_us_median']:.0f} µs") in LATEST
+    assert (f"`static_pose` takes {busy['today_one_static_pose_us_median']:.1f} µs against "
+            f"{busy['baseline_one_static_pose_us_median']:.1f} µs, and `simulate` "
+            f"{busy['today_one_gait_simulate_us_median']:.0f} µs against "
+            f"{busy['baseline_one_gait_simulate_us_median']:.0f} µs") in LATEST
+    assert busy["today_one_static_pose_us_median"] <= 100 and busy["today_one_gait_simulate_us_median"] <= 1000
