@@ -234,6 +234,10 @@ def test_the_sixth_round_floors_and_what_the_goals_need_are_the_committed_measur
     ]
     for row in rows:
         assert row in LATEST, row
+    assert f"The load average was {load('floors_round6.json')['load_average'][0]:.2f} when the run ended" in LATEST
+    start = f["start"]
+    assert (f"that took about {start['evolve_1_generation_normal_exit_s'] - start['evolve_1_generation_s']:.2f} s. "
+            "Once the command is over") in LATEST
     budget = f["increment_budget_ns"]
     assert k["walk_increment_ns"] > budget and f["relaxed_increment_ns"] > budget  # why the goal stays out of reach
     assert (f"at {scaling['walk_2_threads_over_1']:.2f}x, one thread must do 20,000 evaluations/s, which leaves "
