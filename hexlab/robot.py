@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass
-from functools import cache, cached_property
+from functools import cache, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -185,19 +185,13 @@ class Robot:
         worked out here once, with the C library's ``cos`` and ``sin`` that the
         kernels call, so that a pose does not repeat 12 of its 48 sines and
         cosines and its numbers stay the same bit for bit. The vector is worked
-        out once per robot: working it out took a third of one static pose's
-        time (docs/benchmarks.md, sixth round), and a walk asks for it twice.
+        out once per geometry (:func:`_kernel_params`): working it out took a
+        third of one static pose's time (docs/benchmarks.md, sixth round), and a
+        walk asks for it twice.
         """
-        return self._kernel_params.copy()
-
-    @cached_property
-    def _kernel_params(self) -> np.ndarray:
-        head = [self.radius_mm, self.coxa_mm, self.femur_mm, self.tibia_mm]
-        zeros = np.deg2rad([self.pelvis_zero_deg, self.hip_zero_deg, self.knee_zero_deg])
-        delta = self.mount_polar_rad
-        pelvis_x = [self.radius_mm * math.cos(d) for d in delta]
-        pelvis_y = [self.radius_mm * math.sin(d) for d in delta]
-        return np.concatenate([head, zeros, delta, pelvis_x, pelvis_y]).astype(np.float64)
+        geometry = np.array([self.radius_mm, self.coxa_mm, self.femur_mm, self.tibia_mm, self.pelvis_zero_deg,
+                             self.hip_zero_deg, self.knee_zero_deg, *self.leg_mount_deg], dtype=np.float64)
+        return _kernel_params(geometry.tobytes()).copy()
 
     def states_to_angles(self, states) -> np.ndarray:
         """Servo angles (deg) of integer LUT states, any shape."""
@@ -228,6 +222,21 @@ class Robot:
                 "knee_zero_deg": self.knee_zero_deg,
             },
         }
+
+
+@lru_cache(maxsize=64)
+def _kernel_params(geometry: bytes) -> np.ndarray:
+    """:attr:`Robot.kernel_params` of ``geometry``: the bytes of 13 float64 (radius, coxa, femur, tibia mm;
+    pelvis, hip, knee zero angles deg; 6 mounting angles deg), so that 0.0 and -0.0 are told apart.
+
+    The robot's own fields stay as they are: nothing is kept on the instance.
+    """
+    g = np.frombuffer(geometry, dtype=np.float64)
+    radius = float(g[0])
+    delta = np.deg2rad(90.0 + g[7:13])  # Robot.mount_polar_rad
+    pelvis_x = [radius * math.cos(d) for d in delta]
+    pelvis_y = [radius * math.sin(d) for d in delta]
+    return np.concatenate([g[:4], np.deg2rad(g[4:7]), delta, pelvis_x, pelvis_y]).astype(np.float64)
 
 
 def _number(value, field: str, *, positive: bool = False) -> float:

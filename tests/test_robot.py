@@ -95,3 +95,7 @@ def test_kernel_params_are_worked_out_once_and_handed_out_as_copies():
     again = robot.kernel_params
     assert again is not robot.kernel_params and again[0] == robot.radius_mm and again[2] == robot.femur_mm
     assert again.tolist() == dataclasses.replace(robot).kernel_params.tolist()  # the same as a fresh robot's
+    assert set(vars(robot)) == {f.name for f in dataclasses.fields(robot)}  # nothing kept on the robot,
+    assert hexlab.Robot(**vars(robot)) == robot  # so a copy from its fields still works
+    signed, unsigned = (dataclasses.replace(robot, pelvis_zero_deg=zero).kernel_params[4] for zero in (-0.0, 0.0))
+    assert np.signbit(signed) and not np.signbit(unsigned)  # geometries are told apart by their bits
