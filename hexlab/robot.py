@@ -173,7 +173,7 @@ class Robot:
     @property
     def mount_polar_rad(self) -> np.ndarray:
         """``(6,)`` the paper's delta: mounting angles as polar angles from ``+x``, rad."""
-        return np.deg2rad(90.0 + np.asarray(self.leg_mount_deg, dtype=float))
+        return _polar_rad(self.leg_mount_deg)
 
     @property
     def kernel_params(self) -> np.ndarray:
@@ -224,6 +224,11 @@ class Robot:
         }
 
 
+def _polar_rad(mount_deg) -> np.ndarray:
+    """Mounting angles from straight ahead (deg) as polar angles from ``+x`` (rad): :attr:`Robot.mount_polar_rad`."""
+    return np.deg2rad(90.0 + np.asarray(mount_deg, dtype=float))
+
+
 @lru_cache(maxsize=64)
 def _kernel_params(geometry: bytes) -> np.ndarray:
     """:attr:`Robot.kernel_params` of ``geometry``: the bytes of 13 float64 (radius, coxa, femur, tibia mm;
@@ -233,7 +238,7 @@ def _kernel_params(geometry: bytes) -> np.ndarray:
     """
     g = np.frombuffer(geometry, dtype=np.float64)
     radius = float(g[0])
-    delta = np.deg2rad(90.0 + g[7:13])  # Robot.mount_polar_rad
+    delta = _polar_rad(g[7:13])
     pelvis_x = [radius * math.cos(d) for d in delta]
     pelvis_y = [radius * math.sin(d) for d in delta]
     return np.concatenate([g[:4], np.deg2rad(g[4:7]), delta, pelvis_x, pelvis_y]).astype(np.float64)
