@@ -303,7 +303,15 @@ def cmd_resume(args) -> int:
     from hexlab.runs import Run
 
     run = Run.open(args.run_dir, generations=args.generations, wall_time_s=args.wall_time, plugins=args.plugin)
+    if run.numerics_changed:
+        print(_numerics_note(args.run_dir, run.numerics_changed), file=sys.stderr)
     return _drive(run, args.quiet)
+
+
+def _numerics_note(run_dir, changed: list[str]) -> str:
+    return (f"hexlab: note: {run_dir} was started on a machine whose floating-point code differs from this one's "
+            f"({', '.join(changed)}): from here on its numbers may differ from a straight run there in the last "
+            f"digits (docs/reproducibility.md)")
 
 
 def cmd_show(args) -> int:
@@ -337,6 +345,9 @@ def cmd_show(args) -> int:
     else:
         print("  components: " + ", ".join(f"{k} {v:.4g}" for k, v in info["best_components"].items()))
     print(f"  reproduce: {info['reproduce']}")
+    if info["numerics_changed"]:
+        print(f"  numerics: started on a machine that differs from this one in {', '.join(info['numerics_changed'])}; "
+              f"a rerun here may differ in the last digits (docs/reproducibility.md)")
     print("  best gait (states; 4.5 deg * (s - 10)):")
     for label, row in zip(SERVO_NAMES, gait.states.tolist()):
         print(f"    {label:<12} " + " ".join(f"{v:2d}" for v in row))
@@ -747,6 +758,8 @@ def cmd_illuminate(args) -> int:
 
     if args.resume:
         run = IlluminationRun.open(args.resume, evaluations=args.evaluations)
+        if run.numerics_changed:
+            print(_numerics_note(args.resume, run.numerics_changed), file=sys.stderr)
     else:
         if not args.out:
             raise HexlabError("illuminate: give --out MAP_DIR for a new map, or --resume MAP_DIR")

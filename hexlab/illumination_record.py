@@ -48,6 +48,7 @@ import hexlab
 from hexlab.errors import InvalidInputError, RunRecordError
 from hexlab.fileio import atomic_write_bytes, atomic_write_json, atomic_write_text
 from hexlab.illumination import Elites, Illumination, IlluminationConfig, IterationStats
+from hexlab.numerics import differences, numerics, started_on
 from hexlab.runs import _now  # one clock format for every record
 
 __all__ = ["IlluminationRun", "is_illumination", "read_illumination", "read_elites", "read_history",
@@ -220,6 +221,8 @@ class IlluminationRun:
         self.manifest = manifest
         self.checkpoint_every = checkpoint_every
         self._saved_iteration = ill.iteration if ill.iteration else -1
+        #: What of the first session's numerics this process differs in (set by :meth:`open`; ``[]``: none).
+        self.numerics_changed: list[str] = []
 
     @classmethod
     def create(cls, out: str | Path, config: IlluminationConfig | None = None, *, seed: int | None = None,
@@ -266,7 +269,7 @@ class IlluminationRun:
             "command": list(command) if command is not None else list(sys.argv),
             "reproduce": reproduce_command(out, config, ill.seed, robot_file, damage, checkpoint_every),
             "status": "running",
-            "sessions": [{"started_at": _now(), "from_evaluations": 0}],
+            "sessions": [{"started_at": _now(), "from_evaluations": 0, "numerics": numerics()}],
         }
         atomic_write_json(out / MANIFEST, manifest)
         return cls(out, ill, manifest, checkpoint_every)
@@ -307,8 +310,12 @@ class IlluminationRun:
         manifest["reproduce"] = reproduce_command(run_dir, config, seed, robot_file, damage,
                                                   int(manifest.get("checkpoint_every", 10)))
         manifest["status"] = "running"
-        manifest.setdefault("sessions", []).append({"started_at": _now(), "from_evaluations": ill.evaluations})
-        return cls(run_dir, ill, manifest, int(manifest.get("checkpoint_every", 10)))
+        first = started_on(manifest)
+        manifest.setdefault("sessions", []).append({"started_at": _now(), "from_evaluations": ill.evaluations,
+                                                    "numerics": numerics()})
+        run = cls(run_dir, ill, manifest, int(manifest.get("checkpoint_every", 10)))
+        run.numerics_changed = differences(first)
+        return run
 
     def iterations(self) -> Iterator[IterationStats]:
         """Step to the end of the budget, yielding each iteration's stats; saves as it goes."""

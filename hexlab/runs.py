@@ -70,6 +70,7 @@ from hexlab.evolution import STOP_REASONS, STREAMS, GAConfig, GAState, Generatio
 from hexlab.fileio import (acquire_lock, atomic_write_bytes, atomic_write_json, atomic_write_text, compact_json,
                            decode_text, fsync_folder, read_limited, release_lock, strict_json)
 from hexlab.fitness import get_strategy
+from hexlab.numerics import differences, numerics, started_on
 from hexlab.readings import READINGS, from_manifest, reading_names, split_readings
 from hexlab.readings import evaluate as evaluate_readings
 from hexlab.readings import resolve as resolve_readings
@@ -776,6 +777,8 @@ class Run:
         self._lock = lock
         self._log = log
         self._last_sync = time.monotonic()
+        #: What of the first session's numerics this process differs in (set by :meth:`open`; ``[]``: none).
+        self.numerics_changed: list[str] = []
 
     # -- construction
     @classmethod
@@ -855,7 +858,8 @@ class Run:
             "reproduce": reproduce_command(out, config, strategy, params, ga.seed,
                                            str(out / ROBOT_COPY) if embedded else robot_file, checkpoint_every,
                                            plugins, readings),
-            "sessions": [{"started_at": _now(), "from_generation": 0, "hexlab_version": hexlab.__version__}],
+            "sessions": [{"started_at": _now(), "from_generation": 0, "hexlab_version": hexlab.__version__,
+                          "numerics": numerics()}],
         }
         manifest["run_sha256"] = run_sha256(manifest)
         lock = acquire_lock(out, "run")
@@ -962,14 +966,17 @@ class Run:
         manifest["readings"] = readings
         manifest["reproduce"] = reproduce_command(run_dir, config, strategy, params, seed, robot_file, every,
                                                   manifest.get("plugins", []), readings)
+        first = started_on(manifest)
         manifest.setdefault("sessions", []).append({"started_at": _now(), "hexlab_version": hexlab.__version__,
-                                                    "from_generation": state.generation if state else 0})
+                                                    "from_generation": state.generation if state else 0,
+                                                    "numerics": numerics()})
         manifest["run_sha256"] = run_sha256(manifest)
         if state is None:  # killed before its first checkpoint: the seed restarts it exactly
             for stale in (run_dir / BEST_DIR).glob("gen_*.json"):
                 stale.unlink()
         log = _Log(run_dir / LOG, b"" if legacy or state is None else prefix)
         run = cls(run_dir, ga, manifest, None if state is None else state.replace(stop_reason=None), every, lock, log)
+        run.numerics_changed = differences(first)
         if legacy:  # migrate: the whole history into the log, a version-2 checkpoint, then the manifest
             for row in state.history:
                 log.append(row)
@@ -1158,6 +1165,7 @@ def summarize_run(run_dir: str | Path) -> dict[str, Any]:
         evaluations=record.get("timings", {}).get("evaluations"),
         reproduce=record.get("reproduce"),
         record_version=record["version"],
+        numerics_changed=differences(started_on(record)),
     )
     return out
 

@@ -1,0 +1,230 @@
+"""Measure how much hexlab's numbers depend on the machine's floating-point code paths.
+
+    python docs/reproducibility/measure.py                 # writes docs/reproducibility/numerics.json
+    python docs/reproducibility/measure.py --numba-generic # also numba code for a generic x86-64 (compiles, ~2 min)
+    python docs/reproducibility/measure.py --quick --json F # fewer gaits and generations (what the test runs)
+    python docs/reproducibility/measure.py --render        # only re-render docs/reproducibility.md's tables
+
+The same seed gives the same run byte for byte *on one machine*. Three layers of
+code below hexlab pick their floating-point instructions by the CPU they run on:
+the C library's ``sin``/``cos``/``atan2`` (glibc has separate FMA builds), numpy's
+SIMD loops (dispatched by CPU feature level) and numba's machine code (compiled
+for the host CPU). Each can be made to act as on an older CPU through an
+environment variable, so this script runs the same workload in a child process
+per variant and compares every output with this host's, bit by bit.
+
+The workload: 20,000 random static poses, the cycle summaries and ``paper``
+fitness of 3,000 random gaits (each motion rule) and of 3,000 gaits near the
+presets, and ``paper`` GA runs (population 100). Nothing here is a timing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+OUT = HERE / "numerics.json"
+
+#: name -> (what it stands for, environment it runs in).
+VARIANTS = {
+    "host": ("this machine as it is", {}),
+    "numpy_baseline": ("numpy's SIMD loops for an x86-64-v2 CPU (no AVX2, no FMA)",
+                       {"NPY_DISABLE_CPU_FEATURES": "X86_V3"}),
+    "libm_no_fma": ("the C library's builds for a CPU without AVX2 and FMA",
+                    {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}),
+}
+GENERIC = ("numba's machine code for a generic x86-64 CPU", {"NUMBA_CPU_NAME": "generic"})
+
+
+def _workload(quick: bool) -> dict[str, np.ndarray]:
+    """Every output the comparison looks at, by name (run in the child)."""
+    import hexlab
+    from hexlab.evolution import GAConfig, GeneticAlgorithm
+    from hexlab.runs import make_evaluator
+
+    robot = hexlab.default_robot()
+    n_gaits, n_poses = (300, 2000) if quick else (3000, 20000)
+    seeds, generations = ((1,), 30) if quick else ((1, 2, 3), 700)
+    out: dict[str, np.ndarray] = {}
+    pose = hexlab.static_pose(robot, np.random.default_rng(7).uniform(-45.0, 45.0, (n_poses, 18)))
+    for f in ("points", "normal", "tilt_deg", "tilt_direction_deg", "height_mm"):
+        out[f"static.{f}"] = getattr(pose, f)
+    out["static.triangle"] = pose.triangle
+    out["static.support"] = pose.support
+    base = np.stack([hexlab.load_preset(p).states for p in ("tripod", "ripple", "wave")])
+    rng = np.random.default_rng(3)
+    near = base[rng.integers(0, 3, n_gaits)]
+    near = np.clip(near + (rng.random(near.shape) < 0.1) * rng.integers(-2, 3, near.shape), 0, 19)
+    sets = {"random_paper": (np.random.default_rng(1).integers(0, 20, (n_gaits, 18, 9)), "paper"),
+            "random_rigid": (np.random.default_rng(2).integers(0, 20, (n_gaits, 18, 9)), "rigid"),
+            "near_presets": (near, "paper")}
+    for name, (luts, rule) in sets.items():
+        s = hexlab.evaluate_gaits(robot, luts, rule)
+        for f in s.__dataclass_fields__:
+            out[f"walk_{name}.{f}"] = getattr(s, f)
+        out[f"fitness_{name}"] = make_evaluator(robot, "paper", readings={"motion_rule": rule})(luts)
+    for seed in seeds:
+        ga = GeneticAlgorithm(GAConfig(generations=generations), make_evaluator(robot, "paper"), seed=seed)
+        history = []
+        for state in ga.run():
+            history.append(state.population)
+        out[f"ga_seed{seed}.populations"] = np.stack(history)
+        out[f"ga_seed{seed}.fitness"] = state.fitness
+        out[f"ga_seed{seed}.best"] = np.array([h.best for h in state.history])
+    return out
+
+
+_DISCRETE = ("triangle", "support", "steps", "increments")
+
+
+def compare(host: dict[str, np.ndarray], other: dict[str, np.ndarray]) -> dict[str, dict]:
+    """Per output: how many values differ from the host's and by how much (``max_abs`` in the output's unit)."""
+    rows = {}
+    for name, a in host.items():
+        b = other[name]
+        if name.endswith(".populations"):  # the GA's choices: the first generation whose population differs
+            differ = np.nonzero((a != b).reshape(a.shape[0], -1).any(axis=1))[0]
+            rows[name] = {"generations": int(a.shape[0]),
+                          "first_differing_generation": int(differ[0]) if differ.size else None,
+                          "genes": int(a[-1].size), "last_generation_genes_differ": int(np.count_nonzero(a[-1] != b[-1]))}
+            continue
+        same = (a == b) | (np.isnan(a) & np.isnan(b)) if a.dtype.kind == "f" else a == b
+        row = {"values": int(a.size), "differ": int(a.size - np.count_nonzero(same))}
+        if a.dtype.kind == "f":
+            row["max_abs"] = float(np.nanmax(np.abs(a - b))) if a.size else 0.0
+        rows[name] = row
+    return rows
+
+
+def _run_child(env: dict[str, str], quick: bool, cache: str | None) -> dict[str, np.ndarray]:
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out.npz"
+        full = {**os.environ, **env}
+        if cache:
+            full["NUMBA_CACHE_DIR"] = cache
+        cmd = [sys.executable, __file__, "--child", str(out)] + (["--quick"] if quick else [])
+        subprocess.run(cmd, env=full, check=True)
+        with np.load(out) as z:
+            return {k: z[k] for k in z.files}
+
+
+def measure(quick: bool = False, numba_generic: bool = False) -> dict:
+    """Run the workload under every variant; return the comparison with the host (what numerics.json holds)."""
+    import hexlab
+    from hexlab.numerics import numerics
+
+    variants = dict(VARIANTS)
+    if numba_generic:
+        variants["numba_generic"] = GENERIC
+    host = _run_child({}, quick, None)
+    result = {"quick": quick, "hexlab_version": hexlab.__version__, "machine": platform.machine(),
+              "host_numerics": numerics(), "variants": {}}
+    with tempfile.TemporaryDirectory() as cache:
+        for name, (what, env) in variants.items():
+            if name == "host":
+                continue
+            other = _run_child(env, quick, cache if "NUMBA_CPU_NAME" in env else None)
+            result["variants"][name] = {"what": what, "env": env, "outputs": compare(host, other)}
+    return result
+
+
+DOC = HERE.parent / "reproducibility.md"
+BEGIN = "<!-- numerics: generated by docs/reproducibility/measure.py from numerics.json; do not edit -->"
+END = "<!-- /numerics -->"
+_GROUPS = {  # table row -> the outputs it sums up, by name prefix
+    "static poses: points, normal, tilt, height (mm, deg)": ("static.points", "static.normal", "static.tilt",
+                                                             "static.height"),
+    "static poses: support triangle, feet on the ground": ("static.triangle", "static.support"),
+    "walk summaries (mm, deg)": ("walk_",),
+    "walk summaries: steps, increments": (".steps", ".increments"),
+    "`paper` fitness of the same gaits": ("fitness_",),
+}
+
+
+def _matches(name: str, keys: tuple[str, ...]) -> bool:
+    return any(name.startswith(k) or (k.startswith(".") and name.endswith(k)) for k in keys)
+
+
+def render(result: dict) -> str:
+    """The markdown tables of docs/reproducibility.md, from a :func:`measure` result."""
+    variants = result["variants"]
+    names = list(variants)
+    lines = [BEGIN, "", "| output | " + " | ".join(f"`{n}`" for n in names) + " |",
+             "|---|" + "---|" * len(names)]
+    for label, keys in _GROUPS.items():
+        cells = []
+        for n in names:
+            rows = {k: r for k, r in variants[n]["outputs"].items() if _matches(k, keys) and "values" in r
+                    and not (label.startswith("walk summaries (") and _matches(k, (".steps", ".increments")))}
+            total = sum(r["values"] for r in rows.values())
+            differ = sum(r["differ"] for r in rows.values())
+            worst = max((r.get("max_abs", 0.0) for r in rows.values()), default=0.0)
+            cells.append(f"{differ:,} of {total:,} differ" + (f", by at most {worst:.1e}" if differ and
+                                                              any("max_abs" in r for r in rows.values()) else ""))
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    seeds = sorted({k.split(".")[0] for k in variants[names[0]]["outputs"] if k.startswith("ga_seed")})
+    for seed in seeds:
+        cells = []
+        for n in names:
+            out = variants[n]["outputs"]
+            pop, best = out[f"{seed}.populations"], out[f"{seed}.best"]
+            first = pop["first_differing_generation"]
+            if first is None:
+                cells.append(f"same population in all {pop['generations'] - 1} generations")
+            else:
+                cells.append(f"population differs from generation {first}; at the end {pop['last_generation_genes_differ']:,}"
+                             f" of {pop['genes']:,} genes")
+            cells[-1] += (f"; best fitness {best['differ']} of {best['values']} generations differ, by at most "
+                          f"{best['max_abs']:.1e}" if best["differ"] else "; best fitness identical")
+        generations = variants[names[0]]["outputs"][f"{seed}.populations"]["generations"] - 1
+        lines.append(f"| `paper` GA, seed {int(seed[7:])}, {generations} generations | " + " | ".join(cells) + " |")
+    lines += ["", "| variant | stands for | environment |", "|---|---|---|"]
+    for n in names:
+        env = " ".join(f"`{k}={v}`" for k, v in variants[n]["env"].items())
+        lines.append(f"| `{n}` | {variants[n]['what']} | {env} |")
+    lines += ["", END]
+    return "\n".join(lines)
+
+
+def write_doc(result: dict) -> None:
+    """Replace the generated block of docs/reproducibility.md."""
+    from hexlab.fileio import atomic_write_text
+
+    text = DOC.read_text()
+    head, rest = text.split(BEGIN)
+    tail = rest.split(END, 1)[1]
+    atomic_write_text(DOC, head + render(result) + tail)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="300 gaits, 2,000 poses, one 30-generation GA")
+    parser.add_argument("--numba-generic", action="store_true", help="also numba for a generic CPU (compiles)")
+    parser.add_argument("--json", type=Path, default=OUT, help=f"where to write (default {OUT.name})")
+    parser.add_argument("--render", action="store_true", help=f"only re-render {DOC.name} from {OUT.name}")
+    parser.add_argument("--child", type=Path, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:
+        np.savez(args.child, **_workload(args.quick))
+        return
+    from hexlab.fileio import atomic_write_text
+
+    if not args.render:
+        atomic_write_text(args.json, json.dumps(measure(args.quick, args.numba_generic), indent=1) + "\n")
+        print(f"wrote {args.json}")
+    if args.json == OUT:
+        write_doc(json.loads(OUT.read_text()))
+        print(f"wrote {DOC}")
+
+
+if __name__ == "__main__":
+    main()
