@@ -44,3 +44,7 @@ def test_the_speed_figures_are_the_committed_benchmark():
     evolve = json.loads((ROOT / "benchmarks" / "results" / "evolve_vs_8fe5165.json").read_text())
     assert f"takes {np.median(evolve['end_to_end_s']['today']):.1f} s from process start to exit (median of 5)" in text
     assert len(evolve["end_to_end_s"]["today"]) == 5 and evolve["records_differ"] == []
+    today = evolve["end_to_end_s"]["today"]
+    evolution = " ".join((ROOT / "docs" / "evolution.md").read_text().split())
+    assert f"median of 5 (`benchmarks/results/evolve_vs_8fe5165.json`) | {np.median(today):.2f} s (best {min(today):.2f} s)" \
+        in evolution

@@ -273,3 +273,15 @@ def test_cli_bad_arguments_are_one_line_errors(tmp_path, args, message):
     assert len(errors) == 1 and errors[0] == lines[-1] and message in errors[0], result.stderr
     assert "Traceback" not in result.stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_the_docs_quote_the_committed_studys_best_fitness():
+    """docs/evolution.md and docs/benchmarks.md give seeds 1-5 of the committed `paper` runs, and their median."""
+    root = Path(__file__).resolve().parents[1]
+    runs = pd.read_parquet(root / "docs" / "study" / "runs.parquet")
+    best = runs[runs.strategy == "paper"].set_index("seed").best_fitness.loc[[1, 2, 3, 4, 5]]
+    median = float(best.median())
+    evolution = " ".join((root / "docs" / "evolution.md").read_text().split())
+    assert (", ".join(f"{v:.2f}" for v in best) + f" (median **{median:.2f}**; paper 61.06 % at 684)") in evolution
+    benchmarks = " ".join((root / "docs" / "benchmarks.md").read_text().split())
+    assert ("| best fitness (%) | " + " | ".join(f"{v:.2f}" for v in best) + f" | **{median:.2f}** | 61.06 |") in benchmarks
