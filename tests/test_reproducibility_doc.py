@@ -19,7 +19,7 @@ spec = importlib.util.spec_from_file_location("reproducibility_measure", HERE / 
 measure = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(measure)
 COMMITTED = json.loads((HERE / "numerics.json").read_text())
-DISCRETE = ("static.triangle", "static.support", ".steps", ".increments")
+DISCRETE = ("static.triangle", "static.support", *measure._WALK_COUNTS)
 KERNEL = ("static.", "walk_")
 
 
@@ -53,8 +53,8 @@ def test_the_pages_claims_hold_in_the_committed_measurement():
             for r in v["outputs"].values() if "generations" in r]
     assert max(ends) == 8 and all(r["genes"] == 16200 for v in COMMITTED["variants"].values()
                                   for r in v["outputs"].values() if "generations" in r)
-    walk = [r for r in outputs(COMMITTED, "libm_no_fma", ("walk_",)).values() if "max_abs" in r]
-    assert round(sum(r["values"] for r in walk) / sum(r["differ"] for r in walk)) == 64  # "about 1 in 64"
+    walk = [r for k, r in outputs(COMMITTED, "libm_no_fma", ("walk_",)).items() if not measure._matches(k, DISCRETE)]
+    assert round(sum(r["values"] for r in walk) / sum(r["differ"] for r in walk)) == 57  # "about 1 in 57"
     generic = COMMITTED["variants"]["numba_generic"]["outputs"]
     assert all(r.get("differ", 0) == 0 and r.get("first_differing_generation") is None for r in generic.values())
     assert any(r["first_differing_generation"] is not None for r in outputs(COMMITTED, "libm_no_fma", ("ga_seed",))
