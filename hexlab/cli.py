@@ -214,13 +214,26 @@ def _param(text: str) -> tuple[str, object]:
         return key, value
 
 
+_GA_FLAGS = {"population_size": "--population", "crossover_rate": "--crossover-rate", "mutants": "--mutants",
+             "genes_per_mutant": "--genes-per-mutant", "generations": "--generations",
+             "target_fitness": "--target-fitness", "stagnation": "--stagnation", "wall_time_s": "--wall-time"}
+
+
 def _ga_config(args):
+    """The GA settings of ``evolve``'s flags; a refused setting is named by its flag, and said to be the default
+    when the user did not give it (``--population 2`` refuses the default 5 mutants)."""
     from hexlab.evolution import GAConfig
 
-    changes = {"population_size": args.population, "crossover_rate": args.crossover_rate, "mutants": args.mutants,
-               "genes_per_mutant": args.genes_per_mutant, "generations": args.generations,
-               "target_fitness": args.target_fitness, "stagnation": args.stagnation, "wall_time_s": args.wall_time}
-    return GAConfig(**{k: v for k, v in changes.items() if v is not None})
+    given = {field: getattr(args, flag[2:].replace("-", "_")) for field, flag in _GA_FLAGS.items()}
+    try:
+        return GAConfig(**{k: v for k, v in given.items() if v is not None})
+    except InvalidInputError as err:
+        message = str(err)
+        for field, flag in _GA_FLAGS.items():
+            if message.startswith(f"GAConfig.{field} "):
+                default = " (its default)" if given[field] is None else ""
+                raise InvalidInputError(flag + message[len(f"GAConfig.{field}"):] + default) from None
+        raise
 
 
 #: Shortest time between two redraws of a progress bar (s): a generation takes a few ms, a redraw ~0.2 ms.

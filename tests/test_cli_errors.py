@@ -68,3 +68,15 @@ def test_a_finished_run_says_finished(tmp_path):
                             capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr
     assert "finished: ran every generation of its budget after 2 generations" in result.stdout
+
+
+@pytest.mark.parametrize("args, line", [
+    (("--population", "2"), "hexlab: error: --mutants must be an integer in 0..2, got 5 (its default)"),
+    (("--population", "3", "--mutants", "4"), "hexlab: error: --mutants must be an integer in 0..3, got 4"),
+    (("--crossover-rate", "2"), "hexlab: error: --crossover-rate must be a number in [0, 1], got 2.0"),
+    (("--wall-time", "-1"), "hexlab: error: --wall-time must be > 0, got -1.0"),
+])
+def test_a_refused_ga_setting_is_named_by_its_flag(tmp_path, args, line):
+    result = hexlab("evolve", *args, "--out", str(tmp_path / "run"))
+    assert error_line(result) == line and len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "run").exists()

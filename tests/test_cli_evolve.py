@@ -182,7 +182,7 @@ def test_records_never_execute_plugins(tmp_path):
         (["evolve", "--strategy", "fastest", "--out", "{tmp}/x"], "valid strategies"),
         (["evolve", "--param", "target_cm=3", "--out", "{tmp}/x"], "valid parameters"),
         (["evolve", "--generations", "-3", "--out", "{tmp}/x"], "non-negative integer"),
-        (["evolve", "--population", "1", "--out", "{tmp}/x"], "population_size"),
+        (["evolve", "--population", "1", "--out", "{tmp}/x"], "--population must be an integer >= 2, got 1"),
         (["resume", "{tmp}/nothing"], "run folder not found"),
         (["show", "{tmp}"], "run manifest not found"),
         (["score", "{tmp}/missing.csv"], "missing.csv"),
