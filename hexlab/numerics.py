@@ -10,7 +10,9 @@ three layers below hexlab may round differently (measured in
 - numba's machine code, compiled for the host CPU.
 
 :func:`numerics` names them, so that a run record says where its bytes can be
-reproduced; two machines with the same entry compute the same numbers.
+reproduced: two machines with the same entry use the same builds of these
+libraries at the same feature level, and an entry that differs names what may
+make the last digits differ.
 """
 
 from __future__ import annotations
