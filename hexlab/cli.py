@@ -316,15 +316,19 @@ def cmd_resume(args) -> int:
     from hexlab.runs import Run
 
     run = Run.open(args.run_dir, generations=args.generations, wall_time_s=args.wall_time, plugins=args.plugin)
-    if run.numerics_changed:
-        print(_numerics_note(args.run_dir, run.numerics_changed), file=sys.stderr)
+    _note_numerics(args.run_dir, run.manifest)
     return _drive(run, args.quiet)
 
 
-def _numerics_note(run_dir, changed: list[str]) -> str:
-    return (f"hexlab: note: {run_dir} was started on a machine whose floating-point code differs from this one's "
-            f"({', '.join(changed)}): from here on its numbers may differ from a straight run there in the last "
-            f"digits (docs/reproducibility.md)")
+def _note_numerics(run_dir, manifest) -> None:
+    """One line on stderr when the record was started on other floating-point code than this machine's."""
+    from hexlab.numerics import differences, started_on
+
+    changed = differences(started_on(manifest))
+    if changed:
+        print(f"hexlab: note: {run_dir} was started on a machine whose floating-point code differs from this one's "
+              f"({', '.join(changed)}): from here on its numbers may differ from a straight run there in the last "
+              f"digits (docs/reproducibility.md)", file=sys.stderr)
 
 
 def cmd_show(args) -> int:
@@ -771,8 +775,7 @@ def cmd_illuminate(args) -> int:
 
     if args.resume:
         run = IlluminationRun.open(args.resume, evaluations=args.evaluations)
-        if run.numerics_changed:
-            print(_numerics_note(args.resume, run.numerics_changed), file=sys.stderr)
+        _note_numerics(args.resume, run.manifest)
     else:
         if not args.out:
             raise HexlabError("illuminate: give --out MAP_DIR for a new map, or --resume MAP_DIR")

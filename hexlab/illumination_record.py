@@ -48,7 +48,7 @@ import hexlab
 from hexlab.errors import InvalidInputError, RunRecordError
 from hexlab.fileio import atomic_write_bytes, atomic_write_json, atomic_write_text
 from hexlab.illumination import Elites, Illumination, IlluminationConfig, IterationStats
-from hexlab.numerics import differences, numerics, started_on
+from hexlab.numerics import numerics
 from hexlab.runs import _now  # one clock format for every record
 
 __all__ = ["IlluminationRun", "is_illumination", "read_illumination", "read_elites", "read_history",
@@ -221,8 +221,6 @@ class IlluminationRun:
         self.manifest = manifest
         self.checkpoint_every = checkpoint_every
         self._saved_iteration = ill.iteration if ill.iteration else -1
-        #: What of the first session's numerics this process differs in (set by :meth:`open`; ``[]``: none).
-        self.numerics_changed: list[str] = []
 
     @classmethod
     def create(cls, out: str | Path, config: IlluminationConfig | None = None, *, seed: int | None = None,
@@ -310,12 +308,9 @@ class IlluminationRun:
         manifest["reproduce"] = reproduce_command(run_dir, config, seed, robot_file, damage,
                                                   int(manifest.get("checkpoint_every", 10)))
         manifest["status"] = "running"
-        first = started_on(manifest)
         manifest.setdefault("sessions", []).append({"started_at": _now(), "from_evaluations": ill.evaluations,
                                                     "numerics": numerics()})
-        run = cls(run_dir, ill, manifest, int(manifest.get("checkpoint_every", 10)))
-        run.numerics_changed = differences(first)
-        return run
+        return cls(run_dir, ill, manifest, int(manifest.get("checkpoint_every", 10)))
 
     def iterations(self) -> Iterator[IterationStats]:
         """Step to the end of the budget, yielding each iteration's stats; saves as it goes."""

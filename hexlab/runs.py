@@ -777,8 +777,6 @@ class Run:
         self._lock = lock
         self._log = log
         self._last_sync = time.monotonic()
-        #: What of the first session's numerics this process differs in (set by :meth:`open`; ``[]``: none).
-        self.numerics_changed: list[str] = []
 
     # -- construction
     @classmethod
@@ -966,7 +964,6 @@ class Run:
         manifest["readings"] = readings
         manifest["reproduce"] = reproduce_command(run_dir, config, strategy, params, seed, robot_file, every,
                                                   manifest.get("plugins", []), readings)
-        first = started_on(manifest)
         manifest.setdefault("sessions", []).append({"started_at": _now(), "hexlab_version": hexlab.__version__,
                                                     "from_generation": state.generation if state else 0,
                                                     "numerics": numerics()})
@@ -976,7 +973,6 @@ class Run:
                 stale.unlink()
         log = _Log(run_dir / LOG, b"" if legacy or state is None else prefix)
         run = cls(run_dir, ga, manifest, None if state is None else state.replace(stop_reason=None), every, lock, log)
-        run.numerics_changed = differences(first)
         if legacy:  # migrate: the whole history into the log, a version-2 checkpoint, then the manifest
             for row in state.history:
                 log.append(row)
