@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -15,26 +14,23 @@ from hexlab.readings import PRESETS
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _make():
-    spec = importlib.util.spec_from_file_location("readings_study_make", ROOT / "docs" / "readings-study" / "make.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.fixture(scope="module")
 def runs():
-    return S.study_runs(S.ARMS, ROOT)
+    return S.study_runs(root=ROOT)
 
 
-def test_docs_tables_are_the_committed_data(runs):
-    block = S.render(runs, _make()._replay(runs), combos=S.combination_runs(ROOT))
-    text = (ROOT / "docs" / "readings.md").read_text(encoding="utf-8")
-    assert block in text, "docs/readings.md's tables differ from the committed study: run docs/readings-study/make.py"
+def test_every_reading_folder_is_an_arm_and_the_arms_are_the_committed_ones():
+    arms = S.study_arms(ROOT)
+    assert arms[0] == S.DEFAULTS and len({a.name for a in arms}) == len(arms)
+    folders = {p.name for p in (ROOT / S.ARMS_FOLDER).iterdir() if (p / "runs.parquet").is_file()}
+    assert {a.name for a in arms[1:]} == folders - {"combinations"}
+    assert S.arm_for("x/target_mm=10000").changes == {"target_mm": 10000.0}
+    assert S.arm_for("x/combinations") is None and S.arm_for("x/beta_unit=inch") is None
+    assert S.arm_for("x/nonsense=1") is None
 
 
 def test_committed_arm_folders_are_compact_and_complete_where_they_say():
-    for arm in S.ARMS[1:]:
+    for arm in S.study_arms(ROOT)[1:]:
         folder = ROOT / arm.folder
         if folder.is_dir():
             assert sorted(p.name for p in folder.iterdir()) == ["generations.parquet", "runs.parquet", "study.json"]
@@ -138,6 +134,3 @@ def test_a_committed_replay_row_is_reproduced_by_mujoco(runs):
     np.testing.assert_allclose([again["model_mm"], again["physics_mm"]], [row["model_mm"], row["physics_mm"]],
                                rtol=1e-6, atol=1e-6)
 
-
-def test_readme_findings_are_the_committed_data(runs):
-    assert S.render_readme(runs, combos=S.combination_runs(ROOT)) in (ROOT / "README.md").read_text(encoding="utf-8")

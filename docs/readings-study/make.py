@@ -3,18 +3,22 @@
     python docs/readings-study/make.py --tables-from STUDIES   # copy each arm's tables (after the sweeps)
     python docs/readings-study/make.py --add ARM SWEEP          # SWEEP re-ran some strategies of ARM: use its runs
     python docs/readings-study/make.py --physics               # replay every best gait in MuJoCo (slow)
-    python docs/readings-study/make.py                          # re-render docs/readings.md's tables
+    python docs/readings-study/make.py                          # re-render the README's and docs' blocks
 
-STUDIES holds one sweep folder per arm (named as in hexlab.sensitivity.ARMS) and the joint
-search's folder ``combinations``, made by
+STUDIES holds one sweep folder per arm, named ``reading=value`` (every such folder becomes an
+arm, hexlab.sensitivity.study_arms), and the joint search's folder ``combinations``, made by
 the `hexlab sweep` commands in docs/readings.md. Only study.json, runs.parquet and
 generations.parquet are committed (compact); the run folders are not.
+
+The functions below the command line render the generated blocks of README.md and
+docs/readings.md (hexlab.docblocks): each takes the committed folders its block names.
 """
 
 from __future__ import annotations
 
 import argparse
 import shutil
+from functools import lru_cache
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -34,13 +38,14 @@ def main() -> None:
     parser.add_argument("--physics", action="store_true", help="replay every best gait in MuJoCo")
     args = parser.parse_args()
     for name, sweep in args.add:
-        arms = {a.name: a for a in S.ARMS[1:]}
+        arms = {a.name: a for a in S.study_arms(ROOT)[1:]}
         if name not in arms:
             parser.error(f"--add: unknown arm {name!r}; arms: {', '.join(arms)}")
         _add(arms[name], Path(sweep))
     if args.tables_from:
-        folders = [(arm.name, arm.folder) for arm in S.ARMS[1:]] + [("combinations", S.COMBINATIONS)]
-        for name, folder in folders:
+        found = sorted(p for p in Path(args.tables_from).iterdir() if (p / "study.json").is_file())
+        folders = [(p.name, f"{S.ARMS_FOLDER}/{p.name}") for p in found if S.arm_for(p) is not None]
+        for name, folder in folders + [("combinations", S.COMBINATIONS)]:
             src = Path(args.tables_from) / name
             if not (src / "study.json").is_file():
                 continue
@@ -49,7 +54,7 @@ def main() -> None:
             dst.mkdir(parents=True, exist_ok=True)
             for name in ("study.json", "runs.parquet", "generations.parquet"):
                 shutil.copyfile(src / name, dst / name)
-    runs = S.study_runs(S.ARMS, ROOT)
+    runs = S.study_runs(root=ROOT)
     if args.physics:  # only the gaits not replayed yet, so a longer study adds to the table
         import pandas as pd
 
@@ -66,14 +71,10 @@ def main() -> None:
             done = new if done is None else pd.concat([done, new], ignore_index=True)
             done.to_parquet(PHYSICS, index=False)
             print(f"replayed {start + len(new)}/{len(own)}", flush=True)
-    replay = _replay(runs)
-    combos = S.combination_runs(ROOT)
-    doc = ROOT / "docs" / "readings.md"
-    doc.write_text(S.replace_block(doc.read_text(encoding="utf-8"), S.render(runs, replay, combos=combos)),
-                   encoding="utf-8")
-    readme = ROOT / "README.md"
-    readme.write_text(S.replace_readme_block(readme.read_text(encoding="utf-8"), S.render_readme(runs, combos=combos)),
-                      encoding="utf-8")
+    from hexlab.docblocks import write_pages
+
+    for path in write_pages([ROOT / "README.md", ROOT / "docs" / "readings.md"], ROOT):
+        print(f"updated {path.relative_to(ROOT)}")
 
 
 def _add(arm, sweep: Path) -> None:
@@ -98,19 +99,49 @@ def _add(arm, sweep: Path) -> None:
     (dst / "study.json").write_text(json.dumps(study, indent=2, sort_keys=True) + "\n", encoding="utf-8")
 
 
-def _replay(runs):
+def _replay(runs, path: Path = PHYSICS):
     """The committed replay, one row per run of every arm (shared runs take their source's row)."""
     import pandas as pd
 
-    if not PHYSICS.is_file():
+    if not path.is_file():
         return None
-    replay = pd.read_parquet(PHYSICS)
+    replay = pd.read_parquet(path)
     key = runs[["arm", "run_id", "strategy", "best_states", "reading_motion_rule"]]
     source = runs.loc[~runs["shared"], ["arm", "run_id", "best_states", "reading_motion_rule"]]
     found = replay.merge(source, on=["arm", "run_id"])[["best_states", "reading_motion_rule", "fell", "model_mm",
                                                          "physics_mm", "ratio", "direction_error_deg"]]
     found = found.drop_duplicates(["best_states", "reading_motion_rule"])
     return key.merge(found, on=["best_states", "reading_motion_rule"]).drop(columns=["best_states"])
+
+
+# ------------------------------------------------------------------ the generated blocks
+
+
+@lru_cache(maxsize=None)
+def _study(defaults: Path, arms: Path):
+    """(runs of every arm, their MuJoCo replay, the joint search) from the committed folders."""
+    from hexlab import sensitivity as S
+
+    found = [S.Arm(S.DEFAULTS.name, str(defaults), {})]
+    found += [S.Arm(a.name, str(arms / a.name), a.changes) for a in S.study_arms(arms.parent.parent)[1:]]
+    runs = S.study_runs(found, root="/")
+    return runs, _replay(runs, arms / "physics.parquet"), S.combination_runs(arms.parent.parent)
+
+
+def tables(defaults: Path, arms: Path) -> str:
+    """docs/readings.md: every arm's tables, verdicts, the joint search and the reality gap."""
+    from hexlab import sensitivity as S
+
+    runs, replay, combos = _study(defaults, arms)
+    return S.render(runs, replay, combos=combos)
+
+
+def findings(defaults: Path, arms: Path) -> str:
+    """README.md: the verdicts per reading, the `paper` strategy's figures, the closest combination."""
+    from hexlab import sensitivity as S
+
+    runs, _, combos = _study(defaults, arms)
+    return S.render_readme(runs, combos=combos)
 
 
 if __name__ == "__main__":
