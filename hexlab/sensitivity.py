@@ -48,6 +48,8 @@ __all__ = [
 #: The paper's best fitness (§4) and the generation at which its gait evolved.
 PAPER_BEST, PAPER_GENERATIONS = 61.06, 684
 STRATEGY_ORDER = ("distance", "target", "bounded", "paper")
+#: The horizon over which a best gait's path is checked against the corridor (eq. 16, §3.1).
+CORRIDOR_CYCLES = 100
 
 
 @dataclass(frozen=True)
@@ -132,15 +134,18 @@ def arm_runs(folder: str | Path, arm: str, robot=None):
     fitness reached 61.06; NaN if never), ``paper_score`` (eq. 20 under the run's
     readings), ``direction_deg``, ``heading_change_deg`` (per cycle), ``rho_mm`` (per
     cycle), ``steps``, ``height_std_mm``, ``slide_mm`` (stance-foot slide per cycle),
-    ``mm_per_lift`` (``rho / steps``), ``best_states`` (JSON) and one ``reading_<name>``
-    column per reading. Only finished runs are included.
+    ``mm_per_lift`` (``rho / steps``), ``corridor_cycle`` (the first of the 100 eq. 16
+    cycles whose ``|x|`` exceeds the run's ``boundary_mm``; 0: the path stays inside),
+    ``best_states`` (JSON) and one ``reading_<name>`` column per reading. Only finished
+    runs are included.
     """
     import pandas as pd
 
-    from hexlab.fitness import get_strategy
+    from hexlab.fitness import corridor_exit, get_strategy
     from hexlab.readings import evaluate
     from hexlab.robot import default_robot
     from hexlab.runs import apply_readings
+    from hexlab.summary import extrapolate_path
 
     folder = Path(folder)
     runs = pd.read_parquet(folder / "runs.parquet")
@@ -163,6 +168,7 @@ def arm_runs(folder: str | Path, arm: str, robot=None):
         states = np.stack([np.asarray(json.loads(r["best_states"]), dtype=np.int64) for r, _ in group])
         s = evaluate(robot, states, readings)
         paper = get_strategy("paper")(s, **apply_readings("paper", None, readings)[1]).total
+        left = corridor_exit(extrapolate_path(s, CORRIDOR_CYCLES), readings["boundary_mm"])
         for j, (r, _) in enumerate(group):
             out.append({
                 "arm": arm, "run_id": r["run_id"], "strategy": r["strategy"], "seed": int(r["seed"]),
@@ -173,6 +179,7 @@ def arm_runs(folder: str | Path, arm: str, robot=None):
                 "direction_deg": float(s.direction_deg[j]), "heading_change_deg": float(s.heading_change_deg[j]),
                 "rho_mm": float(s.rho_mm[j]), "steps": float(s.steps[j]), "height_std_mm": float(s.height_std_mm[j]),
                 "slide_mm": float(s.slide_mm[j]), "mm_per_lift": float(s.rho_mm[j] / max(s.steps[j], 1.0)),
+                "corridor_cycle": int(left[j]),
                 "best_states": r["best_states"],
                 **{f"reading_{k}": v for k, v in readings.items()},
             })
@@ -233,7 +240,9 @@ def reading_table(runs):
     Columns: ``runs``, ``best fitness`` (own strategy), ``abs direction`` (deg from
     straight ahead), ``abs heading change`` (deg/cycle), ``mm/cycle``, ``steps``,
     ``slide`` (mm/cycle), ``reached 61.06`` (runs whose own best reached it, of all),
-    ``generation to 61.06`` (median over the runs that reached it).
+    ``generation to 61.06`` (median over the runs that reached it), ``leave corridor``
+    (runs whose best gait's 100-cycle path leaves ``|x| <= boundary_mm``, of all) and
+    ``cycle left`` (median (first-last) of the cycles at which those leave).
     """
     import pandas as pd
 
@@ -248,8 +257,16 @@ def reading_table(runs):
             "mm/cycle": g["rho_mm"].median(), "steps": g["steps"].median(), "slide (mm/cycle)": g["slide_mm"].median(),
             "reached 61.06": f"{len(reached)}/{len(g)}",
             "generation to 61.06": reached.median() if len(reached) else float("nan"),
+            **corridor_cells(g["corridor_cycle"]),
         })
     return pd.DataFrame(rows)
+
+
+def corridor_cells(cycles) -> dict[str, str]:
+    """``leave corridor`` (``n/N``) and ``cycle left`` (``median (first-last)``) of a group's exit cycles."""
+    left = cycles[cycles > 0]
+    span = f"{left.median():g} ({left.min()}-{left.max()})" if len(left) else "–"
+    return {"leave corridor": f"{len(left)}/{len(cycles)}", "cycle left": span}
 
 
 #: Per-run criteria of each §4 claim (``g``: the runs of one strategy in one arm; ``lift``:
@@ -476,8 +493,12 @@ def closest_combination(combos) -> dict[str, Any]:
 
 
 def combination_table(combos):
-    """The joint search's :func:`closeness` per combination, closest to the paper first."""
-    return closeness(combos).rename(columns={"arm": "combination"}).sort_values(
+    """The joint search's :func:`closeness` per combination, closest to the paper first, with its corridor exits."""
+    import pandas as pd
+
+    exits = pd.DataFrame([{"arm": arm, **corridor_cells(g["corridor_cycle"])}
+                          for arm, g in combos.groupby("arm", sort=False)])
+    return closeness(combos).merge(exits, on="arm").rename(columns={"arm": "combination"}).sort_values(
         "distance to the paper", kind="stable", ignore_index=True)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -134,3 +135,19 @@ def test_a_committed_replay_row_is_reproduced_by_mujoco(runs):
     np.testing.assert_allclose([again["model_mm"], again["physics_mm"]], [row["model_mm"], row["physics_mm"]],
                                rtol=1e-6, atol=1e-6)
 
+
+
+def test_corridor_exits_are_where_the_paper_strategy_stops(runs):
+    from hexlab.fitness import get_strategy
+    from hexlab.readings import evaluate
+    from hexlab.robot import default_robot
+
+    paper = runs[(runs["arm"] == "target_mm=10000") & (runs["strategy"] == "paper")]
+    states = np.stack([np.asarray(json.loads(s)) for s in paper["best_states"]])
+    stop = get_strategy("paper")(evaluate(default_robot(), states), target_mm=10000.0).components["stop_cycle"]
+    left = paper["corridor_cycle"].to_numpy()
+    assert (left > 0).any() and (left == 0).any()
+    np.testing.assert_array_equal(np.where(left > 0, left, 100), stop)
+    cells = S.corridor_cells(pd.Series([0, 35, 96, 40, 0]))
+    assert cells == {"leave corridor": "3/5", "cycle left": "40 (35-96)"}
+    assert S.corridor_cells(pd.Series([0, 0])) == {"leave corridor": "0/2", "cycle left": "–"}
