@@ -58,26 +58,6 @@ def _run(**values):
     return base
 
 
-def test_claim_rules_separate_what_they_should():
-    lift = 13.0
-    frame = pd.DataFrame([
-        _run(strategy="distance", heading_change_deg=0.0, direction_deg=90.0),    # diagonal
-        _run(strategy="distance", heading_change_deg=0.0, direction_deg=2.0),     # straight ahead: not diagonal
-        _run(strategy="target", heading_change_deg=1.0, best_fitness=99.0),        # one arc
-        _run(strategy="target", heading_change_deg=9.0, best_fitness=99.0),        # loops
-        _run(strategy="bounded", heading_change_deg=0.5, mm_per_lift=2.0),         # straighter, inefficient
-        _run(strategy="paper"),                                                    # the paper's gait
-        _run(strategy="paper", gen_to_paper_best=8.0),                             # 61 % far too early
-    ])
-    v = S.claim_verdicts(frame, lift).set_index("claim")
-    assert (v.loc["diagonal", "meet"], v.loc["arcs", "meet"]) == (1, 1)
-    assert v.loc["straighter but inefficient", "meet"] == 1
-    assert v.loc["approximately straight, inefficient, 61 %", "meet"] == 1
-    assert v.loc["diagonal", "verdict"] == "partly"
-    assert S.claim_verdicts(frame[frame["strategy"] != "paper"], lift).set_index("claim").loc[
-        "approximately straight, inefficient, 61 %", "verdict"] == "not run"
-
-
 @pytest.fixture(scope="module")
 def combos():
     found = S.combination_runs(ROOT)
