@@ -81,13 +81,8 @@ def cmd_simulate(args) -> int:
 
 
 def _check_port_free(port: int) -> None:
-    """HexlabError if ``127.0.0.1:port`` cannot be listened on (taken, or not allowed).
-
-    Checked as the server binds (``SO_REUSEADDR``, as Tornado does): the connections of a server
-    stopped a moment ago wait in TIME_WAIT for about a minute, and they do not keep a new server out.
-    """
+    """HexlabError if ``127.0.0.1:port`` cannot be listened on (taken, or not allowed)."""
     with socket.socket() as sock:
-        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             sock.bind(("127.0.0.1", port))
         except OSError as err:
@@ -258,42 +253,41 @@ def _advance(bar, shown: list[float], n: int, last: bool, postfix) -> None:
 
 
 def _drive(run, quiet: bool) -> int:
-    """Run to the end with a progress bar on stderr; Ctrl-C saves and says how to resume."""
+    """Run a record (a GA run or a map, :class:`hexlab.records.Record`) to the end with a progress bar on
+    stderr; Ctrl-C saves and says how to resume."""
     from tqdm import tqdm
 
-    from hexlab.evolution import stop_text
-
-    start = run.state.generation if run.state is not None else 0
-    bar = tqdm(total=run.ga.config.generations, initial=start, unit="gen", file=sys.stderr,
-               disable=quiet, dynamic_ncols=True, desc="evolve")
-    first = {}
+    start = run.progress()
+    bar = tqdm(total=start.total, initial=start.done, unit=run.UNIT, file=sys.stderr, disable=quiet,
+               dynamic_ncols=True, desc=run.VERB)
     shown = [-math.inf]
 
-    def update(state):
-        first.setdefault("t", state.elapsed_s)
-        first.setdefault("e", state.evaluations)
+    def update(step):
+        now = run.progress()
 
         def postfix():
-            rate = (state.evaluations - first["e"]) / max(state.elapsed_s - first["t"], 1e-9)
-            return f"best {state.best_fitness:.2f} | {rate:,.0f} eval/s"
+            rate = (now.evaluations - start.evaluations) / max(now.elapsed_s - start.elapsed_s, 1e-9)
+            best = "" if now.best is None else f"best {now.best:.2f} | "
+            return best + (f"{now.note} | " if now.note else "") + f"{rate:,.0f} eval/s"
 
-        _advance(bar, shown, state.generation, state.stop_reason is not None, postfix)
+        _advance(bar, shown, now.done, now.finished, postfix)
 
     try:
-        state = run.execute(update)
+        run.execute(update)
     except KeyboardInterrupt as err:
-        bar.close()  # at the last finished generation (bar.n)
-        if run.saved_generation < 0:
-            print(f"hexlab: interrupted before generation 0 was saved; restart it with: {run.resume_hint()}",
+        bar.close()  # at the last finished step (bar.n)
+        saved = run.saved_text()
+        if saved is None:
+            print(f"hexlab: interrupted before anything was saved; restart it with: {run.resume_hint()}",
                   file=sys.stderr)
         else:
-            print(f"hexlab: interrupted; generations 0..{run.saved_generation} are saved in {run.run_dir}. "
-                  f"Resume with: {run.resume_hint()}", file=sys.stderr)
+            print(f"hexlab: interrupted; {saved} are saved in {run.run_dir}. Resume with: {run.resume_hint()}",
+                  file=sys.stderr)
         return interrupt_exit_code(err)
     bar.close()
-    print(f"{run.run_dir}: {stop_text(state.stop_reason)} after {state.generation} generations; "
-          f"best fitness {state.best_fitness:.4f} (generation {state.best_generation}); "
-          f"{state.elapsed_s:.1f} s, {state.evaluations / max(state.elapsed_s, 1e-9):,.0f} evaluations/s")
+    end = run.progress()
+    print(f"{run.run_dir}: {run.outcome_text()}; {end.elapsed_s:.1f} s, "
+          f"{end.evaluations / max(end.elapsed_s, 1e-9):,.0f} evaluations/s")
     return 0
 
 
@@ -337,43 +331,81 @@ def _note_numerics(run_dir, manifest) -> None:
 
 
 def cmd_show(args) -> int:
-    from hexlab.fitness import load_plugins, strategy_names
-    from hexlab.gait import SERVO_NAMES, Gait
-    from hexlab.runs import score_report, summarize_run
+    """``hexlab show FOLDER``: a GA run or a map, by what its manifest says it is."""
+    from hexlab.fitness import load_plugins
+    from hexlab.illumination_record import FORMAT as MAP_FORMAT
+    from hexlab.records import record_format
 
     load_plugins(args.plugin)  # only what the user names: the record's plugin list is never imported
-    from hexlab.illumination_record import is_illumination
+    if record_format(args.run_dir) == MAP_FORMAT:
+        info, lines, states = _show_map(args)
+    else:
+        info, lines, states = _show_run(args)
+    if args.json:
+        print(json.dumps(info, indent=2))
+        return 0
+    from hexlab.gait import SERVO_NAMES
 
-    if is_illumination(args.run_dir):
-        return cmd_show_illumination(args)
+    lines.append(f"  reproduce: {info['reproduce']}")
+    if info["numerics_changed"]:
+        lines.append(f"  numerics: started on a machine that differs from this one in "
+                     f"{', '.join(info['numerics_changed'])}; a rerun here may differ in the last digits "
+                     f"(docs/reproducibility.md)")
+    print("\n".join(lines))
+    if states is not None:
+        print(states[0])
+        for label, row in zip(SERVO_NAMES, states[1]):
+            print(f"    {label:<12} " + " ".join(f"{v:2d}" for v in row))
+    return 0
+
+
+def _show_run(args):
+    """``(JSON summary, text lines, (title, best gait's states))`` of a GA run."""
+    from hexlab.fitness import strategy_names
+    from hexlab.runs import score_report, summarize_run
+
     info = summarize_run(args.run_dir)  # one snapshot: summary and best gait from the same checkpoint
     if info["best_states"] is None:
         raise HexlabError(f"{args.run_dir}: no generation saved yet; continue it with: hexlab resume {args.run_dir}")
-    gait = Gait(info.pop("best_states"))
+    states = info["best_states"]
     info["best_components"] = None
     if info["strategy"] in strategy_names():
-        info["best_components"] = score_report(_robot(args), gait.states, [info["strategy"]],
+        info["best_components"] = score_report(_robot(args), states, [info["strategy"]],
                                                {info["strategy"]: info["strategy_params"]})[info["strategy"]]["components"]
-    if args.json:
-        print(json.dumps({**info, "best_states": gait.states.tolist()}, indent=2))
-        return 0
-    print(f"run {args.run_dir}: {info['status']} ({info['stop_reason']}), generation {info['generation']} "
-          f"of {info['generations_budget']}, population {info['population_size']}, seed {info['seed']}")
-    print(f"  strategy {info['strategy']}, robot {info['robot']}, {info['evaluations']} evaluations "
-          f"in {info['elapsed_s'] or 0:.1f} s")
-    print(f"  best fitness {info['best_fitness']:.4f} (generation {info['best_generation']}): {info['best_gait']}")
+    lines = [
+        f"run {args.run_dir}: {info['status']} ({info['stop_reason']}), generation {info['generation']} "
+        f"of {info['generations_budget']}, population {info['population_size']}, seed {info['seed']}",
+        f"  strategy {info['strategy']}, robot {info['robot']}, {info['evaluations']} evaluations "
+        f"in {info['elapsed_s'] or 0:.1f} s",
+        f"  best fitness {info['best_fitness']:.4f} (generation {info['best_generation']}): {info['best_gait']}",
+    ]
     if info["best_components"] is None:
-        print(f"  components: strategy {info['strategy']!r} is not registered (name its plugin with --plugin FILE)")
+        lines.append(f"  components: strategy {info['strategy']!r} is not registered (name its plugin with --plugin FILE)")
     else:
-        print("  components: " + ", ".join(f"{k} {v:.4g}" for k, v in info["best_components"].items()))
-    print(f"  reproduce: {info['reproduce']}")
-    if info["numerics_changed"]:
-        print(f"  numerics: started on a machine that differs from this one in {', '.join(info['numerics_changed'])}; "
-              f"a rerun here may differ in the last digits (docs/reproducibility.md)")
-    print("  best gait (states; 4.5 deg * (s - 10)):")
-    for label, row in zip(SERVO_NAMES, gait.states.tolist()):
-        print(f"    {label:<12} " + " ".join(f"{v:2d}" for v in row))
-    return 0
+        lines.append("  components: " + ", ".join(f"{k} {v:.4g}" for k, v in info["best_components"].items()))
+    return info, lines, ("  best gait (states; 4.5 deg * (s - 10)):", states)
+
+
+def _show_map(args):
+    """``(JSON summary, text lines, (title, best elite's states) or None)`` of a map."""
+    from hexlab.illumination_record import summarize_illumination
+
+    info = summarize_illumination(args.run_dir)
+    d, c = info["descriptor"], info["config"]
+    lines = [
+        f"map {args.run_dir}: {info['status']}, {info['evaluations']} of {c['evaluations']} evaluations, "
+        f"seed {info['seed']}",
+        f"  descriptor {d['name']} ({', '.join(d['labels'])}), {d['cells']} cells; quality {c['quality']}; "
+        f"robot {info['robot']}" + (f", damage {info['damage']}" if info["damage"] else ""),
+        f"  filled {info['filled']} cells ({100 * info['coverage']:.1f}%), QD-score {info['qd_score']:.1f}, "
+        f"{info['elapsed_s'] or 0:.1f} s",
+    ]
+    best = info.get("best_elite")
+    if not best:
+        return info, lines, None
+    measures = ", ".join(f"{k} {v:.3g}" for k, v in zip(d["labels"], best["measures"]))
+    return info, lines, (f"  best elite: quality {best['objective']:.4f} in cell {best['cell']} ({measures})",
+                         best["states"])
 
 
 def cmd_score(args) -> int:
@@ -774,8 +806,6 @@ def _illumination_config(args):
 
 
 def cmd_illuminate(args) -> int:
-    from tqdm import tqdm
-
     from hexlab.illumination_record import IlluminationRun
 
     if args.resume:
@@ -791,51 +821,7 @@ def cmd_illuminate(args) -> int:
     if not args.quiet:
         print(f"map {run.run_dir}: {ill.descriptor.name} ({ill.cells} cells), quality {ill.config.quality}, "
               f"seed {ill.seed}", file=sys.stderr)
-    bar = tqdm(total=ill.config.evaluations, initial=ill.evaluations, unit="eval", file=sys.stderr,
-               disable=args.quiet, dynamic_ncols=True, desc="illuminate")
-    shown = [-math.inf]
-
-    def update(stats):
-        _advance(bar, shown, stats.evaluations, stats.evaluations >= ill.config.evaluations,
-                 lambda: f"coverage {100 * stats.coverage:.1f}% | best {stats.best:.2f}")
-
-    try:
-        stats = run.execute(update)
-    except KeyboardInterrupt as err:
-        bar.close()
-        print(f"hexlab: interrupted; {ill.evaluations} evaluations are saved in {run.run_dir}. "
-              f"Resume with: {run.resume_hint()}", file=sys.stderr)
-        return interrupt_exit_code(err)
-    bar.close()
-    print(f"{run.run_dir}: {stats.evaluations} evaluations, {stats.filled} of {ill.cells} cells filled "
-          f"({100 * stats.coverage:.1f}%), QD-score {stats.qd_score:.1f}, best {stats.best:.4f}; "
-          f"{stats.elapsed_s:.1f} s, {stats.evaluations / max(stats.elapsed_s, 1e-9):,.0f} evaluations/s")
-    return 0
-
-
-def cmd_show_illumination(args) -> int:
-    from hexlab.gait import SERVO_NAMES
-    from hexlab.illumination_record import summarize_illumination
-
-    info = summarize_illumination(args.run_dir)
-    if args.json:
-        print(json.dumps(info, indent=2))
-        return 0
-    d, c = info["descriptor"], info["config"]
-    print(f"map {args.run_dir}: {info['status']}, {info['evaluations']} of {c['evaluations']} evaluations, "
-          f"seed {info['seed']}")
-    print(f"  descriptor {d['name']} ({', '.join(d['labels'])}), {d['cells']} cells; quality {c['quality']}; "
-          f"robot {info['robot']}" + (f", damage {info['damage']}" if info["damage"] else ""))
-    print(f"  filled {info['filled']} cells ({100 * info['coverage']:.1f}%), QD-score {info['qd_score']:.1f}, "
-          f"{info['elapsed_s'] or 0:.1f} s")
-    print(f"  reproduce: {info['reproduce']}")
-    best = info.get("best_elite")
-    if best:
-        measures = ", ".join(f"{k} {v:.3g}" for k, v in zip(d["labels"], best["measures"]))
-        print(f"  best elite: quality {best['objective']:.4f} in cell {best['cell']} ({measures})")
-        for label, row in zip(SERVO_NAMES, best["states"]):
-            print(f"    {label:<12} " + " ".join(f"{v:2d}" for v in row))
-    return 0
+    return _drive(run, args.quiet)
 
 
 def cmd_adapt(args) -> int:

@@ -9,10 +9,13 @@ A record folder::
       history.csv      one row per iteration (IterationStats columns)
       checkpoint.json  iteration, evaluations, elapsed time and the random streams'
                        states: with archive.npz it resumes the run exactly
+      .lock            the one-writer lock (see :func:`hexlab.fileio.folder_lock`)
 
-Every file is written atomically (:mod:`hexlab.fileio`); the checkpoint is
-written after the archive it vouches for and names the archive's SHA-256, so a
-crash at any moment leaves a loadable pair, and a mismatched pair is refused.
+Creating, resuming, saving and closing follow :class:`hexlab.records.Record`, as a GA
+run's record does: one writer at a time (the lock), signals held off during a save,
+a save on Ctrl-C and on failure. Every file is written atomically (:mod:`hexlab.fileio`);
+the checkpoint is written after the archive it vouches for and names the archive's
+SHA-256, so a crash at any moment leaves a loadable pair, and a mismatched pair is refused.
 The archive is an ``.npz`` of plain arrays, read with ``allow_pickle=False``:
 nothing in a record is code. The zip entries carry a fixed timestamp, so the
 same seed gives byte-identical ``archive.npz`` files whether the run was
@@ -30,36 +33,33 @@ Typical use::
 from __future__ import annotations
 
 import csv
-import datetime as _dt
 import hashlib
 import io
 import json
-import platform
 import shlex
 import sys
 import zipfile
 from dataclasses import fields
 from pathlib import Path
-from typing import Any, Callable, Iterator, Mapping, Sequence
+from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
 
-import hexlab
 from hexlab.errors import InvalidInputError, RunRecordError
 from hexlab.fileio import atomic_write_bytes, atomic_write_json, atomic_write_text
 from hexlab.illumination import Elites, Illumination, IlluminationConfig, IterationStats
-from hexlab.numerics import numerics
-from hexlab.runs import _now  # one clock format for every record
+from hexlab.numerics import differences, started_on
+from hexlab.records import MANIFEST, Progress, Record, header, now, read_json, record_format, session
 
 __all__ = ["IlluminationRun", "is_illumination", "read_illumination", "read_elites", "read_history",
            "summarize_illumination", "FORMAT"]
 
 FORMAT = "hexlab-illumination"
-MANIFEST = "manifest.json"
 ARCHIVE = "archive.npz"
 HISTORY = "history.csv"
 CHECKPOINT = "checkpoint.json"
 _CHECKPOINT_FORMAT = "hexlab-illumination-checkpoint"
+_MAX_CHECKPOINT_BYTES = 64 << 20
 _COLUMNS = tuple(f.name for f in fields(IterationStats))
 _ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 
@@ -81,24 +81,9 @@ def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
     return buf.getvalue()
 
 
-def _read_json(path: Path, what: str) -> dict[str, Any]:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise RunRecordError(f"{what} not found: {path}") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise RunRecordError(f"cannot read {what} {path}: {err}") from None
-    if not isinstance(data, dict):
-        raise RunRecordError(f"{what} {path} must hold a JSON object")
-    return data
-
-
 def is_illumination(run_dir: str | Path) -> bool:
     """Whether ``run_dir`` holds an illumination record (its manifest says so)."""
-    try:
-        return _read_json(Path(run_dir) / MANIFEST, "manifest").get("format") == FORMAT
-    except RunRecordError:
-        return False
+    return record_format(run_dir) == FORMAT
 
 
 def read_illumination(run_dir: str | Path) -> dict[str, Any]:
@@ -106,7 +91,7 @@ def read_illumination(run_dir: str | Path) -> dict[str, Any]:
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise RunRecordError(f"illumination folder not found: {run_dir}")
-    doc = _read_json(run_dir / MANIFEST, "illumination manifest")
+    doc = read_json(run_dir / MANIFEST, "illumination manifest")
     if doc.get("format") != FORMAT:
         raise RunRecordError(f"{run_dir / MANIFEST} is not an illumination record (format {doc.get('format')!r})")
     return doc
@@ -208,19 +193,24 @@ def _robot(robot_file: str | None, damage: str | None):
     return damaged(robot, damage) if damage else robot
 
 
-class IlluminationRun:
+class IlluminationRun(Record):
     """An :class:`~hexlab.illumination.Illumination` bound to its record folder.
 
     Create with :meth:`create`, reopen (resume) with :meth:`open`; drive with
-    :meth:`iterations` (a generator) or :meth:`execute`.
+    :meth:`iterations` (a generator) or :meth:`execute`. It holds the folder's
+    one-writer lock from creation until it is finished or :meth:`close` d
+    (:class:`hexlab.records.Record`).
     """
 
-    def __init__(self, run_dir: Path, ill: Illumination, manifest: dict[str, Any], checkpoint_every: int) -> None:
-        self.run_dir = run_dir
+    FORMAT = FORMAT
+    KIND = "map"
+    UNIT = "eval"
+    VERB = "illuminate"
+
+    def __init__(self, run_dir: Path, ill: Illumination, manifest: dict[str, Any], checkpoint_every: int,
+                 lock: dict | None) -> None:
         self.illumination = ill
-        self.manifest = manifest
-        self.checkpoint_every = checkpoint_every
-        self._saved_iteration = ill.iteration if ill.iteration else -1
+        super().__init__(run_dir, manifest, lock, checkpoint_every)
 
     @classmethod
     def create(cls, out: str | Path, config: IlluminationConfig | None = None, *, seed: int | None = None,
@@ -234,6 +224,9 @@ class IlluminationRun:
             robot_file: robot TOML (default: the default robot); ``damage``: a
                 :func:`hexlab.damage.parse_damage` spec applied to it.
             checkpoint_every: save the record every this many iterations (>= 1).
+
+        Raises:
+            FolderLockedError: another process is writing ``out``.
         """
         out = Path(out)
         config = config or IlluminationConfig()
@@ -241,23 +234,13 @@ class IlluminationRun:
             raise InvalidInputError(f"checkpoint_every must be an integer >= 1, got {checkpoint_every!r}")
         if out.exists() and not out.is_dir():
             raise InvalidInputError(f"out must be a folder, got the file {out}")
-        if (out / MANIFEST).exists() and not overwrite:
-            raise RunRecordError(f"{out} already holds a record; use `hexlab illuminate --resume {out}` "
-                                 "or choose another folder")
+        if (out / MANIFEST).exists() and not overwrite:  # before the map is set up (the same check, locked, below)
+            raise RunRecordError(cls._occupied(out))
         robot_file = str(robot_file) if robot_file else None
         robot = _robot(robot_file, damage)
         ill = Illumination(config, robot, seed)
-        if overwrite:
-            for stale in (out / CHECKPOINT, out / ARCHIVE, out / HISTORY):
-                stale.unlink(missing_ok=True)
         manifest = {
-            "format": FORMAT,
-            "version": 1,
-            "hexlab_version": hexlab.__version__,
-            "python_version": platform.python_version(),
-            "numpy_version": np.__version__,
-            "ribs_version": _ribs_version(),
-            "platform": platform.platform(),
+            **header(FORMAT, 1, ribs_version=_ribs_version()),
             "config": config.to_dict(),
             "descriptor": {"name": ill.descriptor.name, "labels": list(ill.descriptor.labels),
                            "ranges": [list(r) for r in ill.descriptor.ranges], "cells": ill.cells},
@@ -267,17 +250,36 @@ class IlluminationRun:
             "command": list(command) if command is not None else list(sys.argv),
             "reproduce": reproduce_command(out, config, ill.seed, robot_file, damage, checkpoint_every),
             "status": "running",
-            "sessions": [{"started_at": _now(), "from_evaluations": 0, "numerics": numerics()}],
+            "sessions": [session(from_evaluations=0)],
         }
-        atomic_write_json(out / MANIFEST, manifest)
-        return cls(out, ill, manifest, checkpoint_every)
+
+        def begin(lock: dict) -> "IlluminationRun":
+            atomic_write_json(out / MANIFEST, manifest)
+            return cls(out, ill, manifest, checkpoint_every, lock)
+
+        return cls._create(out, overwrite, lambda: cls._occupied(out),
+                           lambda: (out / CHECKPOINT, out / ARCHIVE, out / HISTORY), begin)
+
+    @staticmethod
+    def _occupied(out: Path) -> str:
+        return f"{out} already holds a record; use `hexlab illuminate --resume {out}` or choose another folder"
 
     @classmethod
     def open(cls, run_dir: str | Path, *, evaluations: int | None = None) -> "IlluminationRun":
-        """Reopen a record at its last checkpoint to continue it (optionally with a new budget)."""
+        """Reopen a record at its last checkpoint to continue it (optionally with a new budget).
+
+        Raises:
+            RunRecordError: not a map, or an inconsistent record (naming the file).
+            FolderLockedError: another process is writing the map.
+        """
         run_dir = Path(run_dir)
+        read_illumination(run_dir)  # a clear error before anything is locked or created
+        return cls._reopen(run_dir, lambda lock: cls._open_locked(run_dir, lock, evaluations))
+
+    @classmethod
+    def _open_locked(cls, run_dir: Path, lock: dict, evaluations: int | None) -> "IlluminationRun":
         manifest = read_illumination(run_dir)
-        doc = _read_json(run_dir / CHECKPOINT, "checkpoint")
+        doc = read_json(run_dir / CHECKPOINT, "checkpoint", _MAX_CHECKPOINT_BYTES)
         if doc.get("format") != _CHECKPOINT_FORMAT:
             raise RunRecordError(f"{run_dir / CHECKPOINT} is not an illumination checkpoint")
         try:
@@ -308,45 +310,46 @@ class IlluminationRun:
         manifest["reproduce"] = reproduce_command(run_dir, config, seed, robot_file, damage,
                                                   int(manifest.get("checkpoint_every", 10)))
         manifest["status"] = "running"
-        manifest.setdefault("sessions", []).append({"started_at": _now(), "from_evaluations": ill.evaluations,
-                                                    "numerics": numerics()})
-        return cls(run_dir, ill, manifest, int(manifest.get("checkpoint_every", 10)))
+        manifest.setdefault("sessions", []).append(session(from_evaluations=ill.evaluations))
+        return cls(run_dir, ill, manifest, int(manifest.get("checkpoint_every", 10)), lock)
 
+    # -- the record's hooks (hexlab.records.Record)
     def iterations(self) -> Iterator[IterationStats]:
-        """Step to the end of the budget, yielding each iteration's stats; saves as it goes."""
-        ill = self.illumination
-        if ill.done():
-            self.save("finished")
-            return
-        while not ill.done():
-            stats = ill.step()
-            if ill.done():
-                self.save("finished")
-            elif ill.iteration % self.checkpoint_every == 0:
-                self.save()
-            yield stats
+        """Step to the end of the budget, yielding each iteration's stats; saves as it goes (:meth:`Record.steps`)."""
+        return self.steps()
 
-    def execute(self, on_iteration: Callable[[IterationStats], None] | None = None) -> IterationStats:
-        """Run to the end; on Ctrl-C (or any error) the last finished iteration is saved first."""
-        try:
-            for stats in self.iterations():
-                if on_iteration is not None:
-                    on_iteration(stats)
-        except KeyboardInterrupt:
-            self.close("interrupted")
-            raise
-        except BaseException:
-            self.close("failed")
-            raise
+    def _advance(self) -> Iterator[IterationStats]:
+        ill = self.illumination
+        while not ill.done():
+            yield ill.step()
+
+    def _position(self) -> int | None:
+        return self.illumination.iteration or None
+
+    def _spent(self) -> bool:
+        return self.illumination.done()
+
+    def _done(self, stats: IterationStats) -> bool:
+        return self.illumination.done()
+
+    def _result(self) -> IterationStats:
         return self.illumination.stats()
 
-    def close(self, status: str = "interrupted") -> None:
-        """Save what is not saved yet (after a break or Ctrl-C)."""
-        if self.illumination.iteration and (self._saved_iteration != self.illumination.iteration
-                                            or self.manifest.get("status") == "running"):
-            self.save(status)
+    def progress(self) -> Progress:
+        ill = self.illumination
+        stats = ill.stats()
+        return Progress(ill.evaluations, ill.config.evaluations, stats.best if stats.filled else None,
+                        ill.evaluations, ill.elapsed_s, ill.done(), f"coverage {100 * stats.coverage:.1f}%")
 
-    def save(self, status: str = "running") -> None:
+    def saved_text(self) -> str | None:
+        return None if self.saved < 0 else f"{self.manifest.get('evaluations', 0)} evaluations"
+
+    def outcome_text(self) -> str:
+        ill, stats = self.illumination, self.illumination.stats()
+        return (f"{stats.evaluations} evaluations, {stats.filled} of {ill.cells} cells filled "
+                f"({100 * stats.coverage:.1f}%), QD-score {stats.qd_score:.1f}, best {stats.best:.4f}")
+
+    def _write(self, status: str, sync: bool) -> None:
         """Write the archive, the history, then the checkpoint, then the manifest."""
         ill = self.illumination
         elites = ill.elites()
@@ -355,23 +358,22 @@ class IlluminationRun:
         if ill.centroids is not None:
             arrays["centroids"] = ill.centroids
         data = _npz_bytes(arrays)
-        atomic_write_bytes(self.run_dir / ARCHIVE, data)
-        atomic_write_text(self.run_dir / HISTORY, _history_csv(ill.history))
+        atomic_write_bytes(self.run_dir / ARCHIVE, data, sync=sync)
+        atomic_write_text(self.run_dir / HISTORY, _history_csv(ill.history), sync=sync)
         atomic_write_json(self.run_dir / CHECKPOINT, {
             "format": _CHECKPOINT_FORMAT, "version": 1, "seed": ill.seed, "iteration": ill.iteration,
             "evaluations": ill.evaluations, "elapsed_s": ill.elapsed_s,
             "archive_sha256": hashlib.sha256(data).hexdigest(),
             "rng_states": ill.rng_states(), "history": [vars(h) for h in ill.history],
-        })
+        }, sync=sync)
         stats = ill.stats()
         self.manifest.update(
             status=status, iteration=ill.iteration, evaluations=ill.evaluations, filled=stats.filled,
             coverage=stats.coverage, qd_score=stats.qd_score, best=stats.best if len(elites) else None,
-            timings={"updated_at": _now(), "elapsed_s": ill.elapsed_s,
+            timings={"updated_at": now(), "elapsed_s": ill.elapsed_s,
                      "evaluations_per_s": ill.evaluations / ill.elapsed_s if ill.elapsed_s > 0 else None},
         )
-        atomic_write_json(self.run_dir / MANIFEST, self.manifest)
-        self._saved_iteration = ill.iteration
+        atomic_write_json(self.run_dir / MANIFEST, self.manifest, sync=sync)
 
     def resume_hint(self) -> str:
         return f"hexlab illuminate --resume {shlex.quote(str(self.run_dir))}"
@@ -390,7 +392,8 @@ def summarize_illumination(run_dir: str | Path) -> dict[str, Any]:
     out = {k: manifest.get(k) for k in ("status", "seed", "iteration", "evaluations", "filled", "coverage",
                                          "qd_score", "best", "reproduce")}
     out.update(config=manifest.get("config"), descriptor=manifest.get("descriptor"), robot=manifest["robot"]["name"],
-               damage=manifest["robot"].get("damage"), elapsed_s=manifest.get("timings", {}).get("elapsed_s"))
+               damage=manifest["robot"].get("damage"), elapsed_s=manifest.get("timings", {}).get("elapsed_s"),
+               numerics_changed=differences(started_on(manifest)))
     if len(elites):
         i = elites.best()
         out["best_elite"] = {"cell": int(elites.cell[i]), "objective": float(elites.objective[i]),

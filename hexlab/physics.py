@@ -196,11 +196,10 @@ def mjcf(robot, options: PhysicsOptions | None = None) -> str:
 
 
 def _mujoco():
-    from hexlab.extras import require
-
-    require("physics", "the physics cross-check (MuJoCo)")
-    import mujoco
-
+    try:
+        import mujoco
+    except ImportError:
+        raise InvalidInputError("the physics cross-check needs MuJoCo: pip install 'hexlab[physics]'") from None
     return mujoco
 
 

@@ -45,19 +45,13 @@ Typical use (the caller owns the loop)::
 from __future__ import annotations
 
 import csv
-import datetime as _dt
 import hashlib
 import io
 import json
 import math
 import os
-import platform
 import shlex
-import signal
 import sys
-import threading
-import time
-from contextlib import contextmanager
 from dataclasses import fields
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
@@ -67,10 +61,12 @@ import numpy as np
 import hexlab
 from hexlab.errors import FileWriteError, HexlabError, InvalidInputError, RunRecordError
 from hexlab.evolution import STOP_REASONS, STREAMS, GAConfig, GAState, GenerationStats, GeneticAlgorithm
-from hexlab.fileio import (acquire_lock, atomic_write_bytes, atomic_write_json, atomic_write_text, compact_json,
-                           decode_text, fsync_folder, read_limited, release_lock, strict_json)
+from hexlab.fileio import (atomic_write_bytes, atomic_write_json, atomic_write_text, compact_json, decode_text,
+                           fsync_folder, read_limited)
 from hexlab.fitness import get_strategy
-from hexlab.numerics import differences, numerics, started_on
+from hexlab.numerics import differences, started_on
+from hexlab.records import (MANIFEST, STATUSES, SYNC_EVERY_S, Progress, Record, content_sha256, header, now,
+                            read_json, session)
 from hexlab.readings import READINGS, from_manifest, reading_names, split_readings
 from hexlab.readings import evaluate as evaluate_readings
 from hexlab.readings import resolve as resolve_readings
@@ -94,7 +90,6 @@ __all__ = [
     "SYNC_EVERY_S",
 ]
 
-MANIFEST = "manifest.json"
 LOG = "generations.jsonl"
 CHECKPOINT = "checkpoint.json"
 BEST_DIR = "best"
@@ -107,10 +102,6 @@ LEGACY_GENERATIONS = "generations.csv"
 LEGACY_POPULATION = "population.json"
 LEGACY_BEST = "best_gait.json"  # the trimmed records committed with a study
 VERSION = 2
-#: Longest time between two syncs of a running record to the disk (s).
-SYNC_EVERY_S = 10.0
-#: Status values a checkpoint can hold.
-STATUSES = ("running", "finished", "interrupted", "stopped", "failed")
 _CHECKPOINT_FORMAT = "hexlab-checkpoint"
 _RUN_FORMAT = "hexlab-run"
 _COLUMNS = tuple(f.name for f in fields(GenerationStats))
@@ -213,10 +204,7 @@ def run_sha256(manifest: Mapping[str, Any]) -> str:
     its parameters, the seed, the robot geometry and anything else recorded about
     the run (e.g. readings), so an edit to any of them is detected.
     """
-    ident = {k: v for k, v in manifest.items() if k not in _VOLATILE}
-    if isinstance(ident.get("config"), Mapping):
-        ident["config"] = {k: v for k, v in ident["config"].items() if k not in _BUDGET}
-    return _sha256(compact_json(ident))
+    return content_sha256(manifest, _VOLATILE, _BUDGET)
 
 
 # ------------------------------------------------------------------ encoding
@@ -312,15 +300,6 @@ class _Log:
 # ------------------------------------------------------------------ reading and checking records
 
 
-def _read_json(path: Path, what: str, max_bytes: int) -> dict[str, Any]:
-    data = read_limited(path, max_bytes, what, error=RunRecordError)
-    doc = strict_json(decode_text(data, f"{what} {path}", RunRecordError), f"{what} {path}", RunRecordError,
-                      max_int_digits=40)
-    if not isinstance(doc, dict):
-        raise RunRecordError(f"{what} {path} must hold a JSON object")
-    return doc
-
-
 def read_manifest(run_dir: str | Path) -> dict[str, Any]:
     """The run's manifest as a dict, checked (types, ranges, its ``run_sha256``).
 
@@ -331,7 +310,7 @@ def read_manifest(run_dir: str | Path) -> dict[str, Any]:
     if not run_dir.is_dir():
         raise RunRecordError(f"run folder not found: {run_dir}")
     path = run_dir / MANIFEST
-    doc = _read_json(path, "run manifest", _MAX_MANIFEST_BYTES)
+    doc = read_json(path, "run manifest", _MAX_MANIFEST_BYTES)
     if doc.get("format") != _RUN_FORMAT:
         raise RunRecordError(f"{path} is not a hexlab run manifest")
     version = doc.get("version")
@@ -442,7 +421,7 @@ def _read_checkpoint(run_dir: Path, manifest: Mapping[str, Any]) -> dict[str, An
     path = run_dir / CHECKPOINT
     if not path.exists():
         return None
-    doc = _read_json(path, "checkpoint", _MAX_CHECKPOINT_BYTES)
+    doc = read_json(path, "checkpoint", _MAX_CHECKPOINT_BYTES)
     if doc.get("format") != _CHECKPOINT_FORMAT:
         raise RunRecordError(f"{path} is not a hexlab checkpoint (format {doc.get('format')!r})")
     if doc.get("version") != VERSION:
@@ -499,7 +478,7 @@ def _load_v1(run_dir: Path, manifest: Mapping[str, Any]) -> GAState | None:
     path = run_dir / CHECKPOINT
     if not path.exists():
         return None
-    doc = _read_json(path, "checkpoint", _MAX_CHECKPOINT_BYTES)
+    doc = read_json(path, "checkpoint", _MAX_CHECKPOINT_BYTES)
     if doc.get("format") != _CHECKPOINT_FORMAT or doc.get("version") != 1:
         raise RunRecordError(f"{path} is not a version-1 hexlab checkpoint")
     config = GAConfig.from_dict(manifest["config"])
@@ -727,34 +706,15 @@ def reproduce_command(out: str | Path, config: GAConfig, strategy: str, params: 
     return shlex.join(args)
 
 
-def _now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-
-
-_DEFERRED = (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", signal.SIGTERM))
-
-
-@contextmanager
-def _signals_deferred():
-    """Hold off Ctrl-C, SIGTERM and SIGHUP while a save writes (delivered right after it)."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, set(_DEFERRED))
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-
-
 # ------------------------------------------------------------------ the run
 
 
-class Run:
+class Run(Record):
     """A GA run bound to its folder. Create with :meth:`create` or :meth:`open` (resume).
 
     A :class:`Run` holds the folder's one-writer lock from creation until it is
-    finished or :meth:`close` d.
+    finished or :meth:`close` d; driving, saving and closing follow
+    :class:`hexlab.records.Record`.
 
     Attributes:
         run_dir: the folder.
@@ -764,19 +724,23 @@ class Run:
         saved_generation: the generation of the last checkpoint (-1: none yet).
     """
 
+    FORMAT = _RUN_FORMAT
+    KIND = "run"
+    UNIT = "gen"
+    VERB = "evolve"
+
     def __init__(self, run_dir: Path, ga: GeneticAlgorithm, manifest: dict[str, Any], state: GAState | None,
                  checkpoint_every: int, lock: dict, log: _Log) -> None:
-        self.run_dir = run_dir
         self.ga = ga
-        self.manifest = manifest
         self.state = state
-        self.checkpoint_every = checkpoint_every
-        self.saved_generation = state.generation if state is not None else -1
-        self._saved_status = None
         self._pending_best: list[tuple[int, np.ndarray, float]] = []
-        self._lock = lock
         self._log = log
-        self._last_sync = time.monotonic()
+        super().__init__(run_dir, manifest, lock, checkpoint_every)
+
+    @property
+    def saved_generation(self) -> int:
+        """The generation of the last checkpoint (-1: none yet)."""
+        return self.saved
 
     # -- construction
     @classmethod
@@ -839,12 +803,7 @@ class Run:
         if embedded:
             robot_entry["embedded"] = True
         manifest = {
-            "format": _RUN_FORMAT,
-            "version": VERSION,
-            "hexlab_version": hexlab.__version__,
-            "python_version": platform.python_version(),
-            "numpy_version": np.__version__,
-            "platform": platform.platform(),
+            **header(_RUN_FORMAT, VERSION),
             "config": config.to_dict(),
             "strategy": {"name": strategy, "params": params},
             "readings": readings,
@@ -856,32 +815,28 @@ class Run:
             "reproduce": reproduce_command(out, config, strategy, params, ga.seed,
                                            str(out / ROBOT_COPY) if embedded else robot_file, checkpoint_every,
                                            plugins, readings),
-            "sessions": [{"started_at": _now(), "from_generation": 0, "hexlab_version": hexlab.__version__,
-                          "numerics": numerics()}],
+            "sessions": [session(from_generation=0, hexlab_version=hexlab.__version__)],
         }
         manifest["run_sha256"] = run_sha256(manifest)
-        lock = acquire_lock(out, "run")
-        try:
-            if (out / MANIFEST).exists() and not overwrite:
-                saved = (out / CHECKPOINT).exists()
-                raise RunRecordError(
-                    f"{out} already holds a run{'' if saved else ' with nothing saved yet'}; continue it with "
+
+        def occupied() -> str:
+            saved = (out / CHECKPOINT).exists()
+            return (f"{out} already holds a run{'' if saved else ' with nothing saved yet'}; continue it with "
                     f"`hexlab resume {shlex.quote(str(out))}`{'' if saved else ' (it restarts from generation 0)'}, "
                     f"or use --force to replace it")
-            # the checkpoint goes first: a crash half-way leaves no checkpoint to mix with the new manifest
-            for stale in [out / CHECKPOINT, out / LOG, out / LEGACY_GENERATIONS, out / LEGACY_POPULATION,
-                          *(out / BEST_DIR).glob("gen_*.json")]:
-                stale.unlink(missing_ok=True)
+
+        def begin(lock: dict) -> "Run":
             if embedded:
                 from hexlab.robot import robot_to_toml
 
                 atomic_write_text(out / ROBOT_COPY, robot_to_toml(robot))
             atomic_write_json(out / MANIFEST, manifest)
-            log = _Log(out / LOG)
-        except BaseException:
-            release_lock(lock)
-            raise
-        return cls(out, ga, manifest, None, checkpoint_every, lock, log)
+            return cls(out, ga, manifest, None, checkpoint_every, lock, _Log(out / LOG))
+
+        # the checkpoint goes first: a crash half-way leaves no checkpoint to mix with the new manifest
+        stale = lambda: [out / CHECKPOINT, out / LOG, out / LEGACY_GENERATIONS, out / LEGACY_POPULATION,  # noqa: E731
+                         *(out / BEST_DIR).glob("gen_*.json")]
+        return cls._create(out, overwrite, occupied, stale, begin)
 
     @classmethod
     def open(
@@ -916,12 +871,8 @@ class Run:
 
         run_dir = Path(run_dir)
         read_manifest(run_dir)  # a clear error before anything is locked or created
-        lock = acquire_lock(run_dir, "run")
-        try:
-            return cls._open_locked(run_dir, lock, generations, wall_time_s, summarize, robot, plugins, load_plugins)
-        except BaseException:
-            release_lock(lock)
-            raise
+        return cls._reopen(run_dir, lambda lock: cls._open_locked(run_dir, lock, generations, wall_time_s, summarize,
+                                                                   robot, plugins, load_plugins))
 
     @classmethod
     def _open_locked(cls, run_dir, lock, generations, wall_time_s, summarize, robot, plugins, load_plugins) -> "Run":
@@ -964,9 +915,8 @@ class Run:
         manifest["readings"] = readings
         manifest["reproduce"] = reproduce_command(run_dir, config, strategy, params, seed, robot_file, every,
                                                   manifest.get("plugins", []), readings)
-        manifest.setdefault("sessions", []).append({"started_at": _now(), "hexlab_version": hexlab.__version__,
-                                                    "from_generation": state.generation if state else 0,
-                                                    "numerics": numerics()})
+        manifest.setdefault("sessions", []).append(session(hexlab_version=hexlab.__version__,
+                                                           from_generation=state.generation if state else 0))
         manifest["run_sha256"] = run_sha256(manifest)
         if state is None:  # killed before its first checkpoint: the seed restarts it exactly
             for stale in (run_dir / BEST_DIR).glob("gen_*.json"):
@@ -976,7 +926,7 @@ class Run:
         if legacy:  # migrate: the whole history into the log, a version-2 checkpoint, then the manifest
             for row in state.history:
                 log.append(row)
-            run.saved_generation = -1
+            run.saved = -1
             run.save(status="interrupted", sync=True)
         atomic_write_json(run_dir / MANIFEST, manifest)
         if legacy:
@@ -992,81 +942,52 @@ class Run:
 
         return load_robot(robot_file) if robot_file else default_robot()
 
-    # -- driving
+    # -- the record's hooks (hexlab.records.Record)
     def generations(self) -> Iterator[GAState]:
-        """Run the GA, yielding each finished generation's state; records as it goes.
+        """Run the GA, yielding each finished generation's state; records as it goes (:meth:`Record.steps`)."""
+        return self.steps()
 
-        Leaving the loop early (``break``, an exception, Ctrl-C) and then calling
-        :meth:`close` saves everything up to the last finished generation.
-        """
+    def _advance(self) -> Iterator[GAState]:
+        for state in self.ga.run(self.state):
+            self._observe(state)
+            yield state
+
+    def _position(self) -> int | None:
+        return None if self.state is None else self.state.generation
+
+    def _spent(self) -> bool:
         start = self.state
         if start is not None and self.ga.stop_reason(start):
             self.state = start.replace(stop_reason=self.ga.stop_reason(start))
-            self.save(status="finished", sync=True)
-            self._release()
-            return
-        for state in self.ga.run(start):
-            self._observe(state)
-            if state.stop_reason is not None:
-                self.save(status="finished", sync=True)
-                self._release()
-            elif state.generation % self.checkpoint_every == 0:
-                self.save()
-            yield state
+            return True
+        return False
 
-    def execute(self, on_generation: Callable[[GAState], None] | None = None) -> GAState:
-        """Run to the end, calling ``on_generation(state)`` after each generation.
+    def _done(self, state: GAState) -> bool:
+        return state.stop_reason is not None
 
-        On Ctrl-C (or SIGTERM/SIGHUP turned into one by the CLI) the record is saved
-        (status ``interrupted``) and the :class:`KeyboardInterrupt` propagates.
-        """
-        try:
-            for state in self.generations():
-                if on_generation is not None:
-                    on_generation(state)
-        except KeyboardInterrupt:
-            self.close("interrupted")
-            raise
-        except BaseException:
-            try:
-                self.close("failed")
-            except (HexlabError, OSError):
-                self._release()  # the save failed too (e.g. the disk is full): the last checkpoint stands
-            raise
+    def _result(self) -> GAState:
         return self.state
 
-    def close(self, status: str = "interrupted") -> None:
-        """Save the last finished generation if it is not saved yet (e.g. after Ctrl-C); release the lock."""
-        pending = None
-        try:
-            for _ in range(3):  # at most one Ctrl-C can be pending in Python and one held by the signal mask
-                if self._lock is None or self.state is None or (
-                        self.saved_generation == self.state.generation and self._saved_status != "running"):
-                    break
-                try:
-                    self.save(status=status, sync=True)
-                except KeyboardInterrupt as err:
-                    # a Ctrl-C already pending when the save began is raised inside it (the mask only holds
-                    # signals that arrive later): every write is atomic and the checkpoint goes last, so
-                    # saving again is safe, and `saved_generation` then says what the record holds
-                    pending = err
-        finally:
-            self._release()
-        if pending is not None:
-            raise pending
-
-    def _release(self) -> None:
+    def _released(self) -> None:
         if self._log is not None:
             self._log.close()
             self._log = None
-        release_lock(self._lock)
-        self._lock = None
 
-    def __del__(self) -> None:  # a dropped Run must not keep its folder locked
-        try:
-            self._release()
-        except Exception:
-            pass
+    def progress(self) -> Progress:
+        s = self.state
+        return Progress(0 if s is None else s.generation, self.ga.config.generations,
+                        None if s is None else s.best_fitness, 0 if s is None else s.evaluations,
+                        0.0 if s is None else s.elapsed_s, s is not None and s.stop_reason is not None)
+
+    def saved_text(self) -> str | None:
+        return None if self.saved < 0 else f"generations 0..{self.saved}"
+
+    def outcome_text(self) -> str:
+        from hexlab.evolution import stop_text
+
+        s = self.state
+        return (f"{stop_text(s.stop_reason)} after {s.generation} generations; best fitness {s.best_fitness:.4f} "
+                f"(generation {s.best_generation})")
 
     def _observe(self, state: GAState) -> None:
         previous = self.state
@@ -1075,56 +996,41 @@ class Run:
         self._log.append(state.history[-1])
         self.state = state
 
-    def save(self, status: str = "running", sync: bool | None = None) -> None:
-        """Write the new best gaits, the new log rows, then the checkpoint (one atomic rename).
-
-        Args:
-            status: recorded in the checkpoint (``running``, ``finished``, ``interrupted``, ...).
-            sync: flush to the disk; default: if :data:`SYNC_EVERY_S` passed since the last sync.
-        """
+    def _write(self, status: str, sync: bool) -> None:
+        """Write the new best gaits, the new log rows, then the checkpoint (one atomic rename)."""
         from hexlab.gait import Gait, gait_to_json
 
         state = self.state
-        if state is None or self._lock is None:
-            return
-        if status not in STATUSES:
-            raise InvalidInputError(f"status must be one of {', '.join(STATUSES)}, got {status!r}")
-        if sync is None:
-            sync = time.monotonic() - self._last_sync >= SYNC_EVERY_S
         strategy = self.manifest["strategy"]["name"]
-        with _signals_deferred():
-            for generation, lut, fit in self._pending_best:
-                gait = Gait(lut, name=_best_name(self.run_dir, generation, strategy, fit))
-                atomic_write_bytes(self.run_dir / BEST_DIR / f"gen_{generation:04d}.json",
-                                   gait_to_json(gait).encode(), sync=False)
-            self._pending_best.clear()
-            log = self._log.write(sync)
-            doc = {
-                "format": _CHECKPOINT_FORMAT,
-                "version": VERSION,
-                "run_sha256": self.manifest["run_sha256"],
-                "status": status,
-                "updated_at": _now(),
-                "log": log,
-                "state": {
-                    "generation": state.generation,
-                    "evaluations": state.evaluations,
-                    "population": _encode_luts(state.population),
-                    "fitness": state.fitness.tolist(),
-                    "rng_states": {k: dict(v) for k, v in state.rng_states.items()},
-                    "best_lut": _encode_luts(np.asarray(state.best_lut)[None])[0],
-                    "best_fitness": state.best_fitness,
-                    "best_generation": state.best_generation,
-                    "elapsed_s": state.elapsed_s,
-                    "stop_reason": state.stop_reason if status == "finished" else None,
-                },
-            }
-            atomic_write_bytes(self.run_dir / CHECKPOINT, (_signed_json(doc) + "\n").encode(), sync=sync)
-            if sync:
-                fsync_folder(self.run_dir / BEST_DIR)
-                self._last_sync = time.monotonic()
-            self.saved_generation = state.generation
-            self._saved_status = status
+        for generation, lut, fit in self._pending_best:
+            gait = Gait(lut, name=_best_name(self.run_dir, generation, strategy, fit))
+            atomic_write_bytes(self.run_dir / BEST_DIR / f"gen_{generation:04d}.json",
+                               gait_to_json(gait).encode(), sync=False)
+        self._pending_best.clear()
+        log = self._log.write(sync)
+        doc = {
+            "format": _CHECKPOINT_FORMAT,
+            "version": VERSION,
+            "run_sha256": self.manifest["run_sha256"],
+            "status": status,
+            "updated_at": now(),
+            "log": log,
+            "state": {
+                "generation": state.generation,
+                "evaluations": state.evaluations,
+                "population": _encode_luts(state.population),
+                "fitness": state.fitness.tolist(),
+                "rng_states": {k: dict(v) for k, v in state.rng_states.items()},
+                "best_lut": _encode_luts(np.asarray(state.best_lut)[None])[0],
+                "best_fitness": state.best_fitness,
+                "best_generation": state.best_generation,
+                "elapsed_s": state.elapsed_s,
+                "stop_reason": state.stop_reason if status == "finished" else None,
+            },
+        }
+        atomic_write_bytes(self.run_dir / CHECKPOINT, (_signed_json(doc) + "\n").encode(), sync=sync)
+        if sync:
+            fsync_folder(self.run_dir / BEST_DIR)
 
     def resume_hint(self) -> str:
         return f"hexlab resume {shlex.quote(str(self.run_dir))}"

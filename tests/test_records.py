@@ -428,3 +428,112 @@ def test_real_full_disk_and_read_only_mount(small_tmpfs):
     line = one_line(hexlab_cli("resume", out, "--generations", "6", "--quiet"))
     assert "Read-only file system" in line
     assert hexlab_cli("show", out).returncode == 0  # reading needs no write access
+
+
+# ------------------------------------------------------------------ maps follow the same protocol (hexlab.records)
+
+V1_MAP = Path(__file__).parent / "data" / "v1_map"  # written by the map record code before hexlab.records (9db7ad3)
+
+
+def small_map(path, evaluations=200, **kwargs):
+    from hexlab.illumination import IlluminationConfig
+    from hexlab.illumination_record import IlluminationRun
+
+    return IlluminationRun.create(path, IlluminationConfig(evaluations=evaluations, batch_size=100), seed=3,
+                                  checkpoint_every=1, command=["test"], **kwargs)
+
+
+def test_a_map_has_one_writer_too(tmp_path):
+    from hexlab.illumination_record import IlluminationRun
+
+    out = tmp_path / "map"
+    first = small_map(out)
+    with pytest.raises(FolderLockedError, match=f"being written by process {os.getpid()}"):
+        small_map(out, overwrite=True)
+    with pytest.raises(FolderLockedError):
+        IlluminationRun.open(out)
+    first.execute()  # finishing releases the lock
+    IlluminationRun.open(out, evaluations=300).execute()
+
+
+def test_a_map_whose_failure_save_fails_is_released(tmp_path, monkeypatch):
+    # the GA record's guarantee, which the map record lacked before hexlab.records: a failure whose own
+    # save fails (a full disk) leaves the last checkpoint and the folder free for the next writer
+    from hexlab.illumination_record import IlluminationRun, read_illumination
+
+    out = tmp_path / "map"
+    small_map(out).execute()
+    before = (out / "checkpoint.json").read_bytes()
+    run = IlluminationRun.open(out, evaluations=400)
+    real_replace = os.replace
+    monkeypatch.setattr(os, "replace", lambda src, dst: (_ for _ in ()).throw(OSError(28, "No space left on device")))
+    with pytest.raises(FileWriteError, match="No space left on device"):
+        run.execute()
+    monkeypatch.setattr(os, "replace", real_replace)
+    assert (out / "checkpoint.json").read_bytes() == before and not list(out.rglob("*.tmp"))
+    assert read_illumination(out)["evaluations"] == 200
+    assert IlluminationRun.open(out, evaluations=400).execute().evaluations == 400
+
+
+def test_an_interrupted_map_saves_once_with_its_status(tmp_path):
+    from hexlab.illumination_record import IlluminationRun, read_illumination
+
+    out = tmp_path / "map"
+    run = small_map(out, evaluations=500)
+    steps = run.iterations()
+    next(steps), next(steps)
+    steps.close()
+    run.close("interrupted")
+    manifest = read_illumination(out)
+    assert manifest["status"] == "interrupted" and manifest["evaluations"] == 200
+    IlluminationRun.open(out).close()  # reopened and closed at once: nothing new to save, the lock is let go
+    assert read_illumination(out)["status"] == "interrupted"
+    assert IlluminationRun.open(out).execute().evaluations == 500
+
+
+def test_the_map_record_format_did_not_change(tmp_path):
+    """A map written before the records base opens, shows and resumes; a new map writes the same files and
+    every key the old one did (new keys may join, e.g. a model version)."""
+    from hexlab.illumination_record import IlluminationRun, read_elites, read_illumination
+
+    old = read_illumination(V1_MAP)
+    assert len(read_elites(V1_MAP)) > 0 and old["evaluations"] == 200
+    proc = subprocess.run([sys.executable, "-m", "hexlab", "show", str(V1_MAP)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0 and "best elite: quality" in proc.stdout, proc.stderr
+    out = tmp_path / "old"
+    shutil.copytree(V1_MAP, out)
+    assert IlluminationRun.open(out, evaluations=300).execute().evaluations == 300
+    small_map(tmp_path / "new").execute()
+    assert files(tmp_path / "new") == files(V1_MAP)
+    new = read_illumination(tmp_path / "new")
+    assert set(old) <= set(new) and set(old["sessions"][0]) <= set(new["sessions"][0])
+    assert set(checkpoint(V1_MAP)) <= set(checkpoint(tmp_path / "new"))
+
+
+V2_RUN = Path(__file__).parent / "data" / "v2_run"  # written by the version-2 run record code before hexlab.records
+
+
+def files(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if not p.name.startswith("."))
+
+
+def checkpoint(folder: Path) -> dict:
+    return json.loads((folder / CHECKPOINT).read_text())
+
+
+def test_the_run_record_format_did_not_change(tmp_path):
+    """A version-2 run written before the records base reads and shows; a new run with the same settings
+    writes the same files and every key the old one did."""
+    record = read_record(V2_RUN)
+    assert record["version"] == 2 and record["status"] == "finished" and len(record["history"]) == 5
+    proc = subprocess.run([sys.executable, "-m", "hexlab", "show", str(V2_RUN)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0 and "FR_pelvis" in proc.stdout, proc.stderr
+    out = tmp_path / "run"
+    Run.create(out, config=cfg(4), seed=2, checkpoint_every=2).execute()
+    assert files(out) == files(V2_RUN)
+    old, new = json.loads((V2_RUN / MANIFEST).read_text()), json.loads((out / MANIFEST).read_text())
+    assert set(old) <= set(new) and set(old["sessions"][0]) <= set(new["sessions"][0])
+    assert set(checkpoint(V2_RUN)) <= set(checkpoint(out))
+    assert set(checkpoint(V2_RUN)["state"]) <= set(checkpoint(out)["state"])
