@@ -161,6 +161,9 @@ def adapt_steps(elites: Elites, ranges, damaged_robot, quality: str = "paper",
         damaged_robot: the robot the trials walk on.
         quality, quality_params: the map's quality (a strategy name or ``"rho"``).
     """
+    from hexlab.extras import require
+
+    require("illumination", "Intelligent Trial and Error (scikit-learn's Gaussian process)")
     from sklearn.gaussian_process import GaussianProcessRegressor
     from sklearn.gaussian_process.kernels import Matern
 

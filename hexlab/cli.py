@@ -81,8 +81,13 @@ def cmd_simulate(args) -> int:
 
 
 def _check_port_free(port: int) -> None:
-    """HexlabError if ``127.0.0.1:port`` cannot be listened on (taken, or not allowed)."""
+    """HexlabError if ``127.0.0.1:port`` cannot be listened on (taken, or not allowed).
+
+    Checked as the server binds (``SO_REUSEADDR``, as Tornado does): the connections of a server
+    stopped a moment ago wait in TIME_WAIT for about a minute, and they do not keep a new server out.
+    """
     with socket.socket() as sock:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             sock.bind(("127.0.0.1", port))
         except OSError as err:

@@ -26,7 +26,7 @@ per cycle for heading change; the paper's beta (eq. 19) is the height standard
 deviation in ``beta_unit`` (cm by default).
 
 Parameters that resolve an open reading of the paper (``target_mm``, ``boundary_mm``,
-``beta_unit``, ``min_steps``, ``distance_cap``, ``target_clamp``) take their defaults
+``corridor``, ``beta_unit``, ``min_steps``, ``distance_cap``, ``target_clamp``) take their defaults
 and allowed values from :data:`hexlab.readings.READINGS` (docs/readings.md).
 
 Example:
@@ -63,6 +63,7 @@ __all__ = [
     "get_strategy",
     "strategy_names",
     "target_fitness",
+    "corridor_exit",
     "load_plugins",
 ]
 
@@ -306,14 +307,28 @@ def target_fitness(x_mm: np.ndarray, y_mm: np.ndarray, target_mm: float = _R["ta
     return np.maximum(score, 0.0) if clamp else score
 
 
-def _bounded_stop(path: np.ndarray, boundary_mm: float) -> tuple[np.ndarray, np.ndarray]:
-    """First row of ``path`` ``(B, N, 2)`` with ``|x| > boundary_mm`` (else the last).
+def corridor_exit(path: np.ndarray, boundary_mm: float = _R["boundary_mm"]) -> np.ndarray:
+    """The cycle at which each path first leaves the corridor ``|x| <= boundary_mm``.
+
+    Args:
+        path: ``(B, N, 2)`` mm, the eq. 16 positions after cycles 1..N (:func:`extrapolate_path`).
+    Returns:
+        ``(B,)`` int: the first cycle (1..N) whose ``|x| > boundary_mm``, 0 for a path that stays inside.
+    """
+    outside = np.abs(path[:, :, 0]) > boundary_mm
+    return np.where(outside.any(axis=1), outside.argmax(axis=1) + 1, 0)
+
+
+def _bounded_stop(path: np.ndarray, boundary_mm: float, corridor: str) -> tuple[np.ndarray, np.ndarray]:
+    """Where ``path`` ``(B, N, 2)`` is scored: its first row with ``|x| > boundary_mm`` (else the last) under
+    ``corridor="stop"``, its last row under ``"whole"``.
 
     Returns ``(positions (B, 2), stop_cycle (B,) int in 1..N)``.
     """
-    outside = np.abs(path[:, :, 0]) > boundary_mm
-    index = np.where(outside.any(axis=1), outside.argmax(axis=1), path.shape[1] - 1)
-    return path[np.arange(path.shape[0]), index], index + 1
+    last = path.shape[1]
+    left = corridor_exit(path, boundary_mm) if corridor == "stop" else np.zeros(path.shape[0], dtype=np.int64)
+    cycle = np.where(left > 0, left, last)
+    return path[np.arange(path.shape[0]), cycle - 1], cycle
 
 
 def _position_components(pos: np.ndarray, stop_cycle: np.ndarray, target_mm: float,
@@ -388,14 +403,16 @@ def target(summary: CycleSummary, *, target_mm: float = _R["target_mm"], cycles:
 def bounded(
     summary: CycleSummary, *, target_mm: float = _R["target_mm"], cycles: int = 100,
     boundary_mm: float = _R["boundary_mm"], target_clamp: bool = _R["target_clamp"],
+    corridor: str = _R["corridor"],
 ) -> FitnessResult:
     """Eq. 17 where the path first leaves ``|x| <= boundary_mm`` (the paper's third strategy).
 
     Parameters: ``target_mm`` (mm), ``cycles``, ``boundary_mm`` (mm, the vertical
-    boundaries ``x = +-boundary_mm``), ``target_clamp``.
+    boundaries ``x = +-boundary_mm``), ``target_clamp``, ``corridor`` (``stop``: scored
+    where the path leaves; ``whole``: after all ``cycles`` cycles).
     """
     _positive("bounded", target_mm=target_mm, cycles=cycles, boundary_mm=boundary_mm)
-    pos, stop = _bounded_stop(extrapolate_path(summary, cycles), boundary_mm)
+    pos, stop = _bounded_stop(extrapolate_path(summary, cycles), boundary_mm, corridor)
     comps = _position_components(pos, stop, target_mm, target_clamp)
     return FitnessResult(total=comps["target_f"], components=comps)
 
@@ -416,6 +433,7 @@ def paper(
     stability_per_cm: float = 8.0,
     beta_unit: str = _R["beta_unit"],
     target_clamp: bool = _R["target_clamp"],
+    corridor: str = _R["corridor"],
 ) -> FitnessResult:
     """The paper's final strategy, eqs. 16-20: bounded Target F, Efficiency and Stability.
 
@@ -424,10 +442,11 @@ def paper(
     stability_per_cm * beta`` (eq. 19, beta = height std in ``beta_unit``, cm or mm;
     ``stability_per_cm`` is then points per that unit);
     ``total = target_weight * Target F + secondary_weight * (Efficiency + Stability)``
-    (eq. 20). No clamps: the penalties are linear, as written.
+    (eq. 20). No clamps: the penalties are linear, as written. Target F is the bounded
+    strategy's, under the same ``corridor`` reading.
     """
     _positive("paper", target_mm=target_mm, cycles=cycles, boundary_mm=boundary_mm)
-    pos, stop = _bounded_stop(extrapolate_path(summary, cycles), boundary_mm)
+    pos, stop = _bounded_stop(extrapolate_path(summary, cycles), boundary_mm, corridor)
     comps = _position_components(pos, stop, target_mm, target_clamp)
     alpha = np.maximum(np.asarray(summary.steps, dtype=np.float64), float(min_steps))
     beta = np.asarray(summary.height_std_mm, dtype=np.float64) / (10.0 if beta_unit == "cm" else 1.0)

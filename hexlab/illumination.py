@@ -294,10 +294,9 @@ def qd_score(objective: np.ndarray) -> float:
 
 
 def _require_ribs() -> None:
-    try:
-        import ribs  # noqa: F401
-    except ImportError:
-        raise InvalidInputError("illumination needs pyribs: pip install 'hexlab[illumination]' (or: pip install ribs)") from None
+    from hexlab.extras import require
+
+    require("illumination", "illumination (MAP-Elites, with pyribs)")
 
 
 def _make_emitter(archive, batch_size: int, genes: int, n_states: int, rng: np.random.Generator,

@@ -31,6 +31,7 @@ LESSON_GLOB = "[0-9][0-9]_*.py"
 PARAMETERS_TAG = "parameters"
 _PLOTLY_MIME = "application/vnd.plotly.v1+json"
 _WIDGET_MIME = "application/vnd.jupyter.widget-view+json"
+_ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
 _TEMPLATE = "hexlab_lesson.html.j2"
 _TEMPLATE_TEXT = r"""{%- extends 'lab/index.html.j2' -%}
 {%- block html_head_js_mathjax -%}
@@ -53,7 +54,9 @@ def _need(module: str):
     try:
         return importlib.import_module(module)
     except ImportError:
-        raise HexlabError(f"exporting lessons needs {module.split('.')[0]}: pip install -e \".[notebooks]\"") from None
+        from hexlab.extras import requirement
+
+        raise HexlabError(requirement("notebooks", "running lessons")) from None
 
 
 def lessons_dir() -> Path:
@@ -113,21 +116,27 @@ def with_parameters(nb, parameters: dict, *, name: str = "lesson"):
 def execute(nb, *, cwd: str | Path, timeout_s: float = 600, name: str = "lesson"):
     """Run every cell of ``nb`` in a fresh ``python3`` kernel started in ``cwd`` (in place; returns it).
 
-    Plain nbclient, configured as ``jupyter nbconvert --execute`` is: no work-around.
+    Plain nbclient, configured as ``jupyter nbconvert --execute`` is: no work-around. The kernel's
+    connection is encrypted (CurveZMQ keys from the kernel manager, where pyzmq has them): the
+    kernel then does not warn "Kernel is running over TCP without encryption" once per lesson.
 
     Raises:
-        HexlabError: a cell raised (the message names the lesson and the error).
+        HexlabError: a cell raised (the message names the lesson and the error, one plain line).
     """
     nbclient = _need("nbclient")
+    import zmq
     from nbclient.exceptions import CellExecutionError, CellTimeoutError
+    from traitlets.config import Config
 
-    client = nbclient.NotebookClient(nb, timeout=timeout_s, kernel_name="python3",
+    config = Config()
+    config.KernelManager.transport_encryption = "auto" if zmq.has("curve") else "disabled"
+    client = nbclient.NotebookClient(nb, timeout=timeout_s, kernel_name="python3", config=config,
                                      resources={"metadata": {"path": str(cwd)}})
     try:
         client.execute()
     except CellExecutionError as err:
-        last = str(err).strip().splitlines()[-1] if str(err).strip() else "a cell failed"
-        raise HexlabError(f"{name}: {last}") from None
+        text = _ANSI.sub("", str(err)).strip()  # IPython colours the exception's name
+        raise HexlabError(f"{name}: {text.splitlines()[-1] if text else 'a cell failed'}") from None
     except CellTimeoutError:
         raise HexlabError(f"{name}: a cell ran longer than {timeout_s:g} s") from None
     return nb

@@ -196,10 +196,11 @@ def mjcf(robot, options: PhysicsOptions | None = None) -> str:
 
 
 def _mujoco():
-    try:
-        import mujoco
-    except ImportError:
-        raise InvalidInputError("the physics cross-check needs MuJoCo: pip install 'hexlab[physics]'") from None
+    from hexlab.extras import require
+
+    require("physics", "the physics cross-check (MuJoCo)")
+    import mujoco
+
     return mujoco
 
 

@@ -138,8 +138,21 @@ _ALL: tuple[Reading, ...] = (
         quote=("§3.1: \"the x coordinate of the robot is checked to see if it has remained between ± 30 cm, the "
                "vertical boundaries, thus limiting the path of the robot to an approximate straight line\""),
         where="§3.1 step 2 (bounded and paper strategies)",
-        meaning="vertical boundaries x = ±boundary_mm; the path is scored where it first leaves them",
+        meaning="vertical boundaries x = ±boundary_mm; the `corridor` reading says how leaving them is scored",
         why="stated once with its unit; kept at the paper's ±30 cm whatever the target distance",
+    ),
+    Reading(
+        "corridor", "stop", "fitness", choices=("stop", "whole"),
+        quote=("§3.1 step 3: \"If the position is outside the vertical boundaries, then the iteration is terminated "
+               "at its current point, and the fitness calculated at this point\"; step 2: \"the position of the robot "
+               "is then calculated for every iteration of the LUT, starting at a single iteration (n = 0) and working "
+               "towards 100 iterations (n = 99)\""),
+        where="§3.1 steps 2-3, eq. 17 (bounded and paper strategies)",
+        meaning=("stop: Target F where the path first leaves |x| <= boundary_mm (the walk is cut there, eq. 17 as "
+                 "written); whole: Target F after all the cycles wherever the path went, so the corridor scores "
+                 "nothing and bounded scores as target does"),
+        why=("step 3 terminates the iteration where the path leaves and scores that point; the whole walk is "
+             "measured beside it because a gait leaving the corridor beside the target scores as if it stopped there"),
     ),
     Reading(
         "beta_unit", "cm", "fitness", choices=("cm", "mm"),
@@ -260,6 +273,18 @@ def evaluate(robot, states, readings: Mapping[str, Any] | None = None):
     from hexlab.motion import evaluate_gaits
 
     return evaluate_gaits(robot, states, **summarize_options(resolve(readings)))
+
+
+def markdown(source=None) -> str:
+    """docs/readings.md's sections, one per reading: the paper's words, the values, why the default.
+
+    ``source`` is the file the registry is written in (this module), named by the docs' block.
+    """
+    parts = []
+    for r in _REGISTRY.values():
+        parts += [f"### `{r.name}` ({r.kind}; default `{r.default!r}`)", "",
+                  f"**Paper** ({r.where}): {r.quote}", "", f"**Values**: {r.meaning}", "", f"**Default**: {r.why}", ""]
+    return "\n".join(parts).strip("\n")
 
 
 def from_manifest(manifest: Mapping[str, Any]) -> dict[str, Any]:

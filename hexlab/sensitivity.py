@@ -5,9 +5,10 @@ share one set of readings: the defaults (hexlab's committed ``docs/study``), or 
 defaults with one reading changed. :func:`arm_runs` re-evaluates every best gait
 under its own run's readings (so columns such as ``slide_mm`` are measured by the
 current model even for tables written before they existed), :func:`reading_table`
-gives the per-reading table of docs/readings.md, and :func:`claim_verdicts` the
-verdict per reading for each claim of the paper's section 4, by the rules in
-:data:`CLAIM_RULES`.
+gives the per-reading table of docs/readings.md, :func:`claim_verdicts` the
+verdict per reading for each claim of the paper's section 4, by the rules of
+:mod:`hexlab.verdicts`, and :func:`robustness` every verdict with each of its
+thresholds moved.
 
 Typical use::
 
@@ -25,7 +26,9 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from hexlab import verdicts as V
 from hexlab.readings import READINGS, from_manifest
+from hexlab.verdicts import PAPER_BEST, PAPER_GENERATIONS
 
 __all__ = [
     "Arm",
@@ -33,11 +36,11 @@ __all__ = [
     "study_arms",
     "PAPER_BEST",
     "PAPER_GENERATIONS",
-    "CLAIM_RULES",
     "arm_runs",
     "study_runs",
     "reading_table",
     "claim_verdicts",
+    "robustness",
     "tripod_mm_per_lift",
     "COMBINATIONS",
     "JOINT",
@@ -45,9 +48,9 @@ __all__ = [
     "closest_combination",
 ]
 
-#: The paper's best fitness (§4) and the generation at which its gait evolved.
-PAPER_BEST, PAPER_GENERATIONS = 61.06, 684
 STRATEGY_ORDER = ("distance", "target", "bounded", "paper")
+#: The horizon over which a best gait's path is checked against the corridor (eq. 16, §3.1).
+CORRIDOR_CYCLES = 100
 
 
 @dataclass(frozen=True)
@@ -132,15 +135,18 @@ def arm_runs(folder: str | Path, arm: str, robot=None):
     fitness reached 61.06; NaN if never), ``paper_score`` (eq. 20 under the run's
     readings), ``direction_deg``, ``heading_change_deg`` (per cycle), ``rho_mm`` (per
     cycle), ``steps``, ``height_std_mm``, ``slide_mm`` (stance-foot slide per cycle),
-    ``mm_per_lift`` (``rho / steps``), ``best_states`` (JSON) and one ``reading_<name>``
-    column per reading. Only finished runs are included.
+    ``mm_per_lift`` (``rho / steps``), ``corridor_cycle`` (the first of the 100 eq. 16
+    cycles whose ``|x|`` exceeds the run's ``boundary_mm``; 0: the path stays inside),
+    ``best_states`` (JSON) and one ``reading_<name>`` column per reading. Only finished
+    runs are included.
     """
     import pandas as pd
 
-    from hexlab.fitness import get_strategy
+    from hexlab.fitness import corridor_exit, get_strategy
     from hexlab.readings import evaluate
     from hexlab.robot import default_robot
     from hexlab.runs import apply_readings
+    from hexlab.summary import extrapolate_path
 
     folder = Path(folder)
     runs = pd.read_parquet(folder / "runs.parquet")
@@ -163,6 +169,7 @@ def arm_runs(folder: str | Path, arm: str, robot=None):
         states = np.stack([np.asarray(json.loads(r["best_states"]), dtype=np.int64) for r, _ in group])
         s = evaluate(robot, states, readings)
         paper = get_strategy("paper")(s, **apply_readings("paper", None, readings)[1]).total
+        left = corridor_exit(extrapolate_path(s, CORRIDOR_CYCLES), readings["boundary_mm"])
         for j, (r, _) in enumerate(group):
             out.append({
                 "arm": arm, "run_id": r["run_id"], "strategy": r["strategy"], "seed": int(r["seed"]),
@@ -173,6 +180,7 @@ def arm_runs(folder: str | Path, arm: str, robot=None):
                 "direction_deg": float(s.direction_deg[j]), "heading_change_deg": float(s.heading_change_deg[j]),
                 "rho_mm": float(s.rho_mm[j]), "steps": float(s.steps[j]), "height_std_mm": float(s.height_std_mm[j]),
                 "slide_mm": float(s.slide_mm[j]), "mm_per_lift": float(s.rho_mm[j] / max(s.steps[j], 1.0)),
+                "corridor_cycle": int(left[j]),
                 "best_states": r["best_states"],
                 **{f"reading_{k}": v for k, v in readings.items()},
             })
@@ -233,7 +241,9 @@ def reading_table(runs):
     Columns: ``runs``, ``best fitness`` (own strategy), ``abs direction`` (deg from
     straight ahead), ``abs heading change`` (deg/cycle), ``mm/cycle``, ``steps``,
     ``slide`` (mm/cycle), ``reached 61.06`` (runs whose own best reached it, of all),
-    ``generation to 61.06`` (median over the runs that reached it).
+    ``generation to 61.06`` (median over the runs that reached it), ``leave corridor``
+    (runs whose best gait's 100-cycle path leaves ``|x| <= boundary_mm``, of all) and
+    ``cycle left`` (median (first-last) of the cycles at which those leave).
     """
     import pandas as pd
 
@@ -248,62 +258,26 @@ def reading_table(runs):
             "mm/cycle": g["rho_mm"].median(), "steps": g["steps"].median(), "slide (mm/cycle)": g["slide_mm"].median(),
             "reached 61.06": f"{len(reached)}/{len(g)}",
             "generation to 61.06": reached.median() if len(reached) else float("nan"),
+            **corridor_cells(g["corridor_cycle"]),
         })
     return pd.DataFrame(rows)
 
 
-#: Per-run criteria of each §4 claim (``g``: the runs of one strategy in one arm; ``lift``:
-#: the tripod's forward mm per foot lift). A claim's verdict is ``agrees`` when at least
-#: 70 % of the runs meet every part, ``partly`` at 30-70 %, ``disagrees`` below.
-CLAIM_RULES: dict[str, tuple[str, str, str]] = {
-    "diagonal": ("distance", "walks diagonally with a straight heading",
-                 "|heading change| < 0.1 deg/cycle and 20 <= |direction| <= 160 deg"),
-    "arcs": ("target", "walks in an arc to the target",
-             "0.1 <= |heading change| < 3.6 deg/cycle (one arc, under a full turn in 100 cycles) and own fitness >= 80"),
-    "straighter but inefficient": ("bounded", "a straighter path, but very inefficient",
-                                   "|heading change| below the median of the arm's target runs and mm per foot lift "
-                                   "below half the tripod's"),
-    "approximately straight, inefficient, 61 %": (
-        "paper", "an approximately straight path; inefficient; best 61.06 % after 684 generations",
-        "|heading change| < 0.45 deg/cycle (under 45 deg in 100 cycles), mm per lift below half the tripod's, "
-        "best within 61.06 +- 10 and 61.06 first reached at generation 342 or later"),
-}
-
-
-def _meets(claim: str, g, arm_runs_, lift: float):
-    turn = g["heading_change_deg"].abs()
-    if claim == "diagonal":
-        d = g["direction_deg"].abs()
-        return (turn < 0.1) & (d >= 20) & (d <= 160)
-    if claim == "arcs":
-        return (turn >= 0.1) & (turn < 3.6) & (g["best_fitness"] >= 80)
-    if claim == "straighter but inefficient":
-        target = arm_runs_.loc[arm_runs_["strategy"] == "target", "heading_change_deg"].abs()
-        limit = target.median() if len(target) else np.inf
-        return (turn < limit) & (g["mm_per_lift"] < lift / 2)
-    return ((turn < 0.45) & (g["mm_per_lift"] < lift / 2) & ((g["best_fitness"] - PAPER_BEST).abs() <= 10)
-            & (g["gen_to_paper_best"] >= PAPER_GENERATIONS / 2))
+def corridor_cells(cycles) -> dict[str, str]:
+    """``leave corridor`` (``n/N``) and ``cycle left`` (``median (first-last)``) of a group's exit cycles."""
+    left = cycles[cycles > 0]
+    span = f"{left.median():g} ({left.min()}-{left.max()})" if len(left) else "–"
+    return {"leave corridor": f"{len(left)}/{len(cycles)}", "cycle left": span}
 
 
 def claim_verdicts(runs, lift: float | None = None):
-    """Per (arm, claim): the share of the claim's strategy's runs meeting its rule, and the verdict."""
-    import pandas as pd
+    """Per (arm, claim): the runs meeting the claim's rule and the verdict (:func:`hexlab.verdicts.claim_verdicts`)."""
+    return V.claim_verdicts(runs, tripod_mm_per_lift() if lift is None else lift)
 
-    lift = tripod_mm_per_lift() if lift is None else lift
-    rows = []
-    for arm, a in runs.groupby("arm", sort=False):
-        for claim, (strategy, _, _) in CLAIM_RULES.items():
-            g = a[a["strategy"] == strategy]
-            if not len(g):
-                rows.append({"arm": arm, "claim": claim, "strategy": strategy, "runs": 0, "meet": 0,
-                             "verdict": "not run"})
-                continue
-            meet = int(_meets(claim, g, a, lift).sum())
-            share = meet / len(g)
-            verdict = "agrees" if share >= 0.7 else "partly" if share >= 0.3 else "disagrees"
-            rows.append({"arm": arm, "claim": claim, "strategy": strategy, "runs": len(g), "meet": meet,
-                         "verdict": verdict})
-    return pd.DataFrame(rows)
+
+def robustness(runs, lift: float | None = None):
+    """Every verdict under every variation of its rule (:func:`hexlab.verdicts.robustness`)."""
+    return V.robustness(runs, tripod_mm_per_lift() if lift is None else lift)
 
 
 def changed_reading(arm: Arm) -> str:
@@ -383,16 +357,37 @@ def markdown(frame, columns: Sequence[str] | None = None) -> str:
     return "\n".join(lines)
 
 
-def verdict_matrix(verdicts) -> str:
-    """Claims as rows, arms as columns: ``verdict (meet/runs)``."""
+def verdict_matrix(verdicts, standing: Mapping[tuple[str, str], str] | None = None) -> str:
+    """Claims as rows, arms as columns: ``verdict (meet/runs)``, with each verdict's :func:`hexlab.verdicts.standing`."""
     arms = list(dict.fromkeys(verdicts["arm"]))
     lines = ["| §4 claim (strategy) | " + " | ".join(arms) + " |", "|" + "---|" * (len(arms) + 1)]
-    for claim, (strategy, _, _) in CLAIM_RULES.items():
+    for claim in V.CLAIMS.values():
         cells = []
         for arm in arms:
-            v = verdicts[(verdicts["arm"] == arm) & (verdicts["claim"] == claim)].iloc[0]
-            cells.append(v["verdict"] if v["runs"] == 0 else f"{v['verdict']} ({v['meet']}/{v['runs']})")
-        lines.append(f"| {claim} ({strategy}) | " + " | ".join(cells) + " |")
+            v = verdicts[(verdicts["arm"] == arm) & (verdicts["claim"] == claim.name)].iloc[0]
+            cell = v["verdict"] if v["runs"] == 0 else f"{v['verdict']} ({v['meet']}/{v['runs']})"
+            if standing is not None and v["runs"]:
+                cell += f", {standing[(arm, claim.name)]}"
+            cells.append(cell)
+        lines.append(f"| {claim.name} ({claim.strategy}) | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def robustness_matrix(table) -> str:
+    """docs/readings.md's robustness table: every variation as a row, arms as columns, a flipped verdict in bold."""
+    arms = list(dict.fromkeys(table["arm"]))
+    lines = ["| §4 claim | the rule read with | " + " | ".join(arms) + " |", "|" + "---|" * (len(arms) + 2)]
+    for (claim, variation, factor), g in table.groupby(["claim", "variation", "factor"], sort=False):
+        cells = []
+        for arm in arms:
+            v = g[g["arm"] == arm]
+            if not len(v) or v["runs"].iloc[0] == 0:
+                cells.append("not run")
+                continue
+            v = v.iloc[0]
+            cell = f"{v['verdict']} ({v['meet']}/{v['runs']})"
+            cells.append(f"**{cell}**" if v["flipped"] else cell)
+        lines.append(f"| {claim} | {variation} ({factor}) | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -476,8 +471,12 @@ def closest_combination(combos) -> dict[str, Any]:
 
 
 def combination_table(combos):
-    """The joint search's :func:`closeness` per combination, closest to the paper first."""
-    return closeness(combos).rename(columns={"arm": "combination"}).sort_values(
+    """The joint search's :func:`closeness` per combination, closest to the paper first, with its corridor exits."""
+    import pandas as pd
+
+    exits = pd.DataFrame([{"arm": arm, **corridor_cells(g["corridor_cycle"])}
+                          for arm, g in combos.groupby("arm", sort=False)])
+    return closeness(combos).merge(exits, on="arm").rename(columns={"arm": "combination"}).sort_values(
         "distance to the paper", kind="stable", ignore_index=True)
 
 
@@ -507,20 +506,21 @@ def closeness(runs):
 
     ``|median best - 61.06| / 61.06 + |log(median generation to 61.06 / 684)|`` (a run
     that never reached 61.06 counts as reaching it at its last generation + 1) ``+ (1 -
-    share approximately straight) + (1 - share inefficient)``, with the criteria of
-    :data:`CLAIM_RULES`.
+    share approximately straight) + (1 - share inefficient)``, with the thresholds of the
+    final claim (:data:`hexlab.verdicts.CLAIMS`).
     """
     import pandas as pd
 
     lift = tripod_mm_per_lift()
+    final = V.CLAIMS["approximately straight, inefficient, 61 %"].thresholds
     rows = []
     for arm, a in runs.groupby("arm", sort=False):
         g = a[a["strategy"] == "paper"]
         if not len(g):
             continue
         reach = g["gen_to_paper_best"].fillna(g["generations"] + 1).clip(lower=1)
-        straight = (g["heading_change_deg"].abs() < 0.45).mean()
-        inefficient = (g["mm_per_lift"] < lift / 2).mean()
+        straight = (g["heading_change_deg"].abs() < final["max_turn"]).mean()
+        inefficient = (g["mm_per_lift"] < final["lift_share"] * lift).mean()
         score = (abs(g["best_fitness"].median() - PAPER_BEST) / PAPER_BEST
                  + abs(np.log(reach.median() / PAPER_GENERATIONS)) + (1 - straight) + (1 - inefficient))
         rows.append({"arm": arm, "paper runs": len(g), "median best": g["best_fitness"].median(),
@@ -532,7 +532,8 @@ def closeness(runs):
 def claim_summary(verdicts) -> list[str]:
     """One line per §4 claim: the arms under which it agrees, partly holds, disagrees (or is not run)."""
     lines = []
-    for claim, (strategy, paper_says, _) in CLAIM_RULES.items():
+    for c in V.CLAIMS.values():
+        claim, strategy, paper_says = c.name, c.strategy, c.paper
         v = verdicts[verdicts["claim"] == claim]
         parts = []
         for verdict in ("agrees", "partly", "disagrees", "not run"):

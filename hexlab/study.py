@@ -556,10 +556,11 @@ def _local(tasks, workers: int):
 
 def _dask(tasks, scheduler, timeout_s: float = 10.0):
     """Yield outcomes from a Dask cluster: ``scheduler`` is an address or a ``distributed.Client``."""
-    try:
-        from distributed import Client, as_completed
-    except ImportError:
-        raise InvalidInputError("--scheduler needs dask[distributed]: pip install 'hexlab[studies]'") from None
+    from hexlab.extras import require
+
+    require("studies", "--scheduler (a Dask cluster)")
+    from distributed import Client, as_completed
+
     own = not isinstance(scheduler, Client)
     try:
         client = Client(scheduler, timeout=timeout_s) if own else scheduler

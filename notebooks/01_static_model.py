@@ -85,8 +85,8 @@ pd.DataFrame({
 # $$X(\text{Hip}) = X(\text{Pelvis}) + \text{Pelvis}\cos(\gamma + \delta) \qquad (2)$$
 #
 # "The equations for the knee and foot follow the same conventions." With $a = \delta + \gamma$,
-# femur elevation $e_1$ (hip angle + its zero offset) and tibia elevation $e_2 = e_1 + $ knee angle
-# + its offset:
+# femur elevation $e_1$ (the hip angle plus its zero offset) and tibia elevation $e_2 = e_1 + $ the
+# knee angle plus its zero offset:
 #
 # $$\text{knee} = \text{hip} + L_\text{femur}(\cos e_1 \cos a,\; \cos e_1 \sin a,\; \sin e_1)$$
 # $$\text{foot} = \text{knee} + L_\text{tibia}(\cos e_2 \cos a,\; \cos e_2 \sin a,\; \sin e_2)$$

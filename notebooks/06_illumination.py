@@ -51,10 +51,11 @@ import pandas as pd
 import ipywidgets as widgets
 
 import hexlab
-from hexlab import viz
+from hexlab import extras, viz
 from hexlab.evolution import GAConfig, GeneticAlgorithm
 from hexlab.viz import map_figure, trajectory_html
 
+extras.require("illumination", "Lesson 6")  # without pyribs: one line saying how to add it
 robot = hexlab.default_robot()
 
 # %% [markdown]

@@ -315,7 +315,7 @@ def test_gait_physics_without_mujoco_says_how_to_install(app, monkeypatch):
     monkeypatch.setitem(sys.modules, "mujoco", None)  # `import mujoco` now fails
     goto(app, "gait")
     assert not app.error
-    assert any('pip install -e ".[physics]"' in i.value for i in app.info)
+    assert any("`pip install -e '.[physics]'` in the hexlab repository" in i.value for i in app.info)
     assert not [b for b in app.button if b.key == "phys_run"]
 
 

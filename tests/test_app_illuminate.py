@@ -77,3 +77,17 @@ def test_adapt_trials_in_mujoco(tmp_path, monkeypatch):
     model = next(iter(adapt_steps(ill.elites(), ill.descriptor.ranges, damaged(hexlab.default_robot(), result["spec"]),
                                   ill.config.quality, ill.config.quality_params, AdaptConfig(max_trials=1))))
     assert model.observed != result["trials"][0].observed  # the page's trial walked in MuJoCo, not the model
+
+
+def test_without_pyribs_both_pages_say_how_to_add_it(tmp_path, monkeypatch):
+    import sys
+
+    monkeypatch.setenv("HEXLAB_RUNS_DIR", str(tmp_path / "runs"))
+    monkeypatch.setitem(sys.modules, "ribs", None)  # `import ribs` now fails, as in an environment without it
+    at = AppTest.from_file(APP, default_timeout=120).run()
+    for page, title in (("illuminate", "The Illuminate page"), ("adapt", "The Adapt page")):
+        at.switch_page(f"views/{page}.py").run()
+        assert not at.exception, at.exception
+        assert [i.value for i in at.info] == [f"{title} needs the optional 'illumination' extra (ribs not installed): "
+                                              "run `pip install -e '.[illumination]'` in the hexlab repository"]
+        assert not at.button, "nothing to press that would fail"

@@ -57,3 +57,25 @@ def stop_group(proc: subprocess.Popen) -> None:
         time.sleep(0.2)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(timeout=10)
+
+
+def test_the_port_check_lets_a_restart_through_right_after_a_stop():
+    """A server stopped with Ctrl-C leaves its connections in TIME_WAIT; `hexlab app` again must start at once."""
+    from hexlab.cli import _check_port_free
+    from hexlab.errors import HexlabError
+
+    server = socket.socket()
+    server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as Tornado listens
+    server.bind(("127.0.0.1", 0))
+    server.listen()
+    port = server.getsockname()[1]
+    client = socket.create_connection(("127.0.0.1", port))
+    accepted, _ = server.accept()
+    with pytest.raises(HexlabError, match=f"port {port} on 127.0.0.1: already in use"):
+        _check_port_free(port)  # a server is listening: refused
+    accepted.close()  # the server closes first: its side of the connection waits in TIME_WAIT
+    server.close()
+    client.close()
+    states = subprocess.run(["ss", "-tanH", f"sport = :{port}"], capture_output=True, text=True).stdout
+    assert "TIME-WAIT" in states or not states, states  # (without `ss` the check below still runs)
+    _check_port_free(port)  # no error: the port can be listened on again

@@ -145,6 +145,24 @@ def test_bounded_stops_at_first_cycle_outside():
     assert inside.components["stop_cycle"][0] == 100
 
 
+def test_the_corridor_reading_scores_the_whole_walk_or_stops_where_it_leaves():
+    from hexlab.fitness import corridor_exit
+    from hexlab.summary import extrapolate_path
+
+    both = make_summary(dx_mm=np.array([7.0, 2.0]), dy_mm=np.array([10.0, 10.0]))
+    assert corridor_exit(extrapolate_path(both, 100)).tolist() == [43, 0]  # 7n > 300 first at n = 43; never
+    assert corridor_exit(extrapolate_path(both, 100), boundary_mm=100.0).tolist() == [15, 51]
+    whole = get_strategy("bounded")(both, corridor="whole")
+    np.testing.assert_array_equal(whole.total, get_strategy("target")(both).total)  # the corridor scores nothing
+    assert whole.components["stop_cycle"].tolist() == [100, 100]
+    stop = get_strategy("paper")(both)
+    assert stop.components["stop_cycle"].tolist() == [43, 100]
+    walked = get_strategy("paper")(both, corridor="whole")
+    assert walked.components["target_f"][0] == pytest.approx(30.0) and walked.total[1] == stop.total[1]
+    with pytest.raises(InvalidInputError, match="reading 'corridor' must be one of stop, whole, got 'end'"):
+        get_strategy("paper")(both, corridor="end")
+
+
 def test_paper_worked_example_from_docs():
     # docs/fitness.md: 1 mm right and 8 mm forward per cycle, 10 steps, height std 5 mm
     r = get_strategy("paper")(make_summary(dx_mm=1.0, dy_mm=8.0, steps=10.0, height_std_mm=5.0))

@@ -37,7 +37,7 @@ SHRINK = {
 CELL_TIMEOUT_S = 300
 SOLUTION = re.compile(r"<details>.*?```python\n(.*?)\n```.*?</details>", re.S)
 #: hexlab modules a lesson may import (their public names only).
-PUBLIC_MODULES = {"hexlab", "hexlab.viz", "hexlab.fitness", "hexlab.evolution", "hexlab.readings", "hexlab.runs",
+PUBLIC_MODULES = {"hexlab", "hexlab.extras", "hexlab.viz", "hexlab.fitness", "hexlab.evolution", "hexlab.readings", "hexlab.runs",
                   "hexlab.study"}
 
 
@@ -126,3 +126,19 @@ def test_lesson_executes(name):
     print(f"{name}: executed {len(nb.cells)} cells in {time.perf_counter() - start:.1f} s")
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"]
     assert not errors
+
+
+@pytest.mark.notebooks
+def test_lesson_without_its_optional_extra_says_how_to_add_it():
+    """Lesson 6 in an environment without pyribs: one line naming the extra and the clone's command."""
+    from hexlab.errors import HexlabError
+
+    nb = read_lesson(NB_DIR / "06_illumination.py")
+    upto = next(i for i, c in enumerate(nb.cells) if "extras.require" in c.source)
+    nb.cells = [nbformat.v4.new_code_cell("import sys\nsys.modules['ribs'] = None  # as if pyribs were not installed"),
+                *nb.cells[:upto + 1]]
+    with pytest.raises(HexlabError) as err:
+        execute(nb, cwd=NB_DIR, timeout_s=CELL_TIMEOUT_S, name="06_illumination.py")
+    assert str(err.value) == ("06_illumination.py: InvalidInputError: Lesson 6 needs the optional 'illumination' "
+                              "extra (ribs not installed): run `pip install -e '.[illumination]'` in the hexlab "
+                              "repository")

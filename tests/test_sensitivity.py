@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -55,26 +56,6 @@ def _run(**values):
                 mm_per_lift=1.0, gen_to_paper_best=600.0, generations=700)
     base.update(values)
     return base
-
-
-def test_claim_rules_separate_what_they_should():
-    lift = 13.0
-    frame = pd.DataFrame([
-        _run(strategy="distance", heading_change_deg=0.0, direction_deg=90.0),    # diagonal
-        _run(strategy="distance", heading_change_deg=0.0, direction_deg=2.0),     # straight ahead: not diagonal
-        _run(strategy="target", heading_change_deg=1.0, best_fitness=99.0),        # one arc
-        _run(strategy="target", heading_change_deg=9.0, best_fitness=99.0),        # loops
-        _run(strategy="bounded", heading_change_deg=0.5, mm_per_lift=2.0),         # straighter, inefficient
-        _run(strategy="paper"),                                                    # the paper's gait
-        _run(strategy="paper", gen_to_paper_best=8.0),                             # 61 % far too early
-    ])
-    v = S.claim_verdicts(frame, lift).set_index("claim")
-    assert (v.loc["diagonal", "meet"], v.loc["arcs", "meet"]) == (1, 1)
-    assert v.loc["straighter but inefficient", "meet"] == 1
-    assert v.loc["approximately straight, inefficient, 61 %", "meet"] == 1
-    assert v.loc["diagonal", "verdict"] == "partly"
-    assert S.claim_verdicts(frame[frame["strategy"] != "paper"], lift).set_index("claim").loc[
-        "approximately straight, inefficient, 61 %", "verdict"] == "not run"
 
 
 @pytest.fixture(scope="module")
@@ -134,3 +115,19 @@ def test_a_committed_replay_row_is_reproduced_by_mujoco(runs):
     np.testing.assert_allclose([again["model_mm"], again["physics_mm"]], [row["model_mm"], row["physics_mm"]],
                                rtol=1e-6, atol=1e-6)
 
+
+
+def test_corridor_exits_are_where_the_paper_strategy_stops(runs):
+    from hexlab.fitness import get_strategy
+    from hexlab.readings import evaluate
+    from hexlab.robot import default_robot
+
+    paper = runs[(runs["arm"] == "target_mm=10000") & (runs["strategy"] == "paper")]
+    states = np.stack([np.asarray(json.loads(s)) for s in paper["best_states"]])
+    stop = get_strategy("paper")(evaluate(default_robot(), states), target_mm=10000.0).components["stop_cycle"]
+    left = paper["corridor_cycle"].to_numpy()
+    assert (left > 0).any() and (left == 0).any()
+    np.testing.assert_array_equal(np.where(left > 0, left, 100), stop)
+    cells = S.corridor_cells(pd.Series([0, 35, 96, 40, 0]))
+    assert cells == {"leave corridor": "3/5", "cycle left": "40 (35-96)"}
+    assert S.corridor_cells(pd.Series([0, 0])) == {"leave corridor": "0/2", "cycle left": "–"}

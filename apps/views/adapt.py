@@ -1,12 +1,11 @@
 """Adapt page: a damaged robot finds a working gait in the map by Intelligent Trial and Error."""
 
-import importlib.util
-
 import numpy as np
 import pandas as pd
 import streamlit as st
 
 import hexlab
+from hexlab import extras
 from hexlab.adapt import AdaptConfig, adapt_steps
 from hexlab.damage import COMPARED_DAMAGES, damaged
 from hexlab.errors import HexlabError
@@ -18,7 +17,7 @@ ss = st.session_state
 robot = common.robot()
 VIEW_PX = 360
 CUSTOM = "custom…"
-HAS_MUJOCO = importlib.util.find_spec("mujoco") is not None
+HAS_MUJOCO = extras.available("physics")
 WHERE = {"kinematic model": "model", "MuJoCo (one cycle each)": "physics"}
 
 QUALITIES = {"prior": "the map's quality of the gait (intact robot)", "predicted": "predicted before the trial",
@@ -38,6 +37,9 @@ st.caption("Intelligent Trial and Error (Cully et al. 2015): after damage, the m
            "gaits with similar behaviour fail together. A Gaussian process over the behaviour space starts from "
            "the map as its prior and learns from each trial on the damaged robot which gait to try next; it "
            "stops once a trial reaches 90 % of the best prediction.")
+if not extras.available("illumination"):
+    st.info(extras.requirement("illumination", "The Adapt page"))
+    st.stop()
 ill = ss.get("ill_map")
 if ill is None or not ill.done():
     st.info("Illuminate a map first (Illuminate page); the Adapt page uses it.")
@@ -51,7 +53,7 @@ spec = c[1].text_input("Damage spec", value="stuck:MR_knee:0", key="adapt_spec",
 c[2].number_input("Max trials", min_value=1, max_value=50, value=20, key="adapt_max")
 where = st.radio("Each trial walks in", list(WHERE), horizontal=True, key="adapt_where", disabled=not HAS_MUJOCO,
                  help="the kinematic model (instant), or MuJoCo: the damaged robot in physics, about a second "
-                      "a trial" if HAS_MUJOCO else "MuJoCo is not installed here (pip install 'hexlab[physics]')")
+                      "a trial" if HAS_MUJOCO else extras.requirement("physics", "Trials in MuJoCo"))
 go_clicked = st.button("Run the trials", type="primary", key="adapt_run")
 
 elites = ill.elites()

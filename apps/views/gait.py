@@ -1,6 +1,5 @@
 """Gait page: edit the 18 x 9 look-up table, load/save it, and watch it walk (Figures 4, 5, 7, 8)."""
 
-import importlib.util
 import time
 from pathlib import Path
 
@@ -9,6 +8,7 @@ import pandas as pd
 import streamlit as st
 
 import hexlab
+from hexlab import extras
 from hexlab.fitness import component_label, explain_score, get_strategy
 from hexlab.runs import score_report
 from hexlab.gait import SERVO_NAMES, gait_to_csv, gait_to_json
@@ -161,14 +161,6 @@ def score_table(scores: dict) -> pd.DataFrame:
             rows.setdefault(label + (f" ({unit})" if unit and unit not in ("%", "points", "mm") else ""), {})[name] = (
                 _number(value, unit))
     return pd.DataFrame(rows).T.reindex(columns=list(scores)).fillna("—")
-
-
-def mujoco_missing() -> bool:
-    """True if the optional extra ``hexlab[physics]`` is not installed (checked without importing it)."""
-    try:
-        return importlib.util.find_spec("mujoco") is None
-    except ValueError:  # sys.modules["mujoco"] is None: the import is blocked
-        return True
 
 
 def physics_table(result: dict) -> pd.DataFrame:
@@ -327,9 +319,8 @@ def ssc32_panel(gait: hexlab.Gait, stem: str) -> None:
 
 @st.fragment
 def physics_panel(gait: hexlab.Gait) -> None:
-    if mujoco_missing():
-        st.info('The physics cross-check needs MuJoCo, an optional extra: `pip install -e ".[physics]"` '
-                "in the repository, then reload this page.")
+    if not extras.available("physics"):
+        st.info(extras.requirement("physics", "The physics cross-check") + ", then reload this page.")
     else:
         phys_cycles = st.number_input("Cycles", key="phys_cycles", min_value=1, max_value=10, value=3, step=1,
                                       help="Evolved gaits take about 1 s per cycle, presets about 0.1-0.2 s.")

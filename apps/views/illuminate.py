@@ -4,6 +4,7 @@ import numpy as np
 import streamlit as st
 
 import hexlab
+from hexlab import extras
 from hexlab.illumination import DESCRIPTORS, Illumination, IlluminationConfig, quality_names
 from hexlab.viz import map_figure, trajectory_html
 
@@ -27,6 +28,9 @@ st.caption("MAP-Elites (Mouret & Clune 2015) keeps the best gait found for every
            "behaviour space is cut into cells; each iteration mutates gaits drawn from the map and every child "
            "takes the cell of its behaviour if it beats the gait there. The paper's GA returns one gait; the map "
            "shows all the ways there are to walk, and how well each does.")
+if not extras.available("illumination"):
+    st.info(extras.requirement("illumination", "The Illuminate page"))
+    st.stop()
 c = st.columns([1, 1, 1, 1])
 c[0].selectbox("Behaviour", list(DESCRIPTORS), key="ill_descriptor",
                help="; ".join(f"{d.name}: {d.description}" for d in DESCRIPTORS.values()))

@@ -144,5 +144,13 @@ def findings(defaults: Path, arms: Path) -> str:
     return S.render_readme(runs, combos=combos)
 
 
+def rules(verdicts: Path, tripod: Path) -> str:
+    """docs/readings.md: the verdict rules, from hexlab/verdicts.py, with the tripod's mm per foot lift."""
+    from hexlab import sensitivity as S
+    from hexlab.verdicts import rules_markdown
+
+    return rules_markdown(S.tripod_mm_per_lift())
+
+
 if __name__ == "__main__":
     main()

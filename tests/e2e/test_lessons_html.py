@@ -28,6 +28,7 @@ def lesson_page(tmp_path_factory):
     assert result.returncode == 0, result.stderr[-2000:]
     page = out / "01_static_model.html"
     assert f"wrote {page}" in result.stdout
+    assert "without encryption" not in result.stderr, "the kernel's connection is encrypted: no warning per lesson"
     return page
 
 
