@@ -45,6 +45,8 @@ __all__ = [
     "COMBINATIONS",
     "JOINT",
     "combination_runs",
+    "random_control",
+    "control_table",
     "closest_combination",
 ]
 
@@ -130,8 +132,8 @@ def _first_reaching(generations, target: float) -> dict[str, float]:
 def arm_runs(folder: str | Path, arm: str, robot=None):
     """One row per run of a study folder, its best gait re-measured under the run's own readings.
 
-    Columns: ``arm, run_id, strategy, seed, best_fitness, best_generation, generations``
-    (the run's budget so far), ``gen_to_paper_best`` (first generation whose best own
+    Columns: ``arm, run_id, strategy, seed, best_fitness, best_generation, population``,
+    ``generations`` (the run's budget so far), ``gen_to_paper_best`` (first generation whose best own
     fitness reached 61.06; NaN if never), ``paper_score`` (eq. 20 under the run's
     readings), ``direction_deg``, ``heading_change_deg`` (per cycle), ``rho_mm`` (per
     cycle), ``steps``, ``height_std_mm``, ``slide_mm`` (stance-foot slide per cycle),
@@ -174,6 +176,7 @@ def arm_runs(folder: str | Path, arm: str, robot=None):
             out.append({
                 "arm": arm, "run_id": r["run_id"], "strategy": r["strategy"], "seed": int(r["seed"]),
                 "best_fitness": float(r["best_fitness"]), "best_generation": int(r["best_generation"]),
+                "population": int(r["population_size"]),
                 "generations": int(budget.get(r["run_id"], r["generation"])),
                 "gen_to_paper_best": reach.get(r["run_id"], float("nan")),
                 "paper_score": float(paper[j]),
@@ -285,6 +288,88 @@ def changed_reading(arm: Arm) -> str:
     if not arm.changes:
         return "defaults"
     return ", ".join(f"{k}: {READINGS[k].default} -> {v}" for k, v in arm.changes.items())
+
+
+#: The random-search control (:func:`random_control`): tables simulated per call.
+RANDOM_BATCH = 10_000
+
+
+def _readings_of(row) -> dict[str, Any]:
+    return {k: row[f"reading_{k}"] for k in READINGS}
+
+
+def random_control(runs, robot=None, batch_size: int = RANDOM_BATCH):
+    """The random-search control of every run: the best of as many random tables as the run's GA evaluated.
+
+    For each (arm, strategy, seed) of ``runs`` (:func:`arm_runs` rows), random tables drawn
+    with ``numpy.random.default_rng(seed)`` (:func:`hexlab.randomsearch.random_search`; the
+    same tables for every arm and strategy of a seed), simulated under the run's motion
+    rule and scored by the run's strategy under its readings, as many as the GA evaluated
+    (``population x (generations + 1)``). One row per run:
+    ``arm, strategy, seed, evaluations, best, best_index, reached_index`` (the first table
+    scoring at least 61.06; -1: none did), ``generation_reached`` (its GA-generation
+    equivalent, ``index // population``) and ``best_states`` (JSON).
+    """
+    import pandas as pd
+
+    from hexlab.fitness import get_strategy
+    from hexlab.randomsearch import random_search
+    from hexlab.readings import evaluate
+    from hexlab.robot import default_robot
+    from hexlab.runs import apply_readings
+
+    robot = robot or default_robot()
+    keys = {}  # (seed, budget, population, motion rule) -> {score key: (strategy, readings)}
+    rows = []
+    for _, r in runs.iterrows():
+        readings = _readings_of(r)
+        population = int(r["population"]) if "population" in r else 100
+        budget = population * (int(r["generations"]) + 1)
+        score_key = json.dumps([r["strategy"], readings], sort_keys=True, default=str)
+        keys.setdefault((int(r["seed"]), budget, population, readings["motion_rule"]), {})[score_key] = (
+            r["strategy"], readings)
+        rows.append((r["arm"], r["strategy"], int(r["seed"]), budget, population, readings["motion_rule"], score_key))
+    found = {}
+    for (seed, budget, population, rule), wanted in keys.items():
+        scores = {k: (lambda name, rd: lambda summary: get_strategy(name)(
+            summary, **apply_readings(name, None, rd)[1]).total)(name, rd) for k, (name, rd) in wanted.items()}
+        result = random_search(budget, seed, lambda luts, rule=rule: evaluate(robot, luts, {"motion_rule": rule}),
+                               scores, batch_size=batch_size, reach=PAPER_BEST, population=population)
+        for k, v in result.items():
+            found[(seed, budget, population, rule, k)] = v
+    out = []
+    for arm, strategy, seed, budget, population, rule, k in rows:
+        v = found[(seed, budget, population, rule, k)]
+        out.append({"arm": arm, "strategy": strategy, "seed": seed, "evaluations": v.evaluations, "best": v.best,
+                    "best_index": v.best_index, "reached_index": v.reached_index,
+                    "generation_reached": v.generation_reached,
+                    "best_states": json.dumps(v.best_states.astype(int).tolist())})
+    return pd.DataFrame(out)
+
+
+def control_table(runs, control):
+    """Per (arm, strategy): the GA's median best beside random search's on the same budget and seeds.
+
+    Columns: ``runs``, ``evaluations`` (per run), ``GA median best``, ``random median best``,
+    ``GA - random`` (the difference of the medians), ``GA above random`` (seeds, of all, where
+    the GA's best is higher), ``GA generation to 61.06`` and ``random generation to 61.06``
+    (medians over the seeds that reached it; random search's is the GA generation by which as
+    many tables were drawn), ``random reached 61.06`` (seeds, of all).
+    """
+    import pandas as pd
+
+    both = runs.merge(control, on=["arm", "strategy", "seed"], suffixes=("", "_random"))
+    rows = []
+    for (arm, strategy), g in both.groupby(["arm", "strategy"], sort=False):
+        ga_gen, rnd_gen = g["gen_to_paper_best"].dropna(), g["generation_reached"].dropna()
+        rows.append({"arm": arm, "strategy": strategy, "runs": len(g), "evaluations": int(g["evaluations"].max()),
+                     "GA median best": g["best_fitness"].median(), "random median best": g["best"].median(),
+                     "GA - random": g["best_fitness"].median() - g["best"].median(),
+                     "GA above random": f"{int((g['best_fitness'] > g['best']).sum())}/{len(g)}",
+                     "GA generation to 61.06": ga_gen.median() if len(ga_gen) else float("nan"),
+                     "random generation to 61.06": rnd_gen.median() if len(rnd_gen) else float("nan"),
+                     "random reached 61.06": f"{len(rnd_gen)}/{len(g)}"})
+    return pd.DataFrame(rows)
 
 
 #: The one MuJoCo setting of the reality-gap table: hexlab.physics' defaults (rubber feet,

@@ -131,3 +131,28 @@ def test_corridor_exits_are_where_the_paper_strategy_stops(runs):
     cells = S.corridor_cells(pd.Series([0, 35, 96, 40, 0]))
     assert cells == {"leave corridor": "3/5", "cycle left": "40 (35-96)"}
     assert S.corridor_cells(pd.Series([0, 0])) == {"leave corridor": "0/2", "cycle left": "–"}
+
+
+def test_the_random_control_draws_the_same_tables_for_every_arm_and_scores_each_under_its_readings(runs):
+    from hexlab.fitness import get_strategy
+    from hexlab.randomsearch import draw
+    from hexlab.readings import evaluate
+    from hexlab.robot import default_robot
+
+    few = runs[(runs["seed"] == 2) & runs["arm"].isin(["defaults", "target_mm=10000", "motion_rule=rigid"])]
+    few = few.assign(generations=4)  # a budget of 500 tables, as a GA of 4 generations evaluates
+    control = S.random_control(few, batch_size=128)
+    assert len(control) == len(few) and (control["evaluations"] == 500).all()
+    luts = draw(np.random.default_rng(2), 500)
+    robot = default_robot()
+    for _, row in control.iterrows():
+        target = {"target_mm": 10000.0} if row["arm"] == "target_mm=10000" else {}
+        summary = evaluate(robot, luts, {"motion_rule": "rigid"} if row["arm"] == "motion_rule=rigid" else {})
+        scores = get_strategy(row["strategy"])(summary, **target)
+        assert row["best"] == scores.total.max() and row["best_index"] == int(np.argmax(scores.total))
+        assert json.loads(row["best_states"]) == luts[row["best_index"]].tolist()
+        hit = np.flatnonzero(scores.total >= S.PAPER_BEST)
+        assert row["reached_index"] == (hit[0] if len(hit) else -1)
+    table = S.control_table(few, control).set_index(["arm", "strategy"])
+    assert table.loc[("defaults", "paper"), "GA median best"] > table.loc[("defaults", "paper"), "random median best"]
+    assert table.loc[("defaults", "paper"), "evaluations"] == 500

@@ -3,6 +3,7 @@
     python docs/readings-study/make.py --tables-from STUDIES   # copy each arm's tables (after the sweeps)
     python docs/readings-study/make.py --add ARM SWEEP          # SWEEP re-ran some strategies of ARM: use its runs
     python docs/readings-study/make.py --physics               # replay every best gait in MuJoCo (slow)
+    python docs/readings-study/make.py --random                # the random-search control of every run (minutes)
     python docs/readings-study/make.py                          # re-render the README's and docs' blocks
 
 STUDIES holds one sweep folder per arm, named ``reading=value`` (every such folder becomes an
@@ -24,6 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 HERE = ROOT / "docs" / "readings-study"
 PHYSICS = HERE / "physics.parquet"
+RANDOM = HERE / "random.parquet"
 
 
 def main() -> None:
@@ -36,6 +38,8 @@ def main() -> None:
                         help="a sweep of some of ARM's strategies (the same seeds and readings): its runs replace "
                              "those strategies' rows in ARM's committed tables")
     parser.add_argument("--physics", action="store_true", help="replay every best gait in MuJoCo")
+    parser.add_argument("--random", action="store_true",
+                        help="the random-search control: per run, the best of as many random tables as its GA evaluated")
     args = parser.parse_args()
     for name, sweep in args.add:
         arms = {a.name: a for a in S.study_arms(ROOT)[1:]}
@@ -71,6 +75,8 @@ def main() -> None:
             done = new if done is None else pd.concat([done, new], ignore_index=True)
             done.to_parquet(PHYSICS, index=False)
             print(f"replayed {start + len(new)}/{len(own)}", flush=True)
+    if args.random:
+        _random(runs)
     from hexlab.docblocks import write_pages
 
     for path in write_pages([ROOT / "README.md", ROOT / "docs" / "readings.md"], ROOT):
@@ -97,6 +103,27 @@ def _add(arm, sweep: Path) -> None:
         pd.concat([keep, add], ignore_index=True).to_parquet(dst / name, index=False)
     study["sessions"] = study["sessions"] + new["sessions"]
     (dst / "study.json").write_text(json.dumps(study, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+
+
+def _random(runs) -> None:
+    """The random-search control of every arm's and the joint search's runs (shared runs are computed once)."""
+    import io
+    import time
+
+    import pandas as pd
+
+    from hexlab import sensitivity as S
+    from hexlab.fileio import atomic_write_bytes
+
+    combos = S.combination_runs(ROOT)
+    every = pd.concat([runs.assign(study="arms"), combos.assign(study="joint")], ignore_index=True)
+    start = time.perf_counter()
+    control = S.random_control(every)
+    control.insert(0, "study", every["study"].to_numpy())
+    buffer = io.BytesIO()
+    control.to_parquet(buffer, index=False)
+    atomic_write_bytes(RANDOM, buffer.getvalue())
+    print(f"random control: {len(control)} runs, {time.perf_counter() - start:.0f} s", flush=True)
 
 
 def _replay(runs, path: Path = PHYSICS):
