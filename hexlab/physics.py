@@ -22,7 +22,10 @@ Each link is a capsule along its local ``+x``; the axes make positive angles
 match hexlab's (pelvis counter-clockwise from above, hip and knee up), so MuJoCo
 joint angles are hexlab servo angles in radians and the sites ``<leg>_pelvis``,
 ``_hip``, ``_knee``, ``_foot`` sit on :func:`hexlab.leg_points`. The robot's parts
-collide with the floor but not with each other.
+collide with the floor but not with each other: one explicit ``<pair>`` per part
+and the floor (friction mu, condim 3), and no other collision, so MuJoCo skips its
+broad phase (about a sixth of a step's time; the contacts, and so every walk, are
+the same bit for bit as with the geoms' contype/conaffinity filter).
 
 A damaged robot (:mod:`hexlab.damage`) gets a damaged model: a removed leg has no
 bodies, geoms, joints or actuators (its coxa goes too, so its mass is gone; the
@@ -34,7 +37,15 @@ keeps its actuator, whose target is the stuck angle whatever the gait commands.
 Measurements: the torso's position and yaw after each increment's settle time,
 in the frame of the settled neutral pose (x right, y ahead, mm; heading CCW +,
 deg). Height is comparable to eq. 12: ``torso z - foot_radius + base_height``,
-the foot sphere's centre being the kinematic foot point.
+the foot sphere's centre being the kinematic foot point. Every reading comes from
+the model's ``<sensor>`` block (torso frame, feet, joint angles, and the contacts
+found between the floor and each foot and the torso), so all of them are taken at
+one instant: the start of the increment's last physics step.
+
+Walks are batched (:func:`walk_physics`): ``mujoco.rollout`` steps many walks in C on
+several threads (it releases the GIL), from one shared settled start; a walk's
+result is the same bit for bit whether it is walked alone or in a batch, on one
+thread or several.
 """
 
 from __future__ import annotations
@@ -135,10 +146,13 @@ def mjcf(robot, options: PhysicsOptions | None = None) -> str:
     hip0, knee0 = math.radians(robot.hip_zero_deg), math.radians(robot.knee_zero_deg)
     limit = math.radians(robot.step_deg * max(robot.zero_state, robot.states - 1 - robot.zero_state)) + 0.05
     m_body = o.body_mass_kg
+    mu = f"{o.friction:.6g}"
     i_zz = 0.5 * m_body * R ** 2
     i_xx = m_body * (3 * R ** 2 + base ** 2) / 12.0
     legs = []
     actuators = []
+    sensors = []  # read by every walk (_Layout); they measure, they do not change the dynamics
+    pairs = ["torso"]  # the geoms that touch the floor: every one of the robot's
     for leg, name in enumerate(LEG_NAMES):
         if damage.femur_scale[leg] == 0.0:
             continue  # leg removed: no bodies, geoms, joints or actuators
@@ -168,6 +182,10 @@ def mjcf(robot, options: PhysicsOptions | None = None) -> str:
         </body>
       </body>
     </body>''')
+        pairs.extend(f"{name}_{part}" for part in ("coxa", "femur", "tibia", "foot"))
+        sensors.append(f'    <framepos name="{name}_foot_pos" objtype="site" objname="{name}_foot"/>')
+        sensors.append(f'    <contact name="{name}_foot_floor" geom1="floor" geom2="{name}_foot" data="found"/>')
+        sensors.extend(f'    <jointpos name="{name}_{joint}_angle" joint="{name}_{joint}"/>' for joint in JOINT_NAMES)
         for joint in JOINT_NAMES:
             actuators.append(f'    <position name="{name}_{joint}" joint="{name}_{joint}" kp="{o.servo_kp:.6g}" '
                              f'kv="{o.servo_kv:.6g}" ctrlrange="{-limit:.6g} {limit:.6g}" '
@@ -177,10 +195,10 @@ def mjcf(robot, options: PhysicsOptions | None = None) -> str:
   <option timestep="{o.timestep_s:.6g}" integrator="implicitfast" cone="elliptic"/>
   <default>
     <joint type="hinge" armature="{o.armature:.6g}" damping="0.01"/>
-    <geom contype="2" conaffinity="1" friction="{o.friction:.6g} 0.005 0.0001" condim="3"/>
+    <geom contype="0" conaffinity="0" friction="{o.friction:.6g} 0.005 0.0001" condim="3"/>
   </default>
   <worldbody>
-    <geom name="floor" type="plane" size="10 10 0.1" contype="1" conaffinity="2"/>
+    <geom name="floor" type="plane" size="10 10 0.1"/>
     <body name="torso" pos="0 0 0">
       <freejoint name="root"/>
       <inertial pos="0 0 0" mass="{m_body:.6g}" diaginertia="{i_xx:.6g} {i_xx:.6g} {i_zz:.6g}"/>
@@ -188,9 +206,19 @@ def mjcf(robot, options: PhysicsOptions | None = None) -> str:
       <site name="centre"/>{"".join(legs)}
     </body>
   </worldbody>
+  <contact>
+{chr(10).join(f'    <pair geom1="floor" geom2="{g}" condim="3" friction="{mu} {mu} 0.005 0.0001 0.0001"/>' for g in pairs)}
+  </contact>
   <actuator>
 {chr(10).join(actuators)}
   </actuator>
+  <sensor>
+    <framepos name="torso_pos" objtype="body" objname="torso"/>
+    <framexaxis name="torso_x" objtype="body" objname="torso"/>
+    <framezaxis name="torso_z" objtype="body" objname="torso"/>
+    <contact name="torso_floor" geom1="floor" geom2="torso" data="found"/>
+{chr(10).join(sensors)}
+  </sensor>
 </mujoco>
 '''
 
@@ -310,9 +338,227 @@ class PhysicsRun:
     wall_time_s: float
 
 
+#: Memory (bytes) one rollout call may fill with per-step sensor readings and controls.
+ROLLOUT_BYTES = 256 * 2 ** 20
+
+
+def physics_threads() -> int:
+    """Threads a batch of MuJoCo walks uses by default: the cores this process may run on."""
+    import os
+
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """Where each reading sits in the model's sensor vector (the ``<sensor>`` block of :func:`mjcf`)."""
+
+    legs: np.ndarray      # (L,) the legs the model has
+    present: np.ndarray   # (3L,) their servos' indices in the gait's order
+    ctrl: np.ndarray      # (3L,) the actuator of each of those servos
+    qpos: np.ndarray      # (3L,) the qpos address of each
+    pos: slice            # torso origin, world, m
+    xaxis: slice          # torso x axis, world
+    zaxis: slice          # torso z axis, world
+    torso: int            # contacts found between torso and floor
+    feet: np.ndarray      # (L, 3) foot site, world, m
+    feet_down: np.ndarray  # (L,) contacts found between each foot and the floor
+    angles: np.ndarray    # (3L,) joint angles, rad
+
+    @classmethod
+    def of(cls, mujoco, model) -> "_Layout":
+        present, ctrl, qpos = _servos(mujoco, model)
+        legs = present[::3] // 3
+
+        def adr(name: str) -> int:
+            return int(model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)])
+
+        from hexlab.gait import SERVO_NAMES
+
+        three = lambda name: slice(adr(name), adr(name) + 3)  # noqa: E731
+        return cls(legs=legs, present=present, ctrl=ctrl, qpos=qpos, pos=three("torso_pos"),
+                   xaxis=three("torso_x"), zaxis=three("torso_z"), torso=adr("torso_floor"),
+                   feet=np.array([[adr(f"{LEG_NAMES[leg]}_foot_pos") + i for i in range(3)] for leg in legs],
+                                 dtype=np.intp).reshape(-1, 3),
+                   feet_down=np.array([adr(f"{LEG_NAMES[leg]}_foot_floor") for leg in legs], dtype=np.intp),
+                   angles=np.array([adr(f"{SERVO_NAMES[i]}_angle") for i in present], dtype=np.intp))
+
+
+def _settle(mujoco, model, robot, o: PhysicsOptions, layout: _Layout, first_states, first_angles, steps: int):
+    """Stand in the first pose for ``steps`` steps: ``(state, warmstart, readings)`` to walk on from.
+
+    The robot is placed with its lowest foot 2 mm above the floor and its servos at
+    (and commanded to) the first pose; ``readings`` are the sensors of the last step.
+    """
+    from hexlab.kinematics import leg_points
+
+    data = mujoco.MjData(model)
+    foot_z = leg_points(robot, robot.states_to_angles(first_states))[layout.legs, 3, 2].min() * 1e-3
+    data.qpos[2] = -foot_z + o.foot_radius_mm * 1e-3 + 0.002
+    data.qpos[3] = 1.0
+    data.qpos[layout.qpos] = first_angles
+    data.ctrl[layout.ctrl] = first_angles
+    mujoco.mj_forward(model, data)
+    mujoco.mj_step(model, data, nstep=steps)
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.empty(mujoco.mj_stateSize(model, full))
+    mujoco.mj_getState(model, data, state, full)
+    return state, data.qacc_warmstart.copy(), data.sensordata.copy()
+
+
+def _play(robot, sequences, o: PhysicsOptions, threads: int | None = None):
+    """Play each ``(T_b, 18)`` state sequence through MuJoCo, a batch with ``mujoco.rollout``.
+
+    Every walk settles in its first pose for ``initial_settle_s`` (walks with the same
+    first pose share one settle: the same state, warm start included, so the result is
+    the one each walk would reach alone, bit for bit), then holds each later pose's
+    servo targets for ``settle_s``. The walks are rolled out together in C on
+    ``threads`` threads (``mujoco.rollout`` releases the GIL), grouped by length so
+    that little is padded, in calls of at most :data:`ROLLOUT_BYTES`.
+
+    Returns:
+        the model's :class:`_Layout`, and per walk ``(samples (T_b, S), fell_step)``:
+        the sensor vector at the end of the settle and of every increment, and whether
+        at any physics step of the walk after the settle the torso touched the floor or
+        tilted beyond :data:`FALL_TILT_DEG`; and the wall-clock time of the batch (s).
+    """
+    mujoco = _mujoco()
+    from mujoco import rollout
+
+    model = mujoco.MjModel.from_xml_string(mjcf(robot, o))
+    layout = _Layout.of(mujoco, model)
+    n_settle = max(1, round(o.settle_s / o.timestep_s))
+    n_first = max(1, round(o.initial_settle_s / o.timestep_s))
+    sequences = [np.asarray(seq) for seq in sequences]
+    controls = []  # (T_b, nu) servo targets, rad, in actuator order
+    for seq in sequences:
+        ctrl = np.zeros((len(seq), model.nu))
+        ctrl[:, layout.ctrl] = np.deg2rad(commanded_angles(robot, robot.states_to_angles(seq)))[:, layout.present]
+        controls.append(ctrl)
+    t0 = time.perf_counter()
+    keys = [seq[0].tobytes() for seq in sequences]
+    starts: dict[bytes, tuple] = {}
+    for key, seq, ctrl in zip(keys, sequences, controls):
+        if key not in starts:
+            starts[key] = _settle(mujoco, model, robot, o, layout, seq[0], ctrl[0, layout.ctrl], n_first)
+    out: list = [None] * len(sequences)
+    lengths = np.array([len(c) for c in controls])
+    order = np.argsort(lengths, kind="stable")
+    nu, nsens = model.nu, model.nsensordata
+    threads = physics_threads() if threads is None else int(threads)
+    threads = max(0, min(threads, len(sequences))) if threads > 1 else 0
+    cos_fall = math.cos(math.radians(FALL_TILT_DEG))
+    with rollout.Rollout(nthread=threads) as pool:
+        datas = [mujoco.MjData(model) for _ in range(max(1, threads))]
+        i = 0
+        while i < len(order):
+            j = i + 1  # the group: as many of the next (longer) walks as fit in ROLLOUT_BYTES
+            while j < len(order) and (j + 1 - i) * (lengths[order[j]] - 1) * n_settle * (nu + nsens) * 8 <= ROLLOUT_BYTES:
+                j += 1
+            group = order[i:j]
+            i = j
+            nstep = int(lengths[group[-1]] - 1) * n_settle
+            if nstep == 0:
+                for b in group:
+                    out[b] = (starts[keys[b]][2][None].copy(), False)
+                continue
+            ctrl = np.empty((len(group), nstep, nu))
+            state = np.empty((len(group), len(starts[keys[group[0]]][0])))
+            warm = np.empty((len(group), model.nv))
+            for g, b in enumerate(group):
+                held = (len(controls[b]) - 1) * n_settle
+                ctrl[g, :held] = np.repeat(controls[b][1:], n_settle, axis=0)
+                ctrl[g, held:] = controls[b][-1]  # a shorter walk holds its last pose
+                state[g], warm[g], _ = starts[keys[b]]
+            readings = np.empty((len(group), nstep, nsens))
+            pool.rollout([model] * len(group), datas, state, ctrl, skip_checks=True, nstep=nstep,
+                         initial_warmstart=warm, state=None, sensordata=readings, chunk_size=None)
+            for g, b in enumerate(group):
+                steps = (lengths[b] - 1) * n_settle
+                first = starts[keys[b]][2]
+                ends = n_settle * np.arange(1, lengths[b]) - 1
+                walk = readings[g, :steps]
+                fell = bool((walk[:, layout.torso] > 0).any() or (walk[:, layout.zaxis.start + 2] < cos_fall).any())
+                out[b] = (np.concatenate([first[None], readings[g, ends]]), fell)
+    return layout, out, time.perf_counter() - t0
+
+
+def _run(robot, o: PhysicsOptions, layout: _Layout, samples: np.ndarray, traj_meta: tuple[int, int],
+         wall: float) -> "PhysicsRun":
+    """A :class:`PhysicsRun` from one walk's ``(T, S)`` sensor samples (see :func:`_play`)."""
+    T = samples.shape[0]
+    pos = samples[:, layout.pos]
+    xaxis, zaxis = samples[:, layout.xaxis], samples[:, layout.zaxis]
+    # per sample with the C library's atan2 and acos, as hexlab always has: numpy's SIMD loops round differently
+    yaw = np.unwrap([math.atan2(a, b) for a, b in zip(xaxis[:, 1].tolist(), xaxis[:, 0].tolist())])
+    tilt = np.array([math.degrees(math.acos(max(-1.0, min(1.0, z)))) for z in zaxis[:, 2].tolist()])
+    legs = layout.legs
+    feet = np.zeros((T, 6), dtype=bool)
+    feet[:, legs] = samples[:, layout.feet_down] > 0
+    torso_down = samples[:, layout.torso] > 0
+    feet_xy = np.full((T, 6, 2), np.nan)
+    feet_xy[:, legs] = samples[:, layout.feet[:, :2]]
+    joints = np.full((T, 18), np.nan)
+    joints[:, layout.present] = samples[:, layout.angles]
+    c, s = math.cos(yaw[0]), math.sin(yaw[0])
+    ex, ey = (pos[:, 0] - pos[0, 0]) * 1e3, (pos[:, 1] - pos[0, 1]) * 1e3
+    # The start frame: x right, y ahead of the settled neutral pose.
+    x = c * ex + s * ey
+    y = -s * ex + c * ey
+    fx, fy = (feet_xy[..., 0] - pos[0, 0]) * 1e3, (feet_xy[..., 1] - pos[0, 1]) * 1e3
+    feet_xy = np.stack([c * fx + s * fy, -s * fx + c * fy], axis=-1)
+    n_settle = max(1, round(o.settle_s / o.timestep_s))
+    n_first = max(1, round(o.initial_settle_s / o.timestep_s))
+    return PhysicsRun(
+        x_mm=x, y_mm=y, heading_deg=np.rad2deg(yaw - yaw[0]),
+        height_mm=pos[:, 2] * 1e3 - o.foot_radius_mm + robot.base_height_mm,
+        tilt_deg=tilt, feet_down=feet, feet_xy_mm=feet_xy, torso_down=torso_down,
+        angles_deg=np.rad2deg(joints), cycle_start=int(traj_meta[0]), increments_per_cycle=int(traj_meta[1]),
+        fell=bool(torso_down.any() or tilt.max() > FALL_TILT_DEG),
+        sim_time_s=(n_first + (T - 1) * n_settle) * o.timestep_s, wall_time_s=wall,
+    )
+
+
+def walk_physics(robot, states, cycles: int = 3, options: PhysicsOptions | None = None, *,
+                 sequences=None, threads: int | None = None, **overrides) -> tuple["PhysicsRun", ...]:
+    """Walk a batch of gaits in MuJoCo, each on the kinematic model's increment sequence.
+
+    Args:
+        robot: a :class:`hexlab.Robot` (every walk uses the same one).
+        states: ``(B, 18, 9)`` int LUTs (or one ``(18, 9)``).
+        cycles: closed cycles after the lead-in, ``>= 1``.
+        options: :class:`PhysicsOptions`; keyword ``overrides`` replace fields.
+        sequences: ``B`` state sequences ``(T_b, 18)`` to play instead of each LUT's
+            ``simulate(robot, lut, cycles).trajectory.states`` (the LUTs still give the
+            cycle bookkeeping).
+        threads: rollout threads (default :func:`physics_threads`; 0 or 1: the calling thread).
+
+    Returns:
+        ``B`` :class:`PhysicsRun`, in order; each one's ``wall_time_s`` is its share of
+        the batch's wall-clock time. The result does not depend on ``threads`` or on the
+        batch a gait is walked in.
+    """
+    from hexlab.gait import check_states
+    from hexlab.motion import simulate
+
+    if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or not 1 <= cycles <= 10_000:
+        raise InvalidInputError(f"cycles must be an integer in 1..10000, got {cycles!r}")
+    o = _options(options, overrides)
+    arr = check_states(states, n_states=robot.states).reshape(-1, 18, 9)
+    trajs = [simulate(robot, Gait(lut), cycles=int(cycles)).trajectory for lut in arr]
+    if sequences is None:
+        sequences = [t.states for t in trajs]
+    elif len(sequences) != len(arr):
+        raise InvalidInputError(f"sequences must give one state sequence per gait ({len(arr)}), got {len(sequences)}")
+    layout, walks, wall = _play(robot, list(sequences), o, threads)
+    share = wall / max(1, len(arr))
+    return tuple(_run(robot, o, layout, samples, (t.cycle_start, t.increments_per_cycle), share)
+                 for (samples, _), t in zip(walks, trajs))
+
+
 def simulate_physics(robot, gait: Gait, cycles: int = 3, options: PhysicsOptions | None = None,
                      *, states: np.ndarray | None = None, **overrides) -> PhysicsRun:
-    """Play the kinematic model's increment sequence of ``gait`` through MuJoCo.
+    """Play the kinematic model's increment sequence of ``gait`` through MuJoCo (a batch of one).
 
     Args:
         robot: a :class:`hexlab.Robot`.
@@ -322,76 +568,8 @@ def simulate_physics(robot, gait: Gait, cycles: int = 3, options: PhysicsOptions
         states: the ``(T, 18)`` sequence to play (default: ``simulate(robot, gait,
             cycles).trajectory.states``).
     """
-    from hexlab.motion import simulate
-
-    mujoco = _mujoco()
-    o = _options(options, overrides)
-    traj = simulate(robot, gait, cycles=cycles).trajectory
-    seq = traj.states if states is None else np.asarray(states)
-    angles = np.deg2rad(commanded_angles(robot, robot.states_to_angles(seq)))
-    model = mujoco.MjModel.from_xml_string(mjcf(robot, o))
-    data = mujoco.MjData(model)
-    present, actuators, qpos = _servos(mujoco, model)
-    legs = present[::3] // 3  # the legs the model has
-    foot_geoms = {mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{LEG_NAMES[leg]}_foot"): leg for leg in legs}
-    torso_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "torso")
-    torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
-    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
-    from hexlab.kinematics import leg_points
-
-    foot_z = leg_points(robot, robot.states_to_angles(seq[0]))[legs, 3, 2].min() * 1e-3
-    data.qpos[2] = -foot_z + o.foot_radius_mm * 1e-3 + 0.002
-    data.qpos[3] = 1.0
-    data.qpos[qpos] = angles[0, present]
-    data.ctrl[actuators] = angles[0, present]
-    mujoco.mj_forward(model, data)
-    n_settle = max(1, round(o.settle_s / o.timestep_s))
-    t0 = time.perf_counter()
-    mujoco.mj_step(model, data, nstep=max(1, round(o.initial_settle_s / o.timestep_s)))
-    T = seq.shape[0]
-    pos = np.empty((T, 3))
-    yaw = np.empty(T)
-    tilt = np.empty(T)
-    feet = np.zeros((T, 6), dtype=bool)
-    torso_down = np.zeros(T, dtype=bool)
-    feet_xy = np.full((T, 6, 2), np.nan)
-    joints = np.full((T, 18), np.nan)
-    foot_sites = _site_ids(mujoco, model)[legs, 3]
-    for k in range(T):
-        if k > 0:
-            data.ctrl[actuators] = angles[k, present]
-            mujoco.mj_step(model, data, nstep=n_settle)
-        rot = data.xmat[torso].reshape(3, 3)
-        pos[k] = data.xpos[torso]
-        feet_xy[k, legs] = data.site_xpos[foot_sites, :2]
-        joints[k, present] = data.qpos[qpos]
-        yaw[k] = math.atan2(rot[1, 0], rot[0, 0])
-        tilt[k] = math.degrees(math.acos(max(-1.0, min(1.0, rot[2, 2]))))
-        for c in data.contact[: data.ncon]:
-            pair = (c.geom1, c.geom2)
-            if floor in pair:
-                other = pair[1] if pair[0] == floor else pair[0]
-                if other == torso_geom:
-                    torso_down[k] = True
-                elif other in foot_geoms:
-                    feet[k, foot_geoms[other]] = True
-    wall = time.perf_counter() - t0
-    yaw = np.unwrap(yaw)
-    c, s = math.cos(yaw[0]), math.sin(yaw[0])
-    ex, ey = (pos[:, 0] - pos[0, 0]) * 1e3, (pos[:, 1] - pos[0, 1]) * 1e3
-    # The start frame: x right, y ahead of the settled neutral pose.
-    x = c * ex + s * ey
-    y = -s * ex + c * ey
-    fx, fy = (feet_xy[..., 0] - pos[0, 0]) * 1e3, (feet_xy[..., 1] - pos[0, 1]) * 1e3
-    feet_xy = np.stack([c * fx + s * fy, -s * fx + c * fy], axis=-1)
-    return PhysicsRun(
-        x_mm=x, y_mm=y, heading_deg=np.rad2deg(yaw - yaw[0]),
-        height_mm=pos[:, 2] * 1e3 - o.foot_radius_mm + robot.base_height_mm,
-        tilt_deg=tilt, feet_down=feet, feet_xy_mm=feet_xy, torso_down=torso_down,
-        angles_deg=np.rad2deg(joints), cycle_start=int(traj.cycle_start),
-        increments_per_cycle=int(traj.increments_per_cycle),
-        fell=bool(torso_down.any() or tilt.max() > FALL_TILT_DEG), sim_time_s=float(data.time), wall_time_s=wall,
-    )
+    return walk_physics(robot, gait.states, cycles, options, threads=0,
+                        sequences=None if states is None else [np.asarray(states)], **overrides)[0]
 
 
 def foot_slip_mm(feet_xy, down, start: int = 0) -> float:
@@ -507,22 +685,19 @@ def cycle_summary(run: PhysicsRun, cycle: int | None = None) -> CycleSummary:
         steps=one((down[:-1] & ~down[1:]).sum()), increments=one(n), unstable_fraction=one(fallen.mean()))
 
 
-def evaluate_physics(robot, states, cycles: int = 1, options: PhysicsOptions | None = None,
-                     **overrides) -> CycleSummary:
+def evaluate_physics(robot, states, cycles: int = 1, options: PhysicsOptions | None = None, *,
+                     threads: int | None = None, **overrides) -> CycleSummary:
     """The MuJoCo counterpart of :func:`hexlab.evaluate_gaits`: walk each LUT ``cycles`` cycles.
 
     Args:
         states: ``(B, 18, 9)`` int LUTs (or one ``(18, 9)``).
         cycles: cycles walked after the lead-in; the last is summarised (:func:`cycle_summary`).
+        threads: rollout threads (:func:`walk_physics`).
 
     Returns:
         :class:`~hexlab.summary.CycleSummary` of ``B`` gaits (any fitness strategy scores it).
     """
-    from hexlab.gait import check_states
-
     if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or cycles < 1:
         raise InvalidInputError(f"cycles must be an integer >= 1, got {cycles!r}")
-    o = _options(options, overrides)
-    arr = check_states(states, n_states=robot.states).reshape(-1, 18, 9)
-    return CycleSummary.concatenate([cycle_summary(simulate_physics(robot, Gait(lut), int(cycles), o))
-                                     for lut in arr])
+    runs = walk_physics(robot, states, int(cycles), options, threads=threads, **overrides)
+    return CycleSummary.concatenate([cycle_summary(run) for run in runs])

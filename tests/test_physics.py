@@ -5,6 +5,7 @@ Headless (no rendering). Run on the default CH3-R stand-in and on a modified rob
 """
 
 import json
+import math
 import subprocess
 import sys
 import tomllib
@@ -228,3 +229,94 @@ def test_evaluate_physics_summarises_the_last_cycle_for_any_strategy():
     assert np.isfinite(hexlab.get_strategy("paper")(summary).total).all()
     with pytest.raises(hexlab.InvalidInputError, match="cycle must be in 0..1"):
         cycle_summary(run, 2)
+
+
+# ---------------------------------------------------------------- batched walks (mujoco.rollout)
+
+def _loop_walk(robot, states):
+    """The oracle: one walk as a plain loop of ``mj_step`` calls, contacts found by MuJoCo's geom filter.
+
+    The model is :func:`mjcf`'s with its explicit floor pairs replaced by the contype/conaffinity
+    filter hexlab used before; readings are taken from ``mjData`` after each increment.
+    """
+    import re
+
+    o = PhysicsOptions()
+    xml = re.sub(r"<contact>.*?</contact>", "", mjcf(robot, o), flags=re.S)
+    xml = xml.replace('<geom contype="0" conaffinity="0"', '<geom contype="2" conaffinity="1"')
+    xml = xml.replace('<geom name="floor" type="plane" size="10 10 0.1"/>',
+                      '<geom name="floor" type="plane" size="10 10 0.1" contype="1" conaffinity="2"/>')
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    names = hexlab.gait.SERVO_NAMES
+    act = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in names]
+    present = [i for i, a in enumerate(act) if a >= 0]
+    act = [act[i] for i in present]
+    qadr = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, names[i])] for i in present]
+    angles = np.deg2rad(robot.states_to_angles(states))
+    legs = sorted({i // 3 for i in present})
+    data.qpos[2] = -hexlab.leg_points(robot, angles[0] * 180 / np.pi)[legs, 3, 2].min() * 1e-3 + 0.008 + 0.002
+    data.qpos[3] = 1.0
+    data.qpos[qadr] = angles[0, present]
+    data.ctrl[act] = angles[0, present]
+    mujoco.mj_forward(model, data)
+    mujoco.mj_step(model, data, nstep=500)
+    torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
+    feet = {mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{hexlab.LEG_NAMES[leg]}_foot"): leg for leg in legs}
+    pos, yaw, down = [], [], []
+    for k in range(len(states)):
+        if k:
+            data.ctrl[act] = angles[k, present]
+            mujoco.mj_step(model, data, nstep=100)
+        pos.append(data.xpos[torso].copy())
+        rot = data.xmat[torso].reshape(3, 3)
+        yaw.append(math.atan2(rot[1, 0], rot[0, 0]))
+        d = np.zeros(6, dtype=bool)
+        for c in data.contact[: data.ncon]:
+            for g in (c.geom1, c.geom2):
+                if g in feet:
+                    d[feet[g]] = True
+        down.append(d)
+    pos = np.array(pos)
+    c, s = math.cos(yaw[0]), math.sin(yaw[0])  # the start frame: x right, y ahead of the settled pose
+    ex, ey = (pos[:, 0] - pos[0, 0]) * 1e3, (pos[:, 1] - pos[0, 1]) * 1e3
+    return c * ex + s * ey, -s * ex + c * ey, np.array(down)
+
+
+@pytest.mark.parametrize("damage", [None, "leg_removed:ML"])
+def test_a_batched_walk_is_the_plain_step_loop_bit_for_bit(damage):
+    robot = hexlab.default_robot() if damage is None else hexlab.damaged(hexlab.default_robot(), damage)
+    rng = np.random.default_rng(23)
+    luts = np.stack([hexlab.load_preset("tripod").states, rng.integers(0, 20, size=(18, 9))])
+    for lut, run in zip(luts, hexlab.physics.walk_physics(robot, luts, 1, threads=2)):
+        x, y, down = _loop_walk(robot, hexlab.simulate(robot, hexlab.Gait(lut), 1).trajectory.states)
+        np.testing.assert_array_equal(run.x_mm, x)
+        np.testing.assert_array_equal(run.y_mm, y)
+        np.testing.assert_array_equal(run.feet_down, down)
+        assert np.abs(y).max() > 1.0  # it walked
+
+
+def test_a_walk_does_not_depend_on_its_batch_or_the_threads():
+    robot = hexlab.default_robot()
+    rng = np.random.default_rng(7)
+    luts = np.concatenate([hexlab.load_preset("wave").states[None], rng.integers(0, 20, size=(4, 18, 9))])
+    fields_ = ("x_mm", "y_mm", "heading_deg", "height_mm", "tilt_deg", "feet_down", "feet_xy_mm", "torso_down",
+               "angles_deg")
+    together = hexlab.physics.walk_physics(robot, luts, 1, threads=2)
+    serial = hexlab.physics.walk_physics(robot, luts[::-1], 1, threads=1)[::-1]
+    for i, lut in enumerate(luts):
+        alone = simulate_physics(robot, hexlab.Gait(lut), 1)
+        for run in (together[i], serial[i]):
+            for f in fields_:
+                np.testing.assert_array_equal(getattr(run, f), getattr(alone, f), err_msg=f)
+            assert run.fell == alone.fell
+    summary = evaluate_physics(robot, luts, 1, threads=2)
+    assert summary.dy_mm.tolist() == [cycle_summary(r).dy_mm[0] for r in together]
+
+
+def test_walk_physics_checks_its_input():
+    robot = hexlab.default_robot()
+    with pytest.raises(hexlab.InvalidInputError, match="cycles must be an integer in 1..10000"):
+        hexlab.physics.walk_physics(robot, hexlab.load_preset("tripod").states, 0)
+    with pytest.raises(hexlab.InvalidInputError, match="one state sequence per gait"):
+        hexlab.physics.walk_physics(robot, hexlab.load_preset("tripod").states, 1, sequences=[])
