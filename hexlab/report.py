@@ -96,9 +96,13 @@ def vargha_delaney_a12(x: Sequence[float], y: Sequence[float]) -> float:
     return float((greater + 0.5 * equal) / (x.size * y.size))
 
 
+#: Vargha-Delaney magnitudes: a name while ``|A12 - 0.5|`` is below its bound, ``large`` beyond the last.
+A12_MAGNITUDES: tuple[tuple[str, float], ...] = (("negligible", 0.06), ("small", 0.14), ("medium", 0.21))
+
+
 def _magnitude(a12: float) -> str:
     d = abs(a12 - 0.5)
-    return "negligible" if d < 0.06 else "small" if d < 0.14 else "medium" if d < 0.21 else "large"
+    return next((name for name, bound in A12_MAGNITUDES if d < bound), "large")
 
 
 def conditions(runs) -> list[str]:
