@@ -112,23 +112,69 @@ def cmd_app(args) -> int:
     return 0  # not reached
 
 
-def _int_at_least(minimum: int, what: str):
-    """An argparse type: an integer >= ``minimum``, else a one-line error naming ``what``."""
+def _int_at_least(minimum: int, what: str, digits: int = 18):
+    """An argparse type: an integer >= ``minimum`` of at most ``digits`` digits, else a one-line error naming ``what``."""
 
     def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = None
+        value = None
+        if len(text.strip().lstrip("+-")) <= digits:
+            try:
+                value = int(text)
+            except ValueError:
+                pass
         if value is None or value < minimum:
-            raise argparse.ArgumentTypeError(f"expected a {what} integer, got {text!r}")
+            raise argparse.ArgumentTypeError(f"expected a {what} integer of at most {digits} digits, "
+                                             f"got {_shown(text)!r}")
         return value
 
     return parse
 
 
+def _shown(text: str) -> str:
+    """A user's argument cut to something a one-line message can quote."""
+    from hexlab.fileio import printable
+
+    return printable(text, 40)
+
+
 _positive_int = _int_at_least(1, "positive")
 _nonnegative_int = _int_at_least(0, "non-negative")
+
+
+def _seed(text: str) -> int:
+    """An argparse type: a run seed, 0..2**128 - 1 (what a record keeps; a drawn seed has 128 bits)."""
+    from hexlab.evolution import MAX_SEED
+
+    value = _int_at_least(0, "non-negative", 39)(text)
+    if value > MAX_SEED:
+        raise argparse.ArgumentTypeError(f"a seed is at most 2**128 - 1, got {_shown(text)!r}")
+    return value
+
+
+def _finite_float(text: str) -> float:
+    """An argparse type: a finite number (``nan`` and ``inf`` are refused)."""
+    try:
+        value = float(text) if len(text) <= 100 else None
+    except ValueError:
+        value = None
+    if value is None or not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {_shown(text)!r}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    """An argparse type: a finite number > 0."""
+    value = _finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {_shown(text)!r}")
+    return value
+
+
+def _path_arg(text: str) -> str:
+    """An argparse type: a file or folder name, not empty (an empty one meant the working folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a file or folder name, got an empty one")
+    return text
 
 
 def _port(text: str) -> int:
@@ -209,14 +255,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _param(text: str) -> tuple[str, object]:
-    """``KEY=VALUE`` for a strategy parameter; VALUE is parsed as JSON (numbers, true/false)."""
+    """``KEY=VALUE`` for a strategy parameter; VALUE is parsed as JSON (numbers, true/false), bounded."""
+    from hexlab.fileio import argument_value
+
     key, sep, value = text.partition("=")
     if not sep or not key:
-        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {_shown(text)!r}")
     try:
-        return key, json.loads(value)
-    except json.JSONDecodeError:
-        return key, value
+        return key, argument_value(value, _shown(key))
+    except InvalidInputError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 _GA_FLAGS = {"population_size": "--population", "crossover_rate": "--crossover-rate", "mutants": "--mutants",
@@ -475,14 +523,14 @@ def _add_evolution_commands(sub) -> None:
     p.add_argument("--population", type=_positive_int, help="population size (default 100)")
     p.add_argument("--mutants", type=_nonnegative_int, help="offspring mutated per generation (default 5)")
     p.add_argument("--genes-per-mutant", type=_nonnegative_int, help="genes changed per mutant (default 10)")
-    p.add_argument("--crossover-rate", type=float, help="probability of crossover per offspring (default 1)")
-    p.add_argument("--target-fitness", type=float, help="stop once the best fitness reaches this")
+    p.add_argument("--crossover-rate", type=_finite_float, help="probability of crossover per offspring (default 1)")
+    p.add_argument("--target-fitness", type=_finite_float, help="stop once the best fitness reaches this")
     p.add_argument("--stagnation", type=_positive_int, help="stop after this many generations without improvement")
-    p.add_argument("--wall-time", type=float, metavar="SECONDS", help="stop after this much wall time")
-    p.add_argument("--seed", type=_nonnegative_int, help="run seed (default: drawn and recorded)")
+    p.add_argument("--wall-time", type=_finite_float, metavar="SECONDS", help="stop after this much wall time")
+    p.add_argument("--seed", type=_seed, help="run seed (default: drawn and recorded)")
     p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
     p.add_argument("--checkpoint-every", type=_positive_int, default=10, help="save every N generations (default 10)")
-    p.add_argument("--out", required=True, metavar="RUN_DIR", help="run folder to create")
+    p.add_argument("--out", type=_path_arg, required=True, metavar="RUN_DIR", help="run folder to create")
     p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
     p.add_argument("--plugin", **plugin)
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
@@ -491,7 +539,7 @@ def _add_evolution_commands(sub) -> None:
     p = sub.add_parser("resume", help="continue a recorded run from its last checkpoint")
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument("--generations", type=_nonnegative_int, help="new generation budget (default: the recorded one)")
-    p.add_argument("--wall-time", type=float, metavar="SECONDS", help="new wall-time budget")
+    p.add_argument("--wall-time", type=_finite_float, metavar="SECONDS", help="new wall-time budget")
     p.add_argument("--plugin", **plugin)
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.set_defaults(func=cmd_resume)
@@ -576,7 +624,7 @@ def _add_robot_commands(sub) -> None:
     target.required = True
     e = target.add_parser("ssc32", help="Lynxmotion SSC-32 group moves (dry run unless --send)")
     e.add_argument("gait", metavar="GAIT_FILE", help="a .csv/.json gait file, or preset:NAME")
-    e.add_argument("--out", metavar="FILE", help="write the commands here (default: print them)")
+    e.add_argument("--out", type=_path_arg, metavar="FILE", help="write the commands here (default: print them)")
     e.add_argument("--ms-per-position", type=_positive_int, default=500, help="time of each group move (default 500)")
     e.add_argument("--increments", action="store_true",
                    help="one move per servo increment, the kinematic model's exact sequence")
@@ -591,7 +639,7 @@ def _add_robot_commands(sub) -> None:
     p = sub.add_parser("physics", help="walk a gait in MuJoCo and print it beside the kinematic model")
     p.add_argument("gait", metavar="GAIT_FILE", help="a .csv/.json gait file, or preset:NAME")
     p.add_argument("--cycles", type=_positive_int, default=3, help="closed cycles (default 3)")
-    p.add_argument("--settle", type=float, default=0.1, metavar="SECONDS",
+    p.add_argument("--settle", type=_finite_float, default=0.1, metavar="SECONDS",
                    help="simulated time per servo increment (default 0.1)")
     p.add_argument("--robot", **robot)
     p.add_argument("--damage", metavar="SPEC", help="walk a damaged robot in both, e.g. leg_removed:FR")
@@ -653,20 +701,21 @@ def _add_design_command(sub) -> None:
     p = sub.add_parser("design", help="design a gait from a few parameters (inverse kinematics, 4.5 deg grid)")
     p.add_argument("--pattern", type=_pattern_arg, default="tripod",
                    help="tripod, ripple, wave, or six lift transitions 0..8 for FR,MR,RR,FL,ML,RL (default tripod)")
-    p.add_argument("--duty", type=float, default=DESIGN_DUTY,
+    p.add_argument("--duty", type=_finite_float, default=DESIGN_DUTY,
                    help="share of the 9 transitions a foot is on the ground (default 4/9)")
-    p.add_argument("--stride", type=float, default=60.0, metavar="MM", help="foot stroke on the ground (default 60)")
-    p.add_argument("--lift", type=float, default=20.0, metavar="MM", help="foot lift in the air (default 20)")
-    p.add_argument("--direction", type=float, default=0.0, metavar="DEG",
+    p.add_argument("--stride", type=_finite_float, default=60.0, metavar="MM", help="foot stroke on the ground (default 60)")
+    p.add_argument("--lift", type=_finite_float, default=20.0, metavar="MM", help="foot lift in the air (default 20)")
+    p.add_argument("--direction", type=_finite_float, default=0.0, metavar="DEG",
                    help="direction of travel from straight ahead, left + (default 0)")
-    p.add_argument("--turn", type=float, default=0.0, metavar="DEG", help="heading change per cycle, left + (default 0)")
-    p.add_argument("--stance", type=float, metavar="MM", help="foot distance from the body centre (default: neutral)")
-    p.add_argument("--height", type=float, metavar="MM", help="body height, eq. 12 (default: neutral)")
+    p.add_argument("--turn", type=_finite_float, default=0.0, metavar="DEG", help="heading change per cycle, left + (default 0)")
+    p.add_argument("--stance", type=_finite_float, metavar="MM", help="foot distance from the body centre (default: neutral)")
+    p.add_argument("--height", type=_finite_float, metavar="MM", help="body height, eq. 12 (default: neutral)")
     p.add_argument("--snap", choices=("nearest", "round"), default="nearest",
                    help="grid snapping: nearest foot (default) or each servo rounded")
     p.add_argument("--name", help="gait name (default from the parameters)")
     p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
-    p.add_argument("--out", metavar="GAIT_FILE", help="write the gait here (.csv or .json); default: print CSV")
+    p.add_argument("--out", type=_path_arg, metavar="GAIT_FILE",
+                   help="write the gait here (.csv or .json); default: print CSV")
     p.add_argument("--json", action="store_true", help="print a JSON report instead of text")
     p.set_defaults(func=cmd_design)
 
@@ -723,7 +772,7 @@ def _add_study_commands(sub) -> None:
                         "population_size=50, paper.target_weight=0.5,0.75, target_mm=1000,10000, "
                         "motion_rule=paper,rigid (repeatable)")
     p.add_argument("--readings", **_readings_option())
-    p.add_argument("--out", required=True, metavar="STUDY_DIR", help="study folder (re-run to resume)")
+    p.add_argument("--out", type=_path_arg, required=True, metavar="STUDY_DIR", help="study folder (re-run to resume)")
     p.add_argument("--workers", type=_positive_int, help="local worker processes (default: all CPUs)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler, e.g. tcp://10.0.0.5:8786")
     p.add_argument("--checkpoint-every", type=_positive_int, default=10, help="save runs every N generations")
@@ -735,10 +784,10 @@ def _add_study_commands(sub) -> None:
 
     p = sub.add_parser("report", help="write a self-contained HTML report of a study")
     p.add_argument("study_dir", metavar="STUDY_DIR")
-    p.add_argument("--out", metavar="HTML", help="report file (default STUDY_DIR/report.html)")
-    p.add_argument("--target", type=float, default=61.06,
+    p.add_argument("--out", type=_path_arg, metavar="HTML", help="report file (default STUDY_DIR/report.html)")
+    p.add_argument("--target", type=_finite_float, default=61.06,
                    help="fitness target for generations-to-target (default 61.06, the paper's best)")
-    p.add_argument("--markdown", metavar="MD", help="also write a markdown summary table here")
+    p.add_argument("--markdown", type=_path_arg, metavar="MD", help="also write a markdown summary table here")
     p.set_defaults(func=cmd_report)
 
 
@@ -789,12 +838,14 @@ def cmd_lessons(args) -> int:
 
 def _add_lesson_commands(sub) -> None:
     p = sub.add_parser("lessons", help="list the classroom lessons, or run them into offline HTML pages")
-    p.add_argument("--html", metavar="DIR", help="run each lesson and write DIR/NN_name.html: one self-contained "
-                                                 "page with its figures, equations and 3-D views (works offline)")
+    p.add_argument("--html", type=_path_arg, metavar="DIR",
+                   help="run each lesson and write DIR/NN_name.html: one self-contained "
+                        "page with its figures, equations and 3-D views (works offline)")
     p.add_argument("--only", metavar="NN[,NN...]", help="only these lessons, by number or name (e.g. 01,03)")
     p.add_argument("--param", type=_param, action="append", default=[], metavar="NAME=VALUE",
                    help="set a lesson parameter (its parameters cell), e.g. GENERATIONS=20 (repeatable)")
-    p.add_argument("--timeout", type=float, default=600, metavar="SECONDS", help="limit per cell (default 600)")
+    p.add_argument("--timeout", type=_positive_float, default=600, metavar="SECONDS",
+                   help="limit per cell (default 600)")
     p.set_defaults(func=cmd_lessons)
 
 
@@ -814,13 +865,19 @@ def cmd_illuminate(args) -> int:
     from hexlab.illumination_record import IlluminationRun
 
     if args.resume:
+        fixed = [flag for flag in ("--descriptor", "--quality", "--param", "--batch-size", "--genes-per-child",
+                                   "--cvt-cells", "--seed", "--robot", "--damage", "--checkpoint-every", "--out",
+                                   "--force") if getattr(args, flag[2:].replace("-", "_")) not in (None, [], False)]
+        if fixed:  # they were silently ignored: a map continues as it was recorded
+            raise HexlabError(f"illuminate --resume continues the map as it was recorded: {fixed[0]} cannot change "
+                              f"it (only --evaluations can); leave it out, or start a new map with --out")
         run = IlluminationRun.open(args.resume, evaluations=args.evaluations)
         _note_numerics(args.resume, run.manifest)
     else:
         if not args.out:
             raise HexlabError("illuminate: give --out MAP_DIR for a new map, or --resume MAP_DIR")
         run = IlluminationRun.create(args.out, _illumination_config(args), seed=args.seed, robot_file=args.robot,
-                                     damage=args.damage, checkpoint_every=args.checkpoint_every,
+                                     damage=args.damage, checkpoint_every=args.checkpoint_every or 10,
                                      command=["hexlab", *sys.argv[1:]], overwrite=args.force)
     ill = run.illumination
     if not args.quiet:
@@ -882,12 +939,13 @@ def _add_illumination_commands(sub) -> None:
     p.add_argument("--batch-size", type=_positive_int, help="gaits per iteration (default 100)")
     p.add_argument("--genes-per-child", type=_positive_int, help="genes each mutation changes (default 10)")
     p.add_argument("--cvt-cells", type=_positive_int, help="cells of the duty CVT archive (default 1000)")
-    p.add_argument("--seed", type=_nonnegative_int, help="run seed (default: drawn and recorded)")
+    p.add_argument("--seed", type=_seed, help="run seed (default: drawn and recorded)")
     p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
     p.add_argument("--damage", metavar="SPEC", help="illuminate a damaged robot, e.g. leg_removed:FR")
-    p.add_argument("--checkpoint-every", type=_positive_int, default=10, help="save every N iterations (default 10)")
-    p.add_argument("--out", metavar="MAP_DIR", help="record folder to create")
-    p.add_argument("--resume", metavar="MAP_DIR", help="continue a recorded map (optionally with --evaluations)")
+    p.add_argument("--checkpoint-every", type=_positive_int, help="save every N iterations (default 10)")
+    p.add_argument("--out", type=_path_arg, metavar="MAP_DIR", help="record folder to create")
+    p.add_argument("--resume", type=_path_arg, metavar="MAP_DIR",
+                   help="continue a recorded map (optionally with --evaluations)")
     p.add_argument("--force", action="store_true", help="overwrite an existing record folder")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.set_defaults(func=cmd_illuminate)
@@ -897,15 +955,15 @@ def _add_illumination_commands(sub) -> None:
     p.add_argument("--damage", required=True, metavar="SPEC",
                    help="leg_removed:LEG, short_tibia:LEG:FRACTION or stuck:LEG_JOINT:STATE (join with +)")
     p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
-    p.add_argument("--kappa", type=float, default=0.05, help="UCB exploration weight (default 0.05)")
-    p.add_argument("--rho", type=float, default=0.4, help="GP length scale, range-scaled units (default 0.4)")
-    p.add_argument("--alpha", type=float, default=0.9, help="stop at this share of the best prediction (default 0.9)")
+    p.add_argument("--kappa", type=_finite_float, default=0.05, help="UCB exploration weight (default 0.05)")
+    p.add_argument("--rho", type=_finite_float, default=0.4, help="GP length scale, range-scaled units (default 0.4)")
+    p.add_argument("--alpha", type=_finite_float, default=0.9, help="stop at this share of the best prediction (default 0.9)")
     p.add_argument("--max-trials", type=_positive_int, default=20, help="trials at most (default 20)")
     p.add_argument("--trials", choices=("model", "physics"), default="model",
                    help="walk each trial in the kinematic model or in MuJoCo (hexlab[physics]) (default model)")
     p.add_argument("--physics-cycles", type=_positive_int, default=1,
                    help="MuJoCo trials: cycles after the lead-in, the last scored (default 1)")
-    p.add_argument("--out", metavar="GAIT_FILE", help="save the recovered gait (.json or .csv)")
+    p.add_argument("--out", type=_path_arg, metavar="GAIT_FILE", help="save the recovered gait (.json or .csv)")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_adapt)
 

@@ -60,6 +60,7 @@ __all__ = [
     "pair_tournament",
     "gene_diversity",
     "new_seed",
+    "MAX_SEED",
 ]
 
 N_GENES = N_SERVOS * N_POSITIONS  # 162
@@ -219,6 +220,10 @@ class GAState:
 # ------------------------------------------------------------------ operators
 
 
+#: Largest seed a run takes: the 128 bits :func:`new_seed` draws (records keep it as a JSON integer).
+MAX_SEED = 2 ** 128 - 1
+
+
 def new_seed() -> int:
     """A fresh 128-bit seed from the OS entropy pool (record it to reproduce the run)."""
     return int(np.random.SeedSequence().entropy)
@@ -376,8 +381,9 @@ class GeneticAlgorithm:
             raise InvalidInputError(f"evaluate must be callable, got {type(evaluate).__name__}")
         if seed is None:
             seed = new_seed()
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise InvalidInputError(f"seed must be a non-negative integer or None, got {seed!r}")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= MAX_SEED:
+            raise InvalidInputError(f"seed must be an integer in 0..2**128 - 1 or None, got "
+                                    f"{seed if len(str(seed)) < 50 else str(seed)[:20] + '...'!r}")
         self.config = config
         self.evaluate = evaluate
         self.seed = int(seed)

@@ -537,6 +537,29 @@ def strict_json(text: str, what: str, error: type[Exception] = InvalidInputError
     return value
 
 
+#: Longest value of a command-line setting (``--param KEY=VALUE``, ``--set KEY=V1,V2``), in characters.
+MAX_ARGUMENT_CHARS = 1000
+
+
+def argument_value(text: str, what: str) -> Any:
+    """A value given on the command line: JSON where it parses as JSON (``50``, ``true``, ``[1, 2]``), else the text.
+
+    Bounded like every JSON hexlab reads (:func:`strict_json`: nesting, integer digits, no
+    NaN or duplicate keys) and to :data:`MAX_ARGUMENT_CHARS` characters; a lone surrogate
+    (an undecodable byte in the argument) is refused. Errors name ``what`` (the flag).
+    """
+    text = str(text)
+    if len(text) > MAX_ARGUMENT_CHARS:
+        raise InvalidInputError(f"{what}: a value is at most {MAX_ARGUMENT_CHARS:,} characters, got {len(text):,}")
+    if _surrogate(text) is not None:
+        raise InvalidInputError(f"{what}: the value is not text (it holds an undecodable byte)")
+    try:
+        json.loads(text)  # short enough that only a JSONDecodeError can come
+    except json.JSONDecodeError:
+        return text
+    return strict_json(text, what)
+
+
 _UNPRINTABLE = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029\u200b-\u200f\u202a-\u202e\u2066-\u2069\ud800-\udfff]+")
 
 

@@ -48,7 +48,7 @@ from typing import Any, Callable, Iterator, Mapping
 import numpy as np
 
 from hexlab.errors import InvalidInputError
-from hexlab.evolution import mutate, random_population
+from hexlab.evolution import MAX_SEED, mutate, random_population
 from hexlab.fitness import get_strategy, strategy_names
 from hexlab.motion import evaluate_gaits, evaluate_gaits_support
 from hexlab.robot import LEG_NAMES
@@ -364,8 +364,8 @@ class Illumination:
         self.robot = robot or default_robot()
         if seed is None:
             seed = new_seed()
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= MAX_SEED:
+            raise InvalidInputError(f"seed must be an integer in 0..2**128 - 1, got {seed!r}")
         self.seed = int(seed)
         seqs = np.random.SeedSequence(self.seed).spawn(len(STREAMS))
         self.rngs = {name: np.random.Generator(np.random.PCG64(s)) for name, s in zip(STREAMS, seqs)}

@@ -123,6 +123,11 @@ def execute(nb, *, cwd: str | Path, timeout_s: float = 600, name: str = "lesson"
     Raises:
         HexlabError: a cell raised (the message names the lesson and the error, one plain line).
     """
+    import math
+
+    if isinstance(timeout_s, bool) or not isinstance(timeout_s, (int, float)) or not math.isfinite(timeout_s) \
+            or timeout_s <= 0:
+        raise InvalidInputError(f"timeout must be a finite number of seconds > 0, got {timeout_s!r}")
     nbclient = _need("nbclient")
     import zmq
     from nbclient.exceptions import CellExecutionError, CellTimeoutError

@@ -385,20 +385,20 @@ def paths_figure(runs, order: Sequence[str], robot=None, cycles: int = 100, boun
 
 def build_report(study_dir: str | os.PathLike, target: float = PAPER_BEST_FITNESS) -> dict[str, Any]:
     """Tables and figures of a study (the content of :func:`write_report`), as a dict."""
-    from hexlab.study import read_spec, read_study
+    from hexlab.study import verify_study
 
     study_dir = Path(study_dir)
-    spec = read_spec(study_dir)  # its plugins are data: the report needs only the tables
-    runs, generations = read_study(study_dir)
-    if runs.empty:
-        raise InvalidInputError(f"study {study_dir} has no runs yet (run `hexlab sweep` first)")
     if not np.isfinite(target):
         raise InvalidInputError(f"target must be a finite number, got {target!r}")
+    # study.json checked against the registries, the tables against the run records (its plugins are data)
+    spec, doc, runs, generations, trimmed = verify_study(study_dir)
+    if runs.empty:
+        raise InvalidInputError(f"study {study_dir} has no runs yet (run `hexlab sweep` first)")
     order = conditions(runs)
     hits = generations_to_target(generations, target)
-    doc = json.loads((study_dir / "study.json").read_text(encoding="utf-8"))
     return {
         "spec": spec,
+        "trimmed": trimmed,
         "sessions": doc.get("sessions", []),
         "runs": runs,
         "order": order,
@@ -462,6 +462,11 @@ def render_html(content: Mapping[str, Any], title: str) -> str:
         + (f"; grid axes {e(json.dumps([[k, list(v)] for k, v in spec.axes]))}" if spec.axes else "")
         + f". Sweep wall time {wall:.0f} s over {len(content['sessions'])} session(s); "
         f"GA time summed over runs {cpu:.0f} s.</p>",
+        f"<p class='note'>The tables were checked against the {len(runs)} run records before this page was written"
+        + (f" ({len(content.get('trimmed', []))} trimmed to their final values and best gait: their curves are "
+           f"checked at the last generation only)" if content.get("trimmed") else "")
+        + ". The records' hashes are unkeyed: they show accidents and careless edits, not a forger who recomputes "
+        "them.</p>",
         "<h2>Fitness over the generations</h2>", fig["fitness"],
         f"<h2>Generations to {content['target']:g} %</h2>",
         "<p class='note'>A run that never reaches the target is censored at its budget: it counts in "
@@ -499,10 +504,12 @@ def write_report(study_dir: str | os.PathLike, out: str | os.PathLike | None = N
     """
     study_dir = Path(study_dir)
     content = build_report(study_dir, target)
+    inside = out is None  # the default page is a file of the study: no link followed there
     out = Path(out) if out is not None else study_dir / "report.html"
-    atomic_write_text(out, render_html(content, title or f"hexlab study {study_dir.name}"))
+    atomic_write_text(out, render_html(content, title or f"hexlab study {study_dir.name}"),
+                      root=study_dir if inside else None, what="report")
     if markdown is not None:
-        atomic_write_text(markdown, summary_markdown(content))
+        atomic_write_text(markdown, summary_markdown(content), what="markdown summary")
     return out
 
 

@@ -47,7 +47,8 @@ import numpy as np
 
 from hexlab.errors import InvalidInputError, RunRecordError
 from hexlab.evolution import GAConfig, GenerationStats
-from hexlab.fileio import atomic_write_bytes, atomic_write_json, decode_text, folder_lock, read_limited, strict_json
+from hexlab.fileio import (argument_value, atomic_write_bytes, atomic_write_json, check_parents, decode_text,
+                           folder_lock, printable, read_limited, strict_json)
 
 __all__ = [
     "RunSpec",
@@ -60,12 +61,15 @@ __all__ = [
     "run_study",
     "build_tables",
     "read_study",
+    "verify_study",
     "behaviour_metrics",
     "WALL_TIME_COLUMNS",
 ]
 
 STUDY_FILE = "study.json"
 RUNS_DIR = "runs"
+#: A study committed without its run folders keeps each run's manifest and best gait here.
+TRIMMED_DIR = "records"
 RUNS_TABLE = "runs.parquet"
 GENERATIONS_TABLE = "generations.parquet"
 _STUDY_FORMAT = "hexlab-study"
@@ -74,40 +78,50 @@ WALL_TIME_COLUMNS = ("wall_time_s", "elapsed_s", "evaluations_per_s")
 #: Cycles over which the best gait's path is extrapolated for the behaviour metrics.
 BEHAVIOUR_CYCLES = 100
 _GA_FIELDS = tuple(f.name for f in fields(GAConfig))
+#: Most seeds a study takes (its grid is strategies x settings x seeds runs).
+MAX_SEEDS = 10_000
+#: Largest table a study folder may hold (bytes, read whole).
+_MAX_TABLE_BYTES = 256 << 20
 
 
 # ------------------------------------------------------------------ the grid
 
 
 def parse_seeds(text: str) -> tuple[int, ...]:
-    """``"1-10"``, ``"1,2,5-7"`` -> sorted distinct non-negative seeds."""
+    """``"1-10"``, ``"1,2,5-7"`` -> sorted distinct seeds in ``0..MAX_SEED``, at most :data:`MAX_SEEDS` of them."""
+    from hexlab.evolution import MAX_SEED
+
     seeds: set[int] = set()
-    for part in str(text).split(","):
+    text = str(text)
+    if len(text) > 1000:
+        raise InvalidInputError(f"seeds: at most 1,000 characters, got {len(text):,}")
+    for part in text.split(","):
         part = part.strip()
         match = re.fullmatch(r"(\d+)(?:-(\d+))?", part)
         if not match:
-            raise InvalidInputError(f"seeds: expected e.g. 1-10 or 1,2,5-7, got {text!r}")
+            raise InvalidInputError(f"seeds: expected e.g. 1-10 or 1,2,5-7, got {printable(text, 60)!r}")
         low, high = int(match[1]), int(match[2] or match[1])
         if high < low:
             raise InvalidInputError(f"seeds: range {part!r} runs backwards")
+        if high > MAX_SEED:
+            raise InvalidInputError(f"seeds: a seed is at most 2**128 - 1 (39 digits), got {len(str(high))} digits")
+        if high - low + 1 + len(seeds) > MAX_SEEDS:
+            raise InvalidInputError(f"seeds: at most {MAX_SEEDS:,} seeds in a study, got more in {printable(text, 60)!r}")
         seeds.update(range(low, high + 1))
     return tuple(sorted(seeds))
 
 
-def _value(text: str) -> Any:
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
-
-
 def parse_setting(text: str) -> tuple[str, tuple[Any, ...]]:
-    """``"KEY=V1,V2"`` -> ``(KEY, (V1, V2))``; values are parsed as JSON where they can be."""
+    """``"KEY=V1,V2"`` -> ``(KEY, (V1, V2))``; values are parsed as JSON where they can be.
+
+    Bounded like ``--param`` (:func:`hexlab.fileio.argument_value`): a value is at most 1,000
+    characters, nested at most 32 deep, with integers of at most 20 digits.
+    """
     key, sep, values = str(text).partition("=")
     key = key.strip()
     if not sep or not key or not values.strip():
-        raise InvalidInputError(f"setting: expected KEY=VALUE[,VALUE...], got {text!r}")
-    return key, tuple(_value(v.strip()) for v in values.split(","))
+        raise InvalidInputError(f"setting: expected KEY=VALUE[,VALUE...], got {printable(text, 80)!r}")
+    return key, tuple(argument_value(v.strip(), f"--set {printable(key, 40)}") for v in values.split(","))
 
 
 @dataclass(frozen=True)
@@ -292,13 +306,52 @@ class StudySpec:
                 "readings": dict(self.readings)}
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "StudySpec":
+    def from_dict(cls, data: Mapping[str, Any], where: str = "study description") -> "StudySpec":
+        """The grid of a ``study.json``, checked against the registries as :meth:`build` checks a new one.
+
+        Its strategies must be registered (a plug-in strategy's plugin is never imported from
+        the file: the caller loads it), its seeds, GA settings, axes and readings valid, and
+        nothing is imported or run.
+
+        Raises:
+            RunRecordError: incomplete, of the wrong types, or naming what hexlab does not have.
+        """
+        from hexlab.fitness import get_strategy
+        from hexlab.readings import resolve
+
+        def bad(what: str) -> RunRecordError:
+            return RunRecordError(f"{where}: {printable(what, 300)}")
+
         try:
-            return cls(tuple(data["strategies"]), tuple(data["seeds"]), dict(data["config"]),
-                       tuple((k, tuple(v)) for k, v in data.get("axes", [])), int(data.get("checkpoint_every", 10)),
+            spec = cls(tuple(data["strategies"]), tuple(data["seeds"]), dict(data["config"]),
+                       tuple((k, tuple(v)) for k, v in data.get("axes", [])), data.get("checkpoint_every", 10),
                        tuple(data.get("plugins", [])), data.get("robot_file"), dict(data.get("readings", {})))
         except (KeyError, TypeError, ValueError) as err:
-            raise RunRecordError(f"study description is incomplete or invalid: {err!r}") from None
+            raise bad(f"incomplete or invalid: {type(err).__name__} {err}") from None
+        from hexlab.evolution import MAX_SEED
+
+        if not spec.strategies or not all(isinstance(n, str) for n in spec.strategies) \
+                or len(set(spec.strategies)) != len(spec.strategies):
+            raise bad("strategies must be distinct strategy names")
+        if not spec.seeds or len(spec.seeds) > MAX_SEEDS or len(set(spec.seeds)) != len(spec.seeds) or any(
+                isinstance(x, bool) or not isinstance(x, int) or not 0 <= x <= MAX_SEED for x in spec.seeds):
+            raise bad(f"seeds must be 1..{MAX_SEEDS:,} distinct integers in 0..2**128 - 1")
+        if isinstance(spec.checkpoint_every, bool) or not isinstance(spec.checkpoint_every, int) \
+                or spec.checkpoint_every < 1:
+            raise bad(f"checkpoint_every must be an integer >= 1, got {spec.checkpoint_every!r}")
+        if not all(isinstance(x, str) for x in spec.plugins) or not isinstance(spec.robot_file, (str, type(None))):
+            raise bad("plugins must be names and robot_file a file name")
+        if not all(isinstance(k, str) for k, _ in spec.axes):
+            raise bad("axes must be [name, [values]] pairs")
+        try:
+            for name in spec.strategies:
+                get_strategy(name)
+            GAConfig.from_dict(spec.config)
+            resolve(spec.readings)
+            spec.runs()
+        except (InvalidInputError, TypeError, ValueError, KeyError) as err:
+            raise bad(str(err)) from None
+        return spec
 
 
 # ------------------------------------------------------------------ one run
@@ -503,12 +556,23 @@ def _die_with_parent(parent_pid: int) -> None:
 
 
 def _worker_init(parent_pid: int | None = None) -> None:
+    """A worker's handlers, installed before the stop signals it was started with blocked are let in.
+
+    The sweep starts its workers with Ctrl-C, SIGTERM and SIGHUP blocked (:func:`_local`), so
+    a Ctrl-C during a worker's start-up (importing numpy and hexlab) waits here instead of
+    printing a traceback from multiprocessing's bootstrap; once let in, it marks the worker
+    interrupted (no task is taken) as one arriving later would.
+    """
     global _PARENT_PID
     _PARENT_PID = parent_pid
     for signum in _STOP_SIGNALS:
         signal.signal(signum, _worker_signal)
     if parent_pid is not None:
         _die_with_parent(parent_pid)
+    try:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, set(_STOP_SIGNALS))
+    except KeyboardInterrupt:  # a Ctrl-C held since start-up: the worker refuses its tasks
+        pass
 
 
 def _worker_execute(*task) -> RunOutcome:
@@ -541,7 +605,7 @@ def _local(tasks, workers: int):
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
                                    initializer=_worker_init, initargs=(os.getpid(),))
         try:
-            futures = [pool.submit(_worker_execute, *task) for task in tasks]
+            futures = _submit_blocked(pool, tasks)
             for future in as_completed(futures):
                 yield future.result()
         except BaseException as err:
@@ -552,6 +616,25 @@ def _local(tasks, workers: int):
             pool.shutdown(wait=True, cancel_futures=True)
             raise
         pool.shutdown(wait=True)
+
+
+def _submit_blocked(pool, tasks) -> list:
+    """Submit ``tasks`` with the stop signals blocked: the worker processes started now inherit the mask.
+
+    A terminal's Ctrl-C goes to the whole process group; a worker still importing would print
+    multiprocessing's traceback (26 of 80 Ctrl-Cs at start-up did). Blocked, it waits for the
+    worker's handlers (:func:`_worker_init`); this process gets its own as soon as the mask
+    is restored. multiprocessing's resource tracker unblocks SIGINT and SIGTERM after it
+    starts, so it is started first.
+    """
+    from multiprocessing import resource_tracker
+
+    resource_tracker.ensure_running()
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, set(_STOP_SIGNALS))
+    try:
+        return [pool.submit(_worker_execute, *task) for task in tasks]
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _dask(tasks, scheduler, timeout_s: float = 10.0):
@@ -608,9 +691,10 @@ def run_study(study_dir: str | os.PathLike, spec: StudySpec, *, workers: int | N
 
 def _run_study_locked(study_dir, spec, runs, workers, scheduler, on_outcome, connect_timeout_s) -> StudyResult:
     doc = {"format": _STUDY_FORMAT, "version": 1, **spec.to_dict(), "runs": [r.run_id for r in runs]}
-    if (study_dir / STUDY_FILE).is_file():  # keep the record of earlier sessions
-        doc["sessions"] = read_spec_doc(study_dir).get("sessions", [])
-    atomic_write_json(study_dir / STUDY_FILE, doc)
+    sessions = _check_before_writing(study_dir, spec, runs)
+    if sessions:  # keep the record of earlier sessions
+        doc["sessions"] = sessions
+    atomic_write_json(study_dir / STUDY_FILE, doc, root=study_dir, what="study description")
     tasks = [(str(study_dir), r.to_dict(), spec.checkpoint_every, list(spec.plugins), spec.robot_file) for r in runs]
     result = StudyResult(study_dir)
     start = time.perf_counter()
@@ -630,33 +714,90 @@ def _run_study_locked(study_dir, spec, runs, workers, scheduler, on_outcome, con
     return result
 
 
+def _check_before_writing(study_dir: Path, spec: StudySpec, runs: Sequence[RunSpec]) -> list:
+    """Check the folder before a sweep writes anything in it; the earlier sweeps' sessions.
+
+    A study there must be readable, and every run of this grid that has a folder must be
+    the same run (seed, strategy, settings, readings, robot) with a consistent record; the
+    grid may add runs to the study but not leave out runs it has recorded. Otherwise one
+    line, and nothing is written (``study.json`` and the tables are the earlier sweep's).
+    """
+    from hexlab.runs import MANIFEST, read_record
+
+    sessions: list = []
+    if os.path.lexists(study_dir / STUDY_FILE):
+        old = read_spec_doc(study_dir)
+        sessions = old.get("sessions", [])
+        wanted = {r.run_id for r in runs}
+        kept = [rid for rid in old.get("runs", []) if isinstance(rid, str) and rid not in wanted
+                and os.path.lexists(study_dir / RUNS_DIR / rid)]
+        if kept:
+            raise RunRecordError(f"{study_dir} holds a study with {len(kept)} recorded run(s) this grid leaves out "
+                                 f"({', '.join(printable(k, 60) for k in kept[:3])}{', ...' if len(kept) > 3 else ''});"
+                                 f" a sweep can add runs to a study but not drop them: give the study's own grid, or "
+                                 f"use another --out (nothing was written)")
+    if os.path.lexists(study_dir / RUNS_DIR):
+        check_parents(study_dir, study_dir / RUNS_DIR / "x", "run folder", RunRecordError)
+    for r in runs:
+        out = study_dir / RUNS_DIR / r.run_id
+        if not os.path.lexists(out):
+            continue
+        if os.path.islink(out) or not out.is_dir():
+            raise RunRecordError(f"{out} is not a folder of the study (a link or a file); remove it (nothing was "
+                                 f"written)")
+        if not os.path.lexists(out / MANIFEST):
+            continue  # made, then killed before its manifest: the sweep starts it
+        record = read_record(out)
+        why = _matches(record, r)
+        recorded_robot = record.get("robot", {}).get("file")
+        if not why and recorded_robot != spec.robot_file:
+            why = f"robot file {recorded_robot!r} != {spec.robot_file!r}"
+        if why:
+            raise RunRecordError(f"{out} holds a different run ({why}); remove it or use another study folder "
+                                 f"(nothing was written)")
+    return sessions
+
+
 def _record_session(study_dir: Path, result: StudyResult) -> None:
-    path = study_dir / STUDY_FILE
-    doc = json.loads(path.read_text(encoding="utf-8"))
+    doc = read_spec_doc(study_dir)
     doc.setdefault("sessions", []).append({
         "wall_time_s": round(result.wall_time_s, 3), "interrupted": result.interrupted,
         "created": result.count("created"), "resumed": result.count("resumed"), "skipped": result.count("skipped"),
     })
-    atomic_write_json(path, doc)
+    atomic_write_json(study_dir / STUDY_FILE, doc, root=study_dir, what="study description")
 
 
 # ------------------------------------------------------------------ tables
 
 
 def read_spec(study_dir: str | os.PathLike) -> StudySpec:
-    """The :class:`StudySpec` recorded in a study folder."""
-    return StudySpec.from_dict(read_spec_doc(study_dir))
+    """The :class:`StudySpec` recorded in a study folder, checked (:meth:`StudySpec.from_dict`)."""
+    doc = read_spec_doc(study_dir)
+    spec = StudySpec.from_dict(doc, str(Path(study_dir) / STUDY_FILE))
+    if doc.get("runs", [r.run_id for r in spec.runs()]) != [r.run_id for r in spec.runs()]:
+        raise RunRecordError(f"{Path(study_dir) / STUDY_FILE}: its list of runs is not the runs of its grid "
+                             f"(edited?)")
+    return spec
 
 
 def read_spec_doc(study_dir: str | os.PathLike) -> dict[str, Any]:
     """``study.json`` as a dict (the grid, its run ids and the sweep sessions)."""
-    path = Path(study_dir) / STUDY_FILE
-    if not path.is_file():
+    study_dir = Path(study_dir)
+    path = study_dir / STUDY_FILE
+    if not os.path.lexists(path):
         raise RunRecordError(f"not a hexlab study (no {STUDY_FILE}): {study_dir}")
-    data = read_limited(path, 16 << 20, "study description", RunRecordError)
-    doc = strict_json(decode_text(data, str(path), RunRecordError), str(path), RunRecordError)
+    data = read_limited(path, 16 << 20, "study description", RunRecordError, root=study_dir)
+    doc = strict_json(decode_text(data, str(path), RunRecordError), str(path), RunRecordError, max_int_digits=40)
     if not isinstance(doc, dict) or doc.get("format") != _STUDY_FORMAT:
         raise RunRecordError(f"{path} is not a hexlab study description")
+    sessions = doc.get("sessions", [])
+    if not isinstance(sessions, list) or not all(
+            isinstance(x, dict) and not isinstance(x.get("wall_time_s", 0.0), bool)
+            and isinstance(x.get("wall_time_s", 0.0), (int, float)) and x.get("wall_time_s", 0.0) >= 0
+            for x in sessions):
+        raise RunRecordError(f"{path}: sessions must be a list of {{wall_time_s: seconds, ...}}")
+    if not isinstance(doc.get("runs", []), list):
+        raise RunRecordError(f"{path}: runs must be a list of run names")
     return doc
 
 
@@ -714,6 +855,23 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
     are identical for identical runs wherever they executed (apart from
     :data:`WALL_TIME_COLUMNS`).
     """
+    study_dir = Path(study_dir)
+    runs, generations, _ = _tables(study_dir, read_spec(study_dir))
+    _write_parquet(study_dir / RUNS_TABLE, runs, study_dir)
+    _write_parquet(study_dir / GENERATIONS_TABLE, generations, study_dir)
+    return runs, generations
+
+
+def _record_folder(study_dir: Path, run_id: str) -> Path:
+    """A run's record: ``runs/<run_id>``; in a study committed without its run folders, ``records/<run_id>``."""
+    if not os.path.lexists(study_dir / RUNS_DIR) and os.path.lexists(study_dir / TRIMMED_DIR):
+        return study_dir / TRIMMED_DIR / run_id
+    return study_dir / RUNS_DIR / run_id
+
+
+def _tables(study_dir: Path, spec: StudySpec) -> tuple[Any, Any, set[str]]:
+    """``(runs, generations, trimmed)``: the tables as the run records give them, and the runs whose
+    records were trimmed to their final values (no per-generation log)."""
     import pandas as pd
 
     from hexlab.fitness import get_strategy, strategy_names
@@ -723,18 +881,26 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
     from hexlab.robot import default_robot, load_robot
     from hexlab.runs import MANIFEST, apply_readings, read_record
 
-    study_dir = Path(study_dir)
-    spec = read_spec(study_dir)  # plug-in strategies must already be loaded by the caller (never from the record)
+    # plug-in strategies must already be loaded by the caller (never from the record)
     axis_keys = [k for k, _ in spec.axes]
-    run_rows, gen_frames, lut_rows, robots = [], [], [], {}
+    run_rows, gen_frames, lut_rows, robots, trimmed = [], [], [], {}, set()
+    if os.path.lexists(study_dir / RUNS_DIR):
+        check_parents(study_dir, study_dir / RUNS_DIR / "x", "run folder", RunRecordError)
     for r in spec.runs():
-        folder = study_dir / RUNS_DIR / r.run_id
-        if not (folder / MANIFEST).is_file():
+        folder = _record_folder(study_dir, r.run_id)
+        if not os.path.lexists(folder / MANIFEST):
             continue
+        if os.path.islink(folder):
+            raise RunRecordError(f"{folder} is a symbolic link inside the study {study_dir}; a study holds its runs' "
+                                 f"folders, refused")
         m = read_record(folder)  # one consistent snapshot: progress, best gait and table from one checkpoint
-        if m["generation"] is None or not m["history"]:
+        why = _matches(m, r)
+        if why:
+            raise RunRecordError(f"{folder} holds a different run than the study's {r.run_id} ({why})")
+        if m["generation"] is None:
             continue  # started, but not one generation saved yet
-        gens = pd.DataFrame([dataclasses.asdict(row) for row in m["history"]])
+        if not m["history"]:
+            trimmed.add(r.run_id)
         gait = Gait(m["best_states"])
         robot_file = m["robot"]["file"]
         if robot_file not in robots:
@@ -763,14 +929,14 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
             "elapsed_s": timings.get("elapsed_s"),
             "evaluations_per_s": timings.get("evaluations_per_s"),
         })
-        frame = gens.copy()
-        for key, value in reversed(list(base.items())):
-            frame.insert(0, key, value)
-        gen_frames.append(frame)
+        if m["history"]:
+            frame = pd.DataFrame([dataclasses.asdict(row) for row in m["history"]])
+            for key, value in reversed(list(base.items())):
+                frame.insert(0, key, value)
+            gen_frames.append(frame)
     columns = ["run_id", "strategy", "seed", "params", *axis_keys]
     if not run_rows:
         runs = pd.DataFrame(columns=columns)
-        generations = pd.DataFrame(columns=columns + [f.name for f in fields(GenerationStats)])
     else:
         runs = pd.DataFrame(run_rows)
         # behaviour and cross-scores of each best gait under its run's readings,
@@ -786,32 +952,158 @@ def build_tables(study_dir: str | os.PathLike) -> tuple[Any, Any]:
             for j, i in enumerate(index):
                 extra[i] = {**{k: float(v[j]) for k, v in metrics.items()}, **{k: float(v[j]) for k, v in scores.items()}}
         runs = pd.concat([runs, pd.DataFrame(extra)], axis=1)
+    if gen_frames:
         generations = pd.concat(gen_frames, ignore_index=True)
-    _write_parquet(study_dir / RUNS_TABLE, runs)
-    _write_parquet(study_dir / GENERATIONS_TABLE, generations)
-    return runs, generations
+    else:
+        generations = pd.DataFrame(columns=columns + [f.name for f in fields(GenerationStats)])
+    return runs, generations, trimmed
 
 
-def _write_parquet(path: Path, frame) -> None:
+def verify_study(study_dir: str | os.PathLike):
+    """``(spec, study.json, runs, generations, trimmed)`` of a study, each table checked against the run records.
+
+    ``study.json`` is checked against the registries (:meth:`StudySpec.from_dict`); the tables
+    are rebuilt in memory from the run records (each checked, :func:`hexlab.runs.read_record`,
+    and matched to its grid point) and must equal the tables on disk: a row edited, dropped
+    or added, a run folder deleted or swapped is refused, naming the first difference.
+    Columns worked out from the best gaits (behaviour, scores) may differ by a relative
+    1e-6 (another machine's rounding); the rest must be equal. In a study committed with
+    trimmed records (``records/<run>/manifest.json`` and its best gait, no log), each of
+    those runs' curve is checked at its last row only; ``trimmed`` lists them.
+
+    The hashes this rests on are unkeyed: someone who edits a record and recomputes its
+    hashes, and then rebuilds the tables, is not stopped.
+
+    Raises:
+        RunRecordError: naming the file and what differs.
+    """
+    study_dir = Path(study_dir)
+    doc = read_spec_doc(study_dir)
+    spec = read_spec(study_dir)
+    runs, generations = read_study(study_dir)
+    want_runs, want_generations, trimmed = _tables(study_dir, spec)
+    _same_table(runs, want_runs, study_dir / RUNS_TABLE, study_dir, set())
+    _same_table(generations, want_generations, study_dir / GENERATIONS_TABLE, study_dir, trimmed)
+    return spec, doc, runs, generations, sorted(trimmed)
+
+
+def _same_table(table, want, path: Path, study_dir: Path, trimmed: set[str]) -> None:
+    """Refuse ``table`` (read from ``path``) unless it equals ``want`` (rebuilt from the records)."""
+    def differ(what: str) -> RunRecordError:
+        return RunRecordError(f"{path} does not match the run records: {printable(what, 400)} (the table was "
+                              f"edited, or the records changed since the tables were built; the study's sweep "
+                              f"command rebuilds them)")
+
+    extra = [c for c in table.columns if c not in want.columns]
+    if extra:
+        raise differ(f"column {extra[0]!r} is not a column the records give")
+    want = want[list(table.columns)]  # a table of an older hexlab may lack newer columns; each it has is checked
+    ids = list(dict.fromkeys(table["run_id"])) if len(table) else []
+    for run_id in trimmed:  # only the last row of a trimmed record's curve can be checked
+        mine = table[table["run_id"] == run_id]
+        if not len(mine):
+            raise differ(f"no rows for {run_id}")
+        final = mine.iloc[-1]
+        from hexlab.runs import read_record
+
+        want_final = read_record(_record_folder(study_dir, run_id))
+        if list(mine["generation"]) != list(range(int(want_final["generation"]) + 1)) \
+                or float(final["best"]) != float(want_final["best_fitness"]):
+            raise differ(f"the curve of {run_id} does not end at its record's generation "
+                         f"{want_final['generation']} and best fitness {want_final['best_fitness']!r}")
+    if trimmed:
+        table = table[~table["run_id"].isin(trimmed)]
+    want_ids = list(dict.fromkeys(want["run_id"])) if len(want) else []
+    ids = [i for i in ids if i not in trimmed]
+    if ids != want_ids:
+        gone = [i for i in want_ids if i not in ids]
+        added = [i for i in ids if i not in want_ids]
+        if gone:
+            raise differ(f"it has no rows for {gone[0]}, whose record {_record_folder(study_dir, gone[0])} is there")
+        if added:
+            raise differ(f"it has rows for {added[0]}, which has no record in {study_dir / RUNS_DIR}")
+        raise differ("its runs are in another order")
+    if len(table) != len(want):
+        raise differ(f"{len(table)} rows, the records give {len(want)}")
+    table, want = table.reset_index(drop=True), want.reset_index(drop=True)
+    for column in want.columns:
+        a, b = table[column].to_numpy(), want[column].to_numpy()
+        if a.dtype.kind in "fiu" and b.dtype.kind in "fiu":
+            close = np.isclose(a.astype(np.float64), b.astype(np.float64), rtol=1e-6, atol=1e-9, equal_nan=True)
+            if column not in _MODEL_COLUMNS:
+                close &= (a == b) | (np.isnan(a.astype(np.float64)) & np.isnan(b.astype(np.float64)))
+        else:
+            close = np.array([_same(x, y) for x, y in zip(a, b)], dtype=bool)
+        if not close.all():
+            i = int(np.argmin(close))
+            raise differ(f"{want['run_id'].iloc[i]}: {column} is {_cell(a[i])} in the table, {_cell(b[i])} in its "
+                         f"record" + (f" (generation {want['generation'].iloc[i]})" if "best" in want else ""))
+
+
+#: Columns worked out from the best gaits by the model (may differ in the last digits between machines).
+_MODEL_COLUMNS = frozenset({"direction_deg", "heading_change_deg", "curvature_per_m", "steps", "height_std_mm",
+                            "slide_mm", "rho_mm", "end_x_mm", "end_y_mm", "lateral_drift_mm",
+                            "distance_to_target_mm", "unstable_fraction"})
+
+
+def _same(x, y) -> bool:
+    """Two cells of an object column (strings, axis values, None) are the same value."""
+    def missing(v) -> bool:
+        return v is None or (isinstance(v, float) and v != v)
+
+    if missing(x) or missing(y):
+        return missing(x) and missing(y)
+    numbers = all(isinstance(v, (int, float, np.number)) and not isinstance(v, (bool, np.bool_)) for v in (x, y))
+    if numbers:
+        return bool(np.isclose(float(x), float(y), rtol=1e-6, atol=1e-9))
+    return type(x) is type(y) and bool(x == y)
+
+
+def _cell(value) -> str:
+    return printable(repr(value.item() if isinstance(value, np.generic) else value), 60)
+
+
+def _write_parquet(path: Path, frame, study_dir: Path) -> None:
     import io
 
     buffer = io.BytesIO()
     frame.to_parquet(buffer, index=False)
-    atomic_write_bytes(path, buffer.getvalue())
+    atomic_write_bytes(path, buffer.getvalue(), root=study_dir, what="study table")
 
 
 def read_study(study_dir: str | os.PathLike):
-    """``(runs, generations)`` DataFrames of a study folder (see :func:`build_tables`)."""
+    """``(runs, generations)`` DataFrames of a study folder (see :func:`build_tables`), as they are on disk.
+
+    Each table is read whole (at most 256 MB, a regular file of the study: no link, FIFO or
+    device) and must be a parquet table with the study's key columns; :func:`verify_study`
+    also checks them against the run records.
+    """
+    import io
+
     import pandas as pd
 
     study_dir = Path(study_dir)
     read_spec(study_dir)
     tables = []
-    for name in (RUNS_TABLE, GENERATIONS_TABLE):
-        if not (study_dir / name).is_file():
-            raise RunRecordError(f"study table not found: {study_dir / name} (run `hexlab sweep` first)")
-        tables.append(pd.read_parquet(study_dir / name))
+    for name, needed in ((RUNS_TABLE, _RUNS_KEYS), (GENERATIONS_TABLE, _GENERATIONS_KEYS)):
+        path = study_dir / name
+        if not os.path.lexists(path):
+            raise RunRecordError(f"study table not found: {path} (run `hexlab sweep` first)")
+        data = read_limited(path, _MAX_TABLE_BYTES, "study table", RunRecordError, root=study_dir)
+        try:
+            table = pd.read_parquet(io.BytesIO(data))
+        except Exception as err:  # noqa: BLE001 -- pyarrow raises its own families for junk bytes
+            raise RunRecordError(f"study table {path} is not a readable parquet table: "
+                                 f"{printable(str(err), 200)}") from None
+        missing = [c for c in needed if c not in table.columns]
+        if missing:
+            raise RunRecordError(f"study table {path} lacks the column {missing[0]!r}")
+        tables.append(table)
     return tables[0], tables[1]
+
+
+_RUNS_KEYS = ("run_id", "strategy", "seed", "params")
+_GENERATIONS_KEYS = ("run_id", "generation", "best")
 
 
 def progress_line(outcome: RunOutcome, done: int, total: int) -> str:

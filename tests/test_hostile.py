@@ -1,0 +1,82 @@
+"""The hostile corpus of command lines and folders (tests/hostile/cases.py): one line, exit 2, nothing lost."""
+
+from __future__ import annotations
+
+import os
+import signal
+import stat
+import sys
+from pathlib import Path
+
+import pytest
+
+from hexlab.cli import main
+
+sys.path.insert(0, str(Path(__file__).parent / "hostile"))
+import cases as corpus  # noqa: E402  (tests/hostile/cases.py)
+
+pytestmark = pytest.mark.skipif(os.name != "posix", reason="links, FIFOs and devices")
+
+
+class Hung(Exception):
+    """The command did not return within its time."""
+
+
+def _alarm(signum, frame):
+    raise Hung
+
+
+def run_cli(argv: list[str], capsys, timeout_s: int = 60) -> tuple[int, str, str]:
+    """``hexlab ARGV`` in this process: (exit code, stdout, stderr); a hang fails the case instead of the suite."""
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(timeout_s)
+    try:
+        code = main(argv)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture
+def tmp(tmp_path):
+    (tmp_path / corpus.NOTES).write_text(corpus.NOTES_TEXT)
+    return tmp_path
+
+
+@pytest.mark.parametrize("name", list(corpus.CASES))
+def test_hostile_case(name, tmp, capsys, monkeypatch):
+    case = corpus.CASES[name]
+    monkeypatch.chdir(tmp)
+    argv = case.make(tmp)
+    before = sorted(p.name for p in tmp.iterdir())
+    code, out, err = run_cli(argv, capsys)
+    assert "Traceback" not in err, err
+    if case.expect == "ok":
+        assert code == 0, err
+    else:
+        assert code == 2, (code, out, err)
+        lines = [line for line in err.splitlines() if line.strip() and not line.startswith("usage:")]
+        assert len(lines) == 1 and lines[0].startswith("hexlab: error:"), err
+        assert case.expect in lines[0], lines[0]
+        assert sorted(p.name for p in tmp.iterdir()) == before, "a refused command left a file behind"
+    assert (tmp / corpus.NOTES).read_text() == corpus.NOTES_TEXT
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="making a device node needs root")
+def test_export_out_a_device_node_keeps_the_node(tmp, capsys):
+    """Finding 4: as root, `--out /dev/full` replaced the device node with a regular file."""
+    node = tmp / "full.csv"  # a name design takes too
+    try:
+        os.mknod(node, stat.S_IFCHR | 0o666, os.makedev(1, 7))
+    except OSError as err:
+        pytest.skip(f"cannot make a device node here: {err}")
+    for argv in (["export", "ssc32", "preset:tripod", "--out", str(node)], ["design", "--out", str(node)]):
+        code, _, err = run_cli(argv, capsys)
+        assert code == 2 and "character device, not a regular file" in err
+        assert stat.S_ISCHR(os.lstat(node).st_mode)
+
+
+def test_the_corpus_names_every_finding_it_covers():
+    assert {c.finding for c in corpus.CASES.values()} >= {0, 4, 12}
