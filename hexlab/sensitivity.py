@@ -136,7 +136,8 @@ def arm_runs(folder: str | Path, arm: str, robot=None):
     ``generations`` (the run's budget so far), ``gen_to_paper_best`` (first generation whose best own
     fitness reached 61.06; NaN if never), ``paper_score`` (eq. 20 under the run's
     readings), ``direction_deg``, ``heading_change_deg`` (per cycle), ``rho_mm`` (per
-    cycle), ``steps``, ``height_std_mm``, ``slide_mm`` (stance-foot slide per cycle),
+    cycle), ``steps``, ``height_std_mm``, ``height_mean_mm``, ``unstable_fraction`` (share
+    of the cycle's poses that would tip), ``slide_mm`` (stance-foot slide per cycle),
     ``mm_per_lift`` (``rho / steps``), ``corridor_cycle`` (the first of the 100 eq. 16
     cycles whose ``|x|`` exceeds the run's ``boundary_mm``; 0: the path stays inside),
     ``best_states`` (JSON) and one ``reading_<name>`` column per reading. Only finished
@@ -182,6 +183,7 @@ def arm_runs(folder: str | Path, arm: str, robot=None):
                 "paper_score": float(paper[j]),
                 "direction_deg": float(s.direction_deg[j]), "heading_change_deg": float(s.heading_change_deg[j]),
                 "rho_mm": float(s.rho_mm[j]), "steps": float(s.steps[j]), "height_std_mm": float(s.height_std_mm[j]),
+                "height_mean_mm": float(s.height_mean_mm[j]), "unstable_fraction": float(s.unstable_fraction[j]),
                 "slide_mm": float(s.slide_mm[j]), "mm_per_lift": float(s.rho_mm[j] / max(s.steps[j], 1.0)),
                 "corridor_cycle": int(left[j]),
                 "best_states": r["best_states"],
@@ -568,9 +570,15 @@ def combination_table(combos):
 def render(runs, replay=None, lift: float | None = None, combos=None) -> str:
     """docs/readings.md's tables: per-reading tables, verdicts, the joint search and the reality gap."""
     table = reading_table(runs)
+    lift = tripod_mm_per_lift() if lift is None else lift
+    firm = robustness(runs, lift)
     parts = ["#### Per reading (median over seeds of each run's best gait)", "",
-             markdown(table), "", "#### Verdicts per reading for each §4 claim", "",
-             verdict_matrix(claim_verdicts(runs, lift))]
+             markdown(table), "", "#### Direction of travel of the best gaits (|direction| from straight ahead: "
+             + ", ".join(f"{k} {lo:g}-{min(hi, 180):g} deg" for k, (lo, hi) in V.DIRECTIONS.items()) + ")", "",
+             markdown(V.direction_shares(runs)), "", "#### Verdicts per reading for each §4 claim", "",
+             verdict_matrix(claim_verdicts(runs, lift), V.standing(firm)), "",
+             "#### How firm each verdict is: every threshold of its rule at x0.5 and x1.5, and the paper-word "
+             "alternatives (a verdict that changes is in bold)", "", robustness_matrix(firm)]
     parts += ["", "#### Missing runs (the design is 10 seeds x 700 generations per strategy and arm)", "",
               markdown(coverage(runs))]
     parts += ["", "#### How close each arm's `paper` runs come to the paper's figures (0 = exactly)", "",

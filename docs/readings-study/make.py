@@ -22,6 +22,9 @@ import shutil
 from functools import lru_cache
 from pathlib import Path
 
+from hexlab.docblocks import figure as _n
+from hexlab.docblocks import span as _span
+
 ROOT = Path(__file__).resolve().parents[2]
 HERE = ROOT / "docs" / "readings-study"
 PHYSICS = HERE / "physics.parquet"
@@ -177,6 +180,193 @@ def rules(verdicts: Path, tripod: Path) -> str:
     from hexlab.verdicts import rules_markdown
 
     return rules_markdown(S.tripod_mm_per_lift())
+
+
+def registry_table(readings: Path) -> str:
+    """docs/readings.md's table of the readings: default, allowed values, where each goes, the paper's place."""
+    import dataclasses
+
+    from hexlab.evolution import GAConfig
+    from hexlab.fitness import get_strategy
+    from hexlab.readings import READINGS
+
+    builtins = ("distance", "target", "bounded", "paper")
+    lines = ["| reading | default | values | kind (where it goes) | paper |", "|---|---|---|---|---|"]
+    for r in READINGS.values():
+        if r.choices:
+            values = ", ".join(f"`{c}`" for c in r.choices)
+        elif isinstance(r.default, bool):
+            values = "true, false"
+        else:
+            values = f"{'>' if r.exclusive else '>='} {r.minimum:g} {r.unit}".strip()
+        if r.kind == "fitness":
+            where = "fitness: " + ", ".join(f"`{n}`" for n in builtins if r.name in get_strategy(n).defaults)
+        elif r.kind == "ga":
+            assert r.name in {f.name for f in dataclasses.fields(GAConfig)}
+            where = f"GA: `GAConfig.{r.name}`"
+        else:
+            where = f"model: `evaluate_gaits(..., {r.name}=)`"
+        default = f"`{r.default}`" if isinstance(r.default, str) else str(r.default).lower() if isinstance(
+            r.default, bool) else f"{r.default:g}"
+        lines.append(f"| `{r.name}` | {default} | {values} | {where} | {r.where} |")
+    return "\n".join(lines)
+
+
+def target_default(gaits: Path) -> str:
+    """The `target_mm` bullet of "Why the defaults": what the presets score under either target."""
+    import numpy as np
+
+    from hexlab.fitness import get_strategy
+    from hexlab.gait import load_preset
+    from hexlab.motion import evaluate_gaits
+    from hexlab.robot import default_robot
+
+    names = sorted(p.stem for p in gaits.glob("*.csv") if p.stem != "stand")
+    s = evaluate_gaits(default_robot(), np.stack([load_preset(n).states for n in names]))
+    walked = s.rho_mm * 100 / 1000
+    one, ten = (get_strategy("paper")(s, target_mm=t).total for t in (1000.0, 10000.0))
+    return (f"* `target_mm = 1000`: eq. 17 divides the distance in mm by 10 and calls the result a percentage; "
+            f"that is a percentage of one metre only, and §3.1 says one metre. §4's \"1000 cm\" and §3.1's \"as yet "
+            f"unattained with hand tuning\" point the other way: the hand-made presets ({', '.join(names)}) walk "
+            f"{_span(walked)} m in 100 cycles and end {_span(walked - 1)} m past a 1 m target (they score "
+            f"{_span(one, 3)} under `paper`, and {_span(ten, 3)} at 10 m; `hexlab score preset:tripod --param "
+            f"target_mm=10000`). The study shows what the 10 m reading does to every §4 claim.")
+
+
+def joint(defaults: Path, arms: Path) -> str:
+    """The joint search's paragraph: the closest combination against the defaults, and its 10-seed arm."""
+    from hexlab import sensitivity as S
+
+    runs, _, combos = _study(defaults, arms)
+    table = S.combination_table(combos).set_index("combination")
+    preset = S.closest_combination(combos)
+    name = ", ".join(f"{k}={S._value(v)}" for k, v in preset.items()) or "defaults"
+    words = " and ".join(f"`{k} = {S._value(v)}`" for k, v in preset.items()) or "the defaults"
+    seeds = sorted(set(combos["seed"]))
+    arm = runs[runs["arm"] == name]
+    parts = [f"`paper-closest` is the closest combination (`hexlab.sensitivity.closest_combination`; "
+             f"`test_paper_closest_preset_is_what_the_joint_search_measures` recomputes it from the committed data): "
+             f"**{words}{' alone' if len(preset) == 1 else ''}**, at distance "
+             f"{_n(table.loc[name, 'distance to the paper'])} against {_n(table.loc['defaults', 'distance to the paper'])} "
+             f"for the defaults on the same {len(seeds)} seeds."]
+    if len(arm):
+        close = S.closeness(arm).iloc[0]
+        verdict = S.claim_verdicts(arm)
+        final = verdict[verdict["claim"] == "approximately straight, inefficient, 61 %"].iloc[0]
+        g = arm[arm["strategy"] == "paper"]
+        lift = S.tripod_mm_per_lift()
+        straight = int((g["heading_change_deg"].abs() < 0.45).sum())
+        inefficient = int((g["mm_per_lift"] < lift / 2).sum())
+        parts.append(f"Its {len(g)}-seed arm above gives the same picture: median best {_n(close['median best'])} "
+                     f"(the paper: 61.06), 61.06 first reached at a median generation "
+                     f"{_n(close['median generation to 61.06'])} (the paper: 684), approximately straight in "
+                     f"{straight} and inefficient in {inefficient} of {len(g)} runs. So it comes closer than any other "
+                     f"reading, but it does not reproduce the final §4 claim: its verdict is \"{final['verdict']}\" "
+                     f"({final['meet']}/{final['runs']}) because no run meets every part at once.")
+    ten = combos[combos["reading_target_mm"] == 10000.0]
+    if len(ten):
+        lift = S.tripod_mm_per_lift()
+        ineff = int((ten["mm_per_lift"] < lift / 2).sum())
+        parts.append(f"Every combination that reads the target as 10 m walks efficiently ({ineff} of {len(ten)} "
+                     f"runs inefficient), so it moves away from §4's \"inefficient\" although it makes the "
+                     f"`target` arcs.")
+    return " ".join(parts)
+
+
+def reality_gap(defaults: Path, arms: Path) -> str:
+    """What the MuJoCo replay shows, in figures from the replay table."""
+    from hexlab import sensitivity as S
+
+    runs, replay, _ = _study(defaults, arms)
+    if replay is None:
+        return "No replay is committed yet."
+    table = S.physics_table(replay)
+    own = runs[["arm", "strategy", "rho_mm"]].groupby(["arm", "strategy"], sort=False)["rho_mm"].median()
+    table = table.join(own, on=["arm", "strategy"])
+    from hexlab.physics import PhysicsOptions
+
+    options = PhysicsOptions(**S.PHYSICS_SETTING)
+    head = (f"`hexlab.sensitivity.physics_replay` walks each best gait for {S.PHYSICS_CYCLES} cycles in MuJoCo "
+            f"(`hexlab.physics` defaults: friction {options.friction:g}, servo kp {options.servo_kp:g} N m/rad, "
+            f"{options.servo_torque_nm:g} N m) beside the model under the run's own motion rule: the share that walk "
+            f"without falling, the distance ratio (MuJoCo / model) and the angle between the two displacements. "
+            f"Every best gait of every arm is replayed ({len(replay)} runs; shared rows take their source's replay; "
+            f"`docs/readings-study/physics.parquet`, `python docs/readings-study/make.py --physics`).")
+    target = runs.groupby("arm", sort=False)["reading_target_mm"].first()
+    far = table["arm"].map(target) > 1000.0
+    creep = table[(table["rho_mm"] < 20) & ~far]
+    walk = table[far]
+    fine = [int(x.split("/")[0]) for x in table["walk without falling"]]
+    out = head + (f" What the table shows: the gaits that creep in the model (median {_span(creep['rho_mm'])} mm per cycle: "
+           f"{', '.join(sorted(set(creep['strategy'])))} under a 1 m target) go {_span(creep['distance ratio'])}x as "
+           f"far in MuJoCo, {_span(creep['direction error (deg)'])} deg off the model's direction (medians per arm), so "
+           f"their \"inefficiency\" is a property of the kinematic model, not of the gait in physics; every "
+           f"strategy's gaits under the 10 m target walk {_span(walk['rho_mm'])} mm per cycle and go "
+           f"{_span(walk['distance ratio'])}x as far, "
+           f"{_span(walk['direction error (deg)'])} deg off. Between {min(fine)} and {max(fine)} of each "
+           f"{int(table['gaits'].max())} walk without falling.")
+    return out
+
+
+def paper_words(defaults: Path, arms: Path, designer: Path) -> str:
+    """What the paper says that hexlab does not show, each against the committed figure that says so."""
+    import numpy as np
+    import pandas as pd
+
+    from hexlab import sensitivity as S
+    from hexlab.fitness import get_strategy
+    from hexlab.gait import load_preset
+    from hexlab.motion import evaluate_gaits
+    from hexlab.robot import default_robot
+    from hexlab.static import static_pose
+
+    runs, _, combos = _study(defaults, arms)
+    robot = default_robot()
+    neutral = float(np.asarray(static_pose(robot, [0.0] * 18).height_mm).ravel()[0])
+    paper = runs[(runs["strategy"] == "paper") & ~runs["shared"]]
+    base = paper[paper["arm"] == "defaults"]
+    own = runs[~runs["shared"]]
+    every = pd.concat([own, combos], ignore_index=True) if combos is not None else own
+    tripod = evaluate_gaits(robot, load_preset("tripod").states)
+    rows = []
+    for target in (1000.0, 10000.0):
+        c = get_strategy("paper")(tripod, target_mm=target).components
+        total = get_strategy("paper")(tripod, target_mm=target).total[0]
+        rows.append(f"{target / 1000:g} m: Target F {c['target_f'][0]:.1f}, Efficiency {c['efficiency'][0]:g}, "
+                    f"Stability {c['stability'][0]:.1f}, total {total:.1f}")
+    table = pd.read_csv(designer)
+    designed = table[table["kind"] == "designed"].sort_values("fitness_paper", ascending=False).iloc[0]
+    evolved = base["best_fitness"].median()
+    late = every[every["strategy"] == "paper"]
+    reached = late["gen_to_paper_best"].dropna()
+    per_arm = paper.groupby("arm", sort=False)["gen_to_paper_best"].median()
+    bullets = [
+        f"* **\"approximately level at 11 cm\"** (§4, Figure 8). hexlab's robot stands {neutral:.1f} mm high in its "
+        f"neutral pose, the paper's 11 cm, but no evolved `paper` gait walks there: the defaults arm's best gaits "
+        f"stand {_span(base['height_mean_mm'], 3)} mm high on average over their cycle "
+        f"({_span(paper['height_mean_mm'], 3)} mm over every arm), with a height deviation of "
+        f"{_span(paper['height_std_mm'])} mm.",
+        f"* **\"the fall happened at sequence iteration 100 and 9. The plot then shows the robot standing back up to "
+        f"level\"** (§4). hexlab's dynamic model walks one cycle and eq. 16 repeats it, so every cycle of a gait is "
+        f"the same and a gait cannot fall once and stand back up; the static model never rests the body on a pose "
+        f"that tips either: the share of unstable poses is 0 in {int((every['unstable_fraction'] == 0).sum())} of "
+        f"{len(every)} committed best gaits (every arm and the joint search).",
+        f"* **\"A perfect fitness of 100% would result in the robot stopping at exactly (0, 1,000), with a six step "
+        f"tripod gait being evolved that maintains ultimate stability\"** (§3.1). A gait in hexlab does not stop: "
+        f"it walks its 100 cycles. The tripod preset, six steps and level, scores under the two target readings: "
+        + "; ".join(rows) + ". Its secondary terms are already perfect, so only a tripod that ends its 100 cycles "
+        f"exactly on the target would score 100, and the hand-made one walks "
+        f"{tripod.rho_mm[0] * 100 / 1000:.1f} m.",
+        f"* **\"as yet unattained with hand tuning of the gaits\"** (§3.1, of the 1 m target). In hexlab it is attained "
+        f"by hand: the best hand-designed gait of docs/designer.md ({designed['gait']}, `{designed['how']}`) scores "
+        f"{designed['fitness_paper']:.1f} under `paper`, above the evolved median of {evolved:.1f} (defaults arm).",
+        f"* **\"Evolution of this gait occurred after 684 generations\"** (§4). hexlab's `paper` GA first reaches "
+        f"61.06 % at a median generation of {_span(per_arm, 3)} across the arms "
+        f"({', '.join(f'{a} {_n(v)}' for a, v in per_arm.items())}); of {len(late)} `paper` runs (every arm and the "
+        f"joint search) {int((reached >= 342).sum())} reach it at generation 342 or later, and "
+        f"{int((reached >= 684).sum())} at 684 or later.",
+    ]
+    return "\n".join(bullets)
 
 
 if __name__ == "__main__":

@@ -14,6 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hexlab.docblocks import figure as _n
+from hexlab.docblocks import span as _range
+
 PAPER_BEST = 61.06
 
 
@@ -30,23 +33,6 @@ def _arm(study: Path):
     from hexlab import sensitivity as S
 
     return S.arm_runs(study, "defaults")
-
-
-def _n(value: float, digits: int = 3) -> str:
-    """A figure for prose: ``digits`` significant digits, thousands separated, no exponent."""
-    if value != value:
-        return "–"
-    if abs(value) >= 10 ** digits:
-        return f"{value:,.0f}"
-    text = f"{value:.{digits}g}"
-    return f"{value:.{digits}f}".rstrip("0").rstrip(".") if "e" in text else text
-
-
-def _range(values, digits: int = 2) -> str:
-    """``low-high`` (``low to high`` when either is negative; one figure when they agree)."""
-    values = np.asarray(values, dtype=np.float64)
-    low, high = _n(values.min(), digits), _n(values.max(), digits)
-    return low if low == high else f"{low} to {high}" if values.min() < 0 else f"{low}-{high}"
 
 
 def magnitudes(report: Path) -> str:
