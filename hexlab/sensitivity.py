@@ -622,17 +622,28 @@ def closeness(runs):
     return pd.DataFrame(rows)
 
 
-def claim_summary(verdicts) -> list[str]:
-    """One line per §4 claim: the arms under which it agrees, partly holds, disagrees (or is not run)."""
+def claim_summary(verdicts, standing: Mapping[tuple[str, str], str] | None = None) -> list[str]:
+    """One line per §4 claim: the arms under which it agrees, partly holds, disagrees (or is not run),
+    and with ``standing`` (:func:`hexlab.verdicts.standing`) what each group of verdicts rests on."""
     lines = []
     for c in V.CLAIMS.values():
         claim, strategy, paper_says = c.name, c.strategy, c.paper
         v = verdicts[verdicts["claim"] == claim]
         parts = []
         for verdict in ("agrees", "partly", "disagrees", "not run"):
-            arms = [f"`{a}`" for a in v.loc[v["verdict"] == verdict, "arm"]]
-            if arms:
-                parts.append(f"{verdict} under {', '.join(arms)}")
+            arms = list(v.loc[v["verdict"] == verdict, "arm"])
+            if not arms:
+                continue
+            part = f"{verdict} under {', '.join(f'`{a}`' for a in arms)}"
+            if standing is not None and verdict != "not run":
+                firm = {}
+                for a in arms:
+                    firm.setdefault(standing[(a, claim)], []).append(a)
+                if len(firm) == 1:
+                    part += f" ({next(iter(firm))}{' in each' if len(arms) > 1 else ''})"
+                else:
+                    part += " (" + "; ".join(f"{', '.join(f'`{a}`' for a in g)}: {k}" for k, g in firm.items()) + ")"
+            parts.append(part)
         lines.append(f"* **{claim}** (`{strategy}`; the paper: {paper_says}): {'; '.join(parts)}.")
     return lines
 
@@ -640,10 +651,16 @@ def claim_summary(verdicts) -> list[str]:
 def render_readme(runs, lift: float | None = None, combos=None) -> str:
     """The README's findings block: verdicts per reading, one line per claim, the paper strategy's figures
     per arm, and the joint search's closest combination."""
+    lift = tripod_mm_per_lift() if lift is None else lift
     verdicts = claim_verdicts(runs, lift)
+    standing = V.standing(robustness(runs, lift))
     paper = closeness(runs)[["arm", "paper runs", "median best", "median generation to 61.06",
                              "approximately straight", "inefficient"]]
-    parts = [verdict_matrix(verdicts), "", *claim_summary(verdicts), "",
+    directions = V.direction_shares(runs[runs["strategy"] == "distance"]).drop(columns=["strategy"])
+    parts = [verdict_matrix(verdicts), "", *claim_summary(verdicts, standing), "",
+             "Where the `distance` gaits walk (\"diagonally\" in §4; |direction| from straight ahead: "
+             + ", ".join(f"{k} {lo:g}-{min(hi, 180):g} deg" for k, (lo, hi) in V.DIRECTIONS.items()) + "):", "",
+             markdown(directions), "",
              "The `paper` strategy against the paper's 61.06 % after 684 generations (medians; shares of runs):", "",
              markdown(paper)]
     if combos is not None and len(combos):

@@ -174,6 +174,49 @@ def findings(defaults: Path, arms: Path) -> str:
     return S.render_readme(runs, combos=combos)
 
 
+def reading_count(readings: Path) -> str:
+    """How many open readings the registry holds, in words (inline)."""
+    from hexlab.readings import READINGS
+
+    words = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve")
+    return words[len(READINGS)] if len(READINGS) < len(words) else str(len(READINGS))
+
+
+def guide(defaults: Path, arms: Path) -> str:
+    """The README's "How to read it": the design, what "robust" means, where the paper's final claim stands."""
+    from hexlab import sensitivity as S
+
+    runs, _, combos = _study(defaults, arms)
+    own = runs[~runs["shared"]]
+    seeds = sorted(set(own["seed"]))
+    generations = int(own["generations"].max())
+    close = S.closeness(runs).set_index("arm")
+    late = close["median generation to 61.06"].idxmax()
+    verdicts = S.claim_verdicts(runs)
+    final = verdicts[verdicts["claim"] == "approximately straight, inefficient, 61 %"]
+    holds = final[final["verdict"] != "disagrees"]["arm"].tolist()
+    if combos is not None:
+        v = S.claim_verdicts(combos)
+        v = v[v["claim"] == "approximately straight, inefficient, 61 %"]
+        held = v[v["verdict"] != "disagrees"]["arm"].tolist()
+        joint = (f", and in {', '.join(f'`{a}`' for a in held)} of the joint search" if held
+                 else ", nor in any combination of the joint search")
+    else:
+        joint = ""
+    return (f"How to read it: every arm has {len(seeds)} seeds x {generations} generations per strategy, and every "
+            f"verdict above follows from the committed tables by the rules in docs/readings.md; \"robust\" means "
+            f"that no threshold of its rule moved to half or one and a half times its value, and no paper-word "
+            f"alternative, changes it, and \"rests on\" names those that do. The final claim (an approximately "
+            f"straight, inefficient gait reaching 61.06 % after about 684 generations) "
+            + (f"holds under {', '.join(f'`{a}`' for a in holds)}" if holds else "holds under no reading")
+            + f"{joint}: with the equations as written the best `paper` gaits pass 61.06 % at a median generation "
+            f"{_n(close.loc['defaults', 'median generation to 61.06'])} and score a median "
+            f"{_n(close.loc['defaults', 'median best'])}; `{late}` is the reading that brings the generation furthest "
+            f"(median {_n(close.loc[late, 'median generation to 61.06'])}, best {_n(close.loc[late, 'median best'])}). "
+            f"Nothing was tuned to look like the paper; `--readings paper-closest` (measured by the joint search, a "
+            f"test recomputes it) runs beside the defaults (`--readings hexlab`), and lesson 5 runs both side by side.")
+
+
 def rules(verdicts: Path, tripod: Path) -> str:
     """docs/readings.md: the verdict rules, from hexlab/verdicts.py, with the tripod's mm per foot lift."""
     from hexlab import sensitivity as S
