@@ -20,10 +20,24 @@ def _compute():
     return module
 
 
-def test_docs_tables_are_the_committed_data():
+def test_the_docs_tables_are_generated_blocks_of_the_csvs():
+    """tests/test_docblocks.py re-renders them; here: every table of markdown_tables is one of the page's blocks."""
+    from hexlab.docblocks import parse_blocks
+
     doc = (ROOT / "docs" / "illumination.md").read_text(encoding="utf-8")
+    shown = {b.content for b in parse_blocks(doc)}
     for name, table in _compute().markdown_tables().items():
-        assert f"<!-- {name} -->\n{table}\n" in doc, f"docs/illumination.md's {name} table differs from the CSVs"
+        assert table in shown, f"docs/illumination.md does not show the {name} table as a block"
+
+
+def test_the_random_control_offers_as_many_random_tables_to_the_same_cells():
+    from hexlab.illumination import IlluminationConfig
+
+    compute = _compute()
+    config = IlluminationConfig(descriptor="travel", quality=compute.QUALITY, evaluations=300, batch_size=100)
+    one, two = compute.random_map(config, 3), compute.random_map(config, 3)
+    assert one.evaluations == compute.BUDGET
+    np.testing.assert_array_equal(one.elites().objective, two.elites().objective)
 
 
 def test_the_comparisons_have_their_seeds_and_budgets():

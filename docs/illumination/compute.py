@@ -7,7 +7,8 @@ Writes, beside this file:
 
 * ``ga_vs_map_elites.csv``: per seed and method, the same evaluation budget (the GA's 100 +
   100 per generation), coverage, QD-score and best quality on the ``travel`` map; the GA's
-  map is every gait it evaluated, offered to an archive of the same cells.
+  map is every gait it evaluated, offered to an archive of the same cells, and random
+  search's (the control) as many random tables, offered the same way.
   ``ga_vs_map_elites_duty.csv``: the same on the ``duty`` map (1,000 CVT cells).
 * ``adapt.csv``: per damage and seed, Intelligent Trial and Error on a ``duty`` map of the
   intact robot: trials, the intact best gait's quality on the damaged robot (trial 1), the
@@ -54,6 +55,9 @@ def _row(method, seed, ill):
             "coverage": len(e) / ill.cells, "qd_score": qd_score(e.objective), "best": float(e.objective.max())}
 
 
+METHODS = {"map_elites": "MAP-Elites", "ga": "paper's GA", "random": "random search"}
+
+
 def ga_vs_map_elites(descriptor: str = "travel") -> pd.DataFrame:
     rows = []
     for seed in COMPARE_SEEDS:
@@ -69,8 +73,21 @@ def ga_vs_map_elites(descriptor: str = "travel") -> pd.DataFrame:
         row = _row("ga", seed, passive)
         assert row["best"] == state.best_fitness and passive.evaluations == state.evaluations == BUDGET
         rows.append(row)
-        print(rows[-2], rows[-1], flush=True)
+        rows.append(_row("random", seed, random_map(config, seed)))
+        print(*rows[-3:], flush=True)
     return pd.DataFrame(rows)
+
+
+def random_map(config: IlluminationConfig, seed: int) -> Illumination:
+    """The random-search control: ``BUDGET`` random tables (``hexlab.randomsearch.draw``, ``default_rng(seed)``)
+    offered to an archive of the same cells, 100 at a time."""
+    from hexlab.randomsearch import draw
+
+    ill = Illumination(config, seed=seed)
+    rng = np.random.default_rng(seed)
+    while ill.evaluations < BUDGET:
+        ill.insert(draw(rng, min(100, BUDGET - ill.evaluations)))
+    return ill
 
 
 def _ga_evaluations_to_reach(robot, target: float, seed: int) -> tuple[float, float]:
@@ -167,7 +184,7 @@ def markdown_tables() -> dict[str, str]:
             coverage=("coverage", "median"), qd=("qd_score", "median"), best=("best", "median"),
             best_min=("best", "min"), best_max=("best", "max")).reset_index()
         parts.append(pd.DataFrame({
-            "map": name, "method": c["method"].map({"map_elites": "MAP-Elites", "ga": "paper's GA"}),
+            "map": name, "method": c["method"].map(METHODS),
             "seeds": c["seeds"], "evaluations": c["evaluations"],
             "cells filled": [f"{f:.0f} of {cells}" for f in c["filled"]],
             "coverage": c["coverage"].map("{:.1%}".format), "QD-score": c["qd"].map("{:,.0f}".format),
@@ -211,6 +228,117 @@ def markdown_tables() -> dict[str, str]:
                          "paper fitness (median)": land["fitness"].map("{:.1f}".format)})
     return {"comparison": _md(comp), "adapt": _md(adapt_table), "adapt_physics": _md(physics_table),
             "landing": _md(land)}
+
+
+# ------------------------------------------------------------------ docs/illumination.md's generated blocks
+
+
+def _csv(name: str) -> pd.DataFrame:
+    return pd.read_csv(HERE / name)
+
+
+def table(name: str):
+    """A renderer of one of :func:`markdown_tables`' tables (the block names its CSVs)."""
+    return lambda *csvs: markdown_tables()[name]
+
+
+comparison_table, landing_table, adapt_table, adapt_physics_table = (
+    table(n) for n in ("comparison", "landing", "adapt", "adapt_physics"))
+
+
+def budget(script: Path) -> str:
+    """The comparisons' budget and seeds, from this script's constants."""
+    return (f"Quality: the paper's fitness (`{QUALITY}`). Budget: {BUDGET:,} evaluations, the GA's 100 + 100 per "
+            f"generation × {GENERATIONS} generations — small, because the machine it ran on was shared. Seeds "
+            f"{COMPARE_SEEDS.start}-{COMPARE_SEEDS.stop - 1} for the comparison of searches, "
+            f"{ADAPT_SEEDS.start}-{ADAPT_SEEDS.stop - 1} for the damage recovery.")
+
+
+def _wins(frame: pd.DataFrame, a: str, b: str, column: str) -> str:
+    x, y = (frame[frame["method"] == m].set_index("seed")[column] for m in (a, b))
+    both = x.index.intersection(y.index)
+    return f"{int((x[both] > y[both]).sum())} of {len(both)}"
+
+
+def comparison_text(travel: Path, duty: Path) -> str:
+    """What the comparison of MAP-Elites, the GA and random search shows, map by map."""
+    from hexlab.docblocks import figure
+
+    parts = []
+    for name, path, cells in (("`travel`", travel, 1080), ("`duty`", duty, 1000)):
+        g = pd.read_csv(path)
+        med = g.groupby("method").median(numeric_only=True)
+        line = (f"On the {name} map ({cells:,} cells) MAP-Elites fills a median {med.loc['map_elites', 'coverage']:.0%} "
+                f"of the cells against the GA's {med.loc['ga', 'coverage']:.0%} (more in "
+                f"{_wins(g, 'map_elites', 'ga', 'filled')} seeds) and has the higher QD-score in "
+                f"{_wins(g, 'map_elites', 'ga', 'qd_score')} seeds (median {med.loc['map_elites', 'qd_score']:,.0f} "
+                f"against {med.loc['ga', 'qd_score']:,.0f}); its best gait beats the GA's in "
+                f"{_wins(g, 'map_elites', 'ga', 'best')} seeds (median {figure(med.loc['map_elites', 'best'], 4)} "
+                f"against {figure(med.loc['ga', 'best'], 4)}).")
+        if "random" in med.index:
+            line += (f" Random search on the same budget fills {med.loc['random', 'coverage']:.0%}, scores a QD-score "
+                     f"of {med.loc['random', 'qd_score']:,.0f} and finds a best gait of median "
+                     f"{figure(med.loc['random', 'best'], 4)}: above the GA's in {_wins(g, 'random', 'ga', 'best')} "
+                     f"seeds and above MAP-Elites' in {_wins(g, 'random', 'map_elites', 'best')}.")
+        parts.append(line)
+    return " ".join(parts) + " These are small-budget findings; they are not claims about long runs."
+
+
+def landing_text(landing: Path) -> str:
+    """Where each strategy's best gaits land: the direction class and the turn of the median gait."""
+    from hexlab.docblocks import figure
+    from hexlab.verdicts import DIRECTIONS
+
+    g = pd.read_csv(landing)
+    words = []
+    for strategy, h in g.groupby("strategy", sort=False):
+        d, turn = h["direction_deg"].abs().median(), h["heading_change_deg"].abs().median()
+        kind = next(k for k, (lo, hi) in DIRECTIONS.items() if lo <= d < hi)
+        words.append(f"`{strategy}` {kind} ({d:.0f}°) turning {figure(turn, 2)}° per cycle")
+    return ("Each strategy lands in its own region of the map (medians): " + "; ".join(words)
+            + " — the §4 story as positions on one map.")
+
+
+def adapt_text(adapt_csv: Path) -> str:
+    """What damage recovery in the kinematic model shows."""
+    from hexlab.docblocks import figure, span
+
+    a = pd.read_csv(adapt_csv)
+    by = a.groupby("damage", sort=False)
+    share = by.apply(lambda d: (d.recovered / d.intact_best).median(), include_groups=False)
+    reached = a["ga_evaluations_to_recovered"]
+    return (f"Every damage costs the intact best gait most of its fitness (to {span(by.intact_best_on_damaged.median())} "
+            f"from {figure(a.intact_best.median(), 2)}, medians); in {span(by.trials.median())} trials ITE finds a map "
+            f"gait that recovers {span(share * 100)} % of the intact best, {int((a.stop == 'alpha').sum())} of "
+            f"{len(a)} runs stopping at the 90 % criterion. The GA re-run needs a median of {reached.median():,.0f} "
+            f"evaluations to match that (up to {reached.max():,.0f}; {int(reached.isna().sum())} never); given its "
+            f"full {BUDGET:,} it ends at {span(by.ga_best_in_budget.median())}. So on this model the map's value is the "
+            f"number of *trials* — about {reached.median() / a.trials.median():.0f}× fewer walks of the damaged robot "
+            f"in the median — not a better final gait; on a real robot the trials are what cost.")
+
+
+def adapt_physics_text(physics_csv: Path) -> str:
+    """What damage recovery with trials in MuJoCo shows."""
+    from hexlab.docblocks import figure, span
+
+    m = pd.read_csv(physics_csv)
+    by = m.groupby("damage", sort=False)
+    alpha = int((m.stop == "alpha").sum())
+    above_damaged = int((m.recovered > m.intact_best_on_damaged).sum())
+    above_intact = int((m.recovered > m.intact_best_physics).sum())
+    return (f"What was run: `nice -n 10 .venv/bin/python docs/illumination/compute.py --only adapt_physics`, "
+            f"{m.seed.nunique()} seeds x {m.damage.nunique()} damages, {int(m.trials.sum())} MuJoCo trials plus "
+            f"{m.seed.nunique()} intact walks, {m.wall_s.sum():,.0f} s of wall time on the shared machine.\n\n"
+            f"The reality gap comes first: the map's best gait, {figure(m.intact_best.median(), 3)} in the kinematic "
+            f"model, scores a median {figure(m.intact_best_physics.median(), 2)} in MuJoCo on the *intact* robot "
+            f"({span(m.drop_duplicates('seed').intact_best_physics)} over the seeds), and "
+            f"{', '.join(figure(v, 2) for v in by.intact_best_on_damaged.median())} on the damaged robots. With the "
+            f"kinematic map as prior and MuJoCo as the robot, {alpha} of {len(m)} runs stop at the 90 % criterion "
+            f"before the trial cap (after {span(by.trials.median())} trials in the median, at most {m.trials.max()}), "
+            f"at {', '.join(figure(v, 3) for v in by.recovered.median())} in MuJoCo: above the intact best gait's "
+            f"MuJoCo score on the damaged robot in {above_damaged} of {len(m)} runs and above its score on the intact "
+            f"robot in {above_intact} of {len(m)}. The recovered gait's kinematic-model score on the damaged robot "
+            f"(last column) differs from its MuJoCo score gait by gait ({span(m.recovered_model)}).")
 
 
 PARTS = {"ga_vs_map_elites": ga_vs_map_elites, "ga_vs_map_elites_duty": lambda: ga_vs_map_elites("duty"),
