@@ -200,6 +200,102 @@ def markdown(table: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
+# ------------------------------------------------------------------ docs/designer.md's generated blocks
+
+
+def table_block(csv: Path) -> str:
+    """The designed-vs-evolved table, from ``table.csv``."""
+    return markdown(pd.read_csv(csv))
+
+
+def accuracy_block(csv: Path) -> str:
+    """The accuracy table, from ``accuracy.csv``."""
+    return accuracy_markdown(pd.read_csv(csv))
+
+
+def readings_block(csv: Path) -> str:
+    """The table under each reading, from ``readings.csv``."""
+    return readings_markdown(pd.read_csv(csv, keep_default_na=False))
+
+
+def accuracy_setup(script: Path) -> str:
+    """What the accuracy table asks of every pattern, from this script's constants and the designer's defaults."""
+    from hexlab.designer import GaitDesign
+
+    defaults = {"stride_mm": GaitDesign.stride_mm, "lift_mm": GaitDesign.lift_mm}
+    directions = ", ".join(f"{d:g}" for d in DIRECTIONS)
+    turns = ", ".join(f"{t:+g}" if t else "0" for t in TURNS)
+    return (f"Measured over {len(DIRECTIONS)} directions ({directions}°) × {len(TURNS)} turns ({turns}° per cycle) at "
+            f"the default stride {defaults['stride_mm']:g} mm and lift {defaults['lift_mm']:g} mm "
+            f"(`docs/designer/accuracy.csv`):")
+
+
+def accuracy_text(csv: Path) -> str:
+    """What the accuracy table shows."""
+    a = pd.read_csv(csv).set_index(["pattern", "duty_factor"])
+    best, swing = a.loc[("tripod", "4/9")], a.loc[("tripod", "7/9")]
+    return (f"The 4/9 tripod walks within {best['direction_error_max_deg']:.1f}° of the asked direction and "
+            f"{best['turn_error_max_deg']:.1f}° of the asked turn, on {best['steps_median']:g} steps a cycle "
+            f"(`tests/test_designer.py` holds every request to its measured tolerance). At the presets' duty factor "
+            f"7/9 the foot must lift and swing in a single transition; with all servos moving at one state per "
+            f"increment the swinging foot scrapes through the ground and the designs fall apart (median direction error "
+            f"{swing['direction_error_median_deg']:.0f}°, distance ratio down to {swing['distance_ratio_min']:.2f}) — "
+            f"which is why the presets swing the pelvis only, and why the designer's default is 4/9. A snapped foot is "
+            f"at most {a['grid_foot_error_max_mm'].max():.1f} mm from its target.")
+
+
+def shows_text(csv: Path) -> str:
+    """What the designed-vs-evolved table shows."""
+    from hexlab.docblocks import span
+
+    t = pd.read_csv(csv).set_index("gait")
+    presets = t.loc[[g for g in t.index if g.startswith("preset")]]
+    ripple, tripod = t.loc["ripple sweep 4.5°"], t.loc["tripod sweep 4.5°"]
+    ev = {s: t.loc[f"evolved under {s}"] for s in ("distance", "target", "bounded", "paper")}
+    small = t.loc["designed tripod 5 mm"]
+    many = t.loc[["designed ripple 60 mm", "designed wave 60 mm"]]
+    return "\n".join([
+        f"* The presets (hand-made for straight, fast walking) walk straight at {span(presets['rho_mm'], 3)} mm per "
+        f"cycle — {span(presets['rho_mm'] / 10, 2)} m in 100 cycles, far past the paper's 1 m target — and so score "
+        f"below zero under `target`, `bounded` and `paper`. They top `distance`, like the gaits evolved under it.",
+        f"* A hand-tuner who reads the fitness can do better: the presets' stroke shrunk to a single 4.5° state "
+        f"(\"ripple sweep 4.5°\") walks straight at {ripple['rho_mm']:.1f} mm per cycle, close to 1 m in 100 cycles, "
+        f"and scores **{ripple['fitness_paper']:.1f} under `paper`, "
+        f"{'above' if ripple['fitness_paper'] > ev['paper']['fitness_paper'] else 'below'} the evolved median of "
+        f"{ev['paper']['fitness_paper']:.1f}** — straight, {ripple['steps']:g} steps, on target. Against evolution "
+        f"under `target` it scores {ripple['fitness_target']:.1f} against {ev['target']['fitness_target']:.1f}, and "
+        f"under `bounded` {ripple['fitness_bounded']:.1f} against {ev['bounded']['fitness_bounded']:.1f}, where arcs "
+        f"and diagonals that reach the target are worth more than walking straight. The same shrink on the tripod "
+        f"pattern walks {tripod['rho_mm']:.1f} mm a cycle and scores {tripod['fitness_paper']:.1f}: on the grid, the "
+        f"pattern decides how much of the one-state stroke becomes motion.",
+        f"* Cartesian designs can be aimed anywhere, but the 4.5° grid limits how small a stride can be: asked for a "
+        f"5 mm stroke, the designed tripod moves {small['rho_mm']:.1f} mm per cycle {small['direction_deg']:.0f}° off "
+        f"course, because the snapped feet no longer follow the stroke.",
+        f"* Only `paper` rewards few steps: the designed ripple and wave ({' and '.join(f'{x:g}' for x in many['steps'])} "
+        f"steps) lose there to the six-step tripods.",
+    ])
+
+
+def readings_text(csv: Path) -> str:
+    """What the table under each reading shows."""
+    from hexlab.docblocks import span
+
+    r = pd.read_csv(csv, keep_default_na=False)
+    r["label"] = [x if x == "(defaults)" else f"{x} = {v}" for x, v in zip(r["reading"], r["value"])]
+    r = r.set_index("label")
+    kept = r["paper_best_designed"].nunique() == 1 and r["paper_best_designed_gait"].nunique() == 1
+    worst = r["paper_evolved_median"].idxmin()
+    medians = [c for c in r.columns if c.endswith("_evolved_median")]
+    rigid = next((k for k in r.index if k.startswith("motion_rule")), None)
+    text = (f"The best hand design under `paper` is {'the same' if kept else 'not the same'} in every reading shown "
+            f"({r['paper_best_designed_gait'].iloc[0]}: {span(r['paper_best_designed'], 3)}), while the evolved "
+            f"`paper` gaits lose most under `{worst}` ({r.loc[worst, 'paper_evolved_median']:.1f})")
+    if rigid is not None:
+        text += (f"; under `{rigid}` the evolved gaits' arcs and diagonals — found under the default model — mostly "
+                 f"stop working (medians {span(r.loc[rigid, medians], 2)} over the strategies)")
+    return text + "."
+
+
 if __name__ == "__main__":
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else HERE / "table.csv"
     table = build_table()
