@@ -52,6 +52,8 @@ from hexlab.evolution import GAConfig, GenerationStats
 from hexlab.fileio import acquire_lock, printable, release_lock
 from hexlab.runs import archive_run, list_runs, read_record
 
+import prepare
+
 #: Folder for run records written by the app (override with HEXLAB_RUNS_DIR).
 RUNS_ENV = "HEXLAB_RUNS_DIR"
 #: Smallest population the GA accepts with its default 5 mutants (the widgets' minimum).
@@ -63,23 +65,45 @@ UPDATE_EVERY_S = 0.25
 # ------------------------------------------------------------------ start-up
 
 
-@st.cache_resource(show_spinner="Preparing the model (once per server start)…")
-def warm_up() -> float:
-    """Run each compiled kernel once (static pose, a walk, a batch evaluation and its scores); seconds taken.
+def _console(line: str) -> None:
+    print(f"hexlab app: {line}", file=sys.stderr, flush=True)
 
-    numba compiles (or loads from its cache) on first use; doing it here keeps the first slider
-    move or Start press as fast as the later ones.
+
+@st.cache_resource(show_spinner=False)
+def _preparing() -> threading.Thread:
+    """Once per server: :func:`prepare.prepare` in a thread (``hexlab app`` has usually started it already:
+    then this thread just waits for it), and after it the evolution worker process."""
+
+    def run() -> None:
+        prepare.prepare(_console)
+        _WORKER.warm()  # the evolution worker loads its kernels beside the server (a first Start waits for it)
+
+    thread = threading.Thread(target=run, name="hexlab-prepare", daemon=True)
+    thread.start()
+    return thread
+
+
+def warm_up() -> None:
+    """Make sure the model is ready before a page draws: a progress bar while :func:`prepare.prepare` runs.
+
+    numba loads (or, with a stale cache, compiles) each kernel on first use; doing it once per server,
+    as the server starts, keeps the first slider move or Start press as fast as the later ones.
     """
-    start = time.perf_counter()
-    model = hexlab.default_robot()
-    hexlab.static_pose(model, np.zeros((6, 3)))
-    hexlab.simulate(model, hexlab.load_preset("tripod"), cycles=1)
-    summary = hexlab.evaluate_gaits(model, np.random.default_rng(0).integers(0, model.states, size=(8, 18, 9)))
-    for name in hexlab.fitness.strategy_names():
-        hexlab.fitness.get_strategy(name)(summary)
-    # the evolution worker starts with the server, beside it (the first Start waits for it if need be)
-    threading.Thread(target=_WORKER.warm, name="hexlab-worker-warm", daemon=True).start()
-    return time.perf_counter() - start
+    _preparing()
+    progress = prepare.PROGRESS
+    if progress.done:
+        return
+    bar = st.progress(0.0)
+    while not progress.done:
+        doing = f"compiling {progress.compiling.rsplit('.', 1)[-1]}, " if progress.compiling else ""
+        bar.progress(progress.step / progress.total,
+                     text=f"Preparing the model, once per server start: {doing}{progress.label or 'starting'} "
+                          f"({progress.step + 1} of {progress.total}, "
+                          f"{time.monotonic() - progress.started if progress.started else 0:.0f} s)")
+        time.sleep(0.2)
+    bar.empty()
+    if progress.error:
+        st.error(f"The model could not be prepared: {progress.error}")
 
 
 # ------------------------------------------------------------------ robot and gait

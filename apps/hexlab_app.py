@@ -12,7 +12,7 @@ import streamlit as st
 st.set_page_config(page_title="hexlab", layout="wide")
 import common  # noqa: E402  (after set_page_config)
 
-common.warm_up()  # once per server: the compiled model is ready before the first slider or Start
+common.warm_up()  # once per server (a progress bar meanwhile): the model is ready before the first slider or Start
 
 pages = [
     st.Page("views/pose.py", title="Pose", default=True),

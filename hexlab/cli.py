@@ -96,20 +96,25 @@ def _check_port_free(port: int) -> None:
 
 
 def cmd_app(args) -> int:
+    """Serve the app in this process (apps/serve.py): the model is prepared in a thread while the server starts.
+
+    (The server used to replace this process, and the first page visit waited for the whole
+    preparation; now it mostly happens before anyone opens the page, with a line per step here.)
+    """
+    from hexlab.extras import require
+
     root = Path(__file__).resolve().parent.parent
     entry = root / "apps" / "hexlab_app.py"
     if not entry.is_file():
         raise HexlabError(f"the app is not installed here (no {entry}); run from a clone of the hexlab repository")
+    require("app", "hexlab app")
     _check_port_free(args.port)
-    command = [
-        sys.executable, "-m", "streamlit", "run", str(entry),
-        "--server.address", "127.0.0.1", "--server.port", str(args.port),
-        "--server.headless", "true", "--browser.gatherUsageStats", "false",
-    ]
     print(f"hexlab app: http://127.0.0.1:{args.port}  (Ctrl-C stops it)", file=sys.stderr, flush=True)
     os.chdir(root)  # Streamlit reads .streamlit/config.toml from the working folder
-    os.execv(sys.executable, command)  # become the server: signals reach it directly
-    return 0  # not reached
+    sys.path.insert(0, str(entry.parent))  # the page scripts' folder (Streamlit puts it there too): one `prepare`
+    import importlib
+
+    return importlib.import_module("serve").serve(str(entry), port=args.port)
 
 
 def _int_at_least(minimum: int, what: str, digits: int = 18):

@@ -40,8 +40,28 @@ def test_hexlab_app_serves_locally_and_stops():
         listening = subprocess.run(["ss", "-ltnH", f"sport = :{port}"], capture_output=True, text=True).stdout
         if listening:  # `ss` is there: every socket on the port is bound to loopback only
             assert all("127.0.0.1" in line or "[::1]" in line for line in listening.splitlines()), listening
+        deadline = time.monotonic() + 120
+        while b"hexlab app: ready in" not in (seen := _read_so_far(proc)) and time.monotonic() < deadline:
+            time.sleep(0.2)
     finally:
         stop_group(proc)
+    # the terminal says what the server is preparing, step by step, before anyone opens the page
+    lines = seen.decode(errors="replace").splitlines()
+    assert lines[0] == f"hexlab app: http://127.0.0.1:{port}  (Ctrl-C stops it)", lines[:3]
+    steps = [line for line in lines if line.startswith("hexlab app: [")]
+    assert [s.split("]")[0] for s in steps] == [f"hexlab app: [{i}/6" for i in range(1, 7)], lines
+    assert any(line.startswith("hexlab app: ready in ") for line in lines), lines
+
+
+_OUTPUT: dict[int, bytes] = {}
+
+
+def _read_so_far(proc: subprocess.Popen) -> bytes:
+    """What the process has written to its (non-blocking) stdout pipe so far."""
+    os.set_blocking(proc.stdout.fileno(), False)
+    chunk = proc.stdout.read()
+    _OUTPUT[proc.pid] = _OUTPUT.get(proc.pid, b"") + (chunk or b"")
+    return _OUTPUT[proc.pid]
 
 
 def stop_group(proc: subprocess.Popen) -> None:
