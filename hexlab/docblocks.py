@@ -54,6 +54,7 @@ __all__ = [
     "STATED",
     "parse_blocks",
     "renderer",
+    "script",
     "render_block",
     "render_page",
     "stale_blocks",
@@ -153,6 +154,11 @@ def _module(name: str, root: Path):
     if not (name == "hexlab" or name.startswith("hexlab.")):
         raise InvalidInputError(f"renderer module {name!r} is not part of hexlab (use a script path for others)")
     return importlib.import_module(name)
+
+
+def script(path: str, root: Path = ROOT):
+    """A renderer script of the repository (``docs/x/make.py``), imported once per process."""
+    return _module(str(path), Path(root))
 
 
 def renderer(func: str, root: Path = ROOT) -> Callable[..., str]:

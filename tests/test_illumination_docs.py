@@ -2,22 +2,20 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from hexlab.docblocks import script
+
 ROOT = Path(__file__).resolve().parent.parent
 HERE = ROOT / "docs" / "illumination"
 
 
 def _compute():
-    spec = importlib.util.spec_from_file_location("illumination_compute", HERE / "compute.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return script("docs/illumination/compute.py")
 
 
 def test_the_docs_tables_are_generated_blocks_of_the_csvs():

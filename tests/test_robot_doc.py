@@ -2,22 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-HERE = ROOT / "docs" / "robot"
+from hexlab.docblocks import script
 
 
 def _make():
-    spec = importlib.util.spec_from_file_location("robot_doc_make", HERE / "make.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return script("docs/robot/make.py")
 
 
 def test_the_csv_holds_every_gait_under_every_setting():
