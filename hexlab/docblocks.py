@@ -71,6 +71,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Pages that report what hexlab measures: outside a block they may quote no number but
 #: references, names and :data:`STATED` constants (tests/test_docblocks.py).
 RESULTS_PAGES: tuple[str, ...] = (
+    "README.md",
     "docs/study.md",
     "docs/readings.md",
     "docs/illumination.md",
