@@ -217,6 +217,59 @@ def guide(defaults: Path, arms: Path) -> str:
             f"test recomputes it) runs beside the defaults (`--readings hexlab`), and lesson 5 runs both side by side.")
 
 
+@lru_cache(maxsize=None)
+def _control(defaults: Path, arms: Path):
+    """(arms' control table, the joint search's) from the committed random.parquet and the runs."""
+    import pandas as pd
+
+    from hexlab import sensitivity as S
+
+    runs, _, combos = _study(defaults, arms)
+    control = pd.read_parquet(arms / "random.parquet")
+    table = S.control_table(runs, control[control["study"] == "arms"].drop(columns="study"))
+    joint = None
+    if combos is not None:
+        joint = S.control_table(combos, control[control["study"] == "joint"].drop(columns="study"))
+    return table, joint
+
+
+def control(defaults: Path, arms: Path) -> str:
+    """docs/readings.md: the GA beside random search on the same budget, every arm and strategy, and the joint search."""
+    from hexlab import sensitivity as S
+
+    table, joint = _control(defaults, arms)
+    parts = [S.markdown(table)]
+    if joint is not None and len(joint):
+        parts += ["", f"The joint search's `paper` runs beside the same control ({len(joint)} combinations):", "",
+                  S.markdown(joint.rename(columns={"arm": "combination"}).drop(columns=["strategy"]))]
+    return "\n".join(parts)
+
+
+def control_summary(defaults: Path, arms: Path) -> str:
+    """Does the GA beat random search, and by how much? One paragraph (README, docs/study.md)."""
+    import pandas as pd
+
+    table, joint = _control(defaults, arms)
+    every = pd.concat([table, joint], ignore_index=True) if joint is not None else table
+    base = table.set_index(["arm", "strategy"]).loc[("defaults", "paper")]
+    paper = every[every["strategy"] == "paper"]
+    won = int((every["GA - random"] > 0).sum())
+    seeds = [tuple(int(x) for x in c.split("/")) for c in every["GA above random"]]
+    per_seed = sum(a for a, _ in seeds), sum(n for _, n in seeds)
+    reached = [tuple(int(x) for x in c.split("/")) for c in paper["random reached 61.06"]]
+    return (f"**Against random search on the same budget** (the best of as many random tables as each run's GA "
+            f"evaluated, {int(base['evaluations']):,} for {int(base['evaluations']) // 100 - 1} generations of 100, the "
+            f"same seeds; `docs/readings-study/random.parquet`): at the defaults the GA's median best under `paper` is "
+            f"{_n(base['GA median best'])} against random search's {_n(base['random median best'])} "
+            f"({base['GA - random']:+.1f} points, the GA higher in {base['GA above random']} seeds); the GA passes "
+            f"61.06 % at a median generation {_n(base['GA generation to 61.06'])}, random search by the draws of "
+            f"generation {_n(base['random generation to 61.06'])} (in {base['random reached 61.06']} seeds). Over every "
+            f"arm, strategy and joint-search combination the GA's median best is higher in {won} of {len(every)} "
+            f"(by {_span(every['GA - random'], 2)} points), and in {per_seed[0]} of {per_seed[1]} seed-by-seed "
+            f"pairings; random search reaches 61.06 % under `paper` in {sum(a for a, _ in reached)} of "
+            f"{sum(n for _, n in reached)} runs' budgets.")
+
+
 def rules(verdicts: Path, tripod: Path) -> str:
     """docs/readings.md: the verdict rules, from hexlab/verdicts.py, with the tripod's mm per foot lift."""
     from hexlab import sensitivity as S
