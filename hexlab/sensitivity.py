@@ -27,6 +27,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from hexlab import verdicts as V
+from hexlab.errors import InvalidInputError
 from hexlab.readings import READINGS, from_manifest
 from hexlab.verdicts import PAPER_BEST, PAPER_GENERATIONS
 
@@ -82,7 +83,7 @@ def arm_for(folder: str | Path, name: str | None = None) -> Arm | None:
         value = text
     try:
         value = READINGS[key].check(value)
-    except Exception:  # a folder whose value the reading does not allow is not an arm
+    except InvalidInputError:  # a folder whose value the reading does not allow is not an arm
         return None
     return Arm(name, str(folder), {key: value})
 

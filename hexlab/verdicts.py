@@ -56,7 +56,7 @@ AGREE, PARTLY = 0.7, 0.3
 FACTORS = (0.5, 1.5)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Claim:
     """One §4 claim: the strategy whose runs it is about, the paper's words, and the rule's thresholds.
 

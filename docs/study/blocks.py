@@ -196,7 +196,7 @@ def _bow_m(runs) -> np.ndarray:
     return cross.max(axis=1) / 1000
 
 
-def why(study: Path, gaits: Path, model: Path) -> str:
+def why(study: Path, gaits: Path, robot: Path) -> str:
     """docs/study.md's "Why" bullets, each figure from the study, the presets or random tables."""
     from hexlab import sensitivity as S
     from hexlab.fitness import get_strategy
