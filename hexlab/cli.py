@@ -272,6 +272,40 @@ def _param(text: str) -> tuple[str, object]:
         raise argparse.ArgumentTypeError(str(err)) from None
 
 
+def _transfer(args):
+    """``--transfer METHOD`` and its ``--transfer-param NAME=VALUE`` settings as a TransferConfig (None: the model alone)."""
+    from hexlab.transfer import TransferConfig
+
+    settings = dict(args.transfer_param)
+    if settings and args.transfer in (None, "none"):
+        raise InvalidInputError("--transfer-param needs --transfer envelope, transferability or mujoco")
+    if "method" in settings:
+        raise InvalidInputError("--transfer-param method=...: give the method with --transfer")
+    if args.transfer in (None, "none"):
+        return None
+    try:
+        config = TransferConfig.from_dict({"method": args.transfer, **settings})
+    except InvalidInputError as err:
+        raise InvalidInputError(f"--transfer-param: {err}") from None
+    unused = sorted(set(settings) - set(config.used()))
+    if unused:
+        raise InvalidInputError(f"--transfer-param {unused[0]}: transfer method {args.transfer!r} does not use it "
+                                f"(it uses {', '.join(k for k in config.used() if k != 'method') or 'nothing'})")
+    return config
+
+
+def _transfer_options(p) -> None:
+    from hexlab.transfer import METHODS
+
+    p.add_argument("--transfer", choices=METHODS, default=None,
+                   help="make the gaits walk in MuJoCo too: envelope (scored under perturbed models, Jakobi 1997), "
+                        "transferability (a few elites replayed in MuJoCo, a GP learns where the model is wrong; "
+                        "Koos et al. 2013) or mujoco (every evaluation in MuJoCo, within a budget); default none")
+    p.add_argument("--transfer-param", type=_param, action="append", default=[], metavar="NAME=VALUE",
+                   help="a setting of the transfer method, e.g. --transfer-param models=16 --transfer-param "
+                        "aggregate=worst (repeatable; the settings: docs/transfer.md)")
+
+
 _GA_FLAGS = {"population_size": "--population", "crossover_rate": "--crossover-rate", "mutants": "--mutants",
              "genes_per_mutant": "--genes-per-mutant", "generations": "--generations",
              "target_fitness": "--target-fitness", "stagnation": "--stagnation", "wall_time_s": "--wall-time"}
@@ -360,12 +394,14 @@ def cmd_evolve(args) -> int:
     from hexlab.readings import split_readings
     from hexlab.runs import Run
 
+    transfer = _transfer(args)
     run = Run.create(args.out, strategy=args.strategy, strategy_params=split_readings(dict(args.param))[1],
                      config=_ga_config(args), seed=args.seed, robot_file=args.robot,
                      checkpoint_every=args.checkpoint_every, command=["hexlab", *sys.argv[1:]], overwrite=args.force,
-                     plugins=args.plugin, readings=_readings(args))
+                     plugins=args.plugin, readings=_readings(args), transfer=transfer)
     if not args.quiet:
-        print(f"run {args.out}: strategy {args.strategy}, seed {run.ga.seed}", file=sys.stderr)
+        how = f", transfer {transfer.method}" if transfer else ""
+        print(f"run {args.out}: strategy {args.strategy}, seed {run.ga.seed}{how}", file=sys.stderr)
     return _drive(run, args.quiet)
 
 
@@ -437,6 +473,10 @@ def _show_run(args):
         f"in {info['elapsed_s'] or 0:.1f} s",
         f"  best fitness {info['best_fitness']:.4f} (generation {info['best_generation']}): {info['best_gait']}",
     ]
+    if info.get("transfer"):
+        used = {k: v for k, v in info["transfer"].items() if k != "method"}
+        lines.append(f"  transfer {info['transfer']['method']}: the fitness is not the model's score alone "
+                     f"({', '.join(f'{k} {v}' for k, v in used.items())})")
     if info["best_components"] is None:
         lines.append(f"  components: strategy {info['strategy']!r} is not registered (name its plugin with --plugin FILE)")
     else:
@@ -535,6 +575,7 @@ def _add_evolution_commands(sub) -> None:
     p.add_argument("--seed", type=_seed, help="run seed (default: drawn and recorded)")
     p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
     p.add_argument("--checkpoint-every", type=_positive_int, default=10, help="save every N generations (default 10)")
+    _transfer_options(p)
     p.add_argument("--out", type=_path_arg, required=True, metavar="RUN_DIR", help="run folder to create")
     p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
     p.add_argument("--plugin", **plugin)

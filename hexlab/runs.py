@@ -182,6 +182,37 @@ def make_evaluator(robot, strategy: str, params: Mapping[str, Any] | None = None
     return evaluate
 
 
+def _transfer_of(manifest: Mapping[str, Any]):
+    """The run's :class:`~hexlab.transfer.TransferConfig`, ``None`` for the model alone (records before it too)."""
+    if "transfer" not in manifest:
+        return None
+    from hexlab.transfer import TransferConfig
+
+    return TransferConfig.from_dict(manifest["transfer"])
+
+
+def _learns(manifest: Mapping[str, Any]) -> bool:
+    entry = manifest.get("transfer")
+    return isinstance(entry, dict) and entry.get("method") == "transferability"
+
+
+def _make_ga(robot, strategy: str, params, summarize, readings, config: GAConfig, seed, transfer=None,
+             observations=(), spent: int = 0) -> GeneticAlgorithm:
+    """The run's GA: the paper's on the model's fitness, or a :class:`~hexlab.transfer.TransferGA`."""
+    if transfer is None:
+        return GeneticAlgorithm(config, make_evaluator(robot, strategy, params, summarize, readings), seed)
+    from hexlab.evolution import new_seed
+    from hexlab.transfer import Transfer, TransferGA
+
+    if summarize is not None:
+        raise InvalidInputError("a run with a transfer method walks its own model: it takes no summarize")
+    seed = new_seed() if seed is None else seed
+    score = get_strategy(strategy).bind(params)
+    fitness = Transfer(transfer, robot, lambda summary: score(summary).total, readings["motion_rule"], seed,
+                       observations, spent)
+    return TransferGA(config, fitness, seed)
+
+
 def _sha256(text: str | bytes) -> str:
     return hashlib.sha256(text.encode("utf-8") if isinstance(text, str) else text).hexdigest()
 
@@ -354,7 +385,7 @@ def _check_manifest(doc: Mapping[str, Any], path: Path) -> None:
         raise bad("plugins must be a list of names")
 
 
-def _state_from_doc(doc: Mapping[str, Any], config: GAConfig, where: str) -> GAState:
+def _state_from_doc(doc: Mapping[str, Any], config: GAConfig, where: str, learning: bool = False) -> GAState:
     """A checkpoint's ``state`` (version 2, no history yet), checked against the run's config."""
     try:
         s = doc["state"]
@@ -374,12 +405,17 @@ def _state_from_doc(doc: Mapping[str, Any], config: GAConfig, where: str) -> GAS
         raise
     except (KeyError, TypeError, ValueError, OverflowError) as err:
         raise RunRecordError(f"{where} is incomplete or invalid: {type(err).__name__} {err}") from None
-    _check_state(state, config, where)
+    _check_state(state, config, where, learning)
     return state
 
 
-def _check_state(state: GAState, config: GAConfig, where: str) -> None:
-    """Refuse impossible states: what a real run of ``config`` can never produce."""
+def _check_state(state: GAState, config: GAConfig, where: str, learning: bool = False) -> None:
+    """Refuse impossible states: what a real run of ``config`` can never produce.
+
+    ``learning``: the run's fitness learns as it goes (:mod:`hexlab.transfer`'s
+    transferability re-scores the population), so its best may fall; the best must
+    still be where the log reaches it, but need not be where it was first reached.
+    """
     def bad(what: str) -> RunRecordError:
         return RunRecordError(f"{where}: impossible state: {what}")
 
@@ -411,7 +447,7 @@ def _check_state(state: GAState, config: GAConfig, where: str) -> None:
             raise bad(f"{len(rows)} generations logged for generation {g}")
         if rows[-1].best != state.best_fitness or rows[-1].evaluations != state.evaluations:
             raise bad("the last logged generation does not match the state")
-        if rows[state.best_generation].best != state.best_fitness or (
+        if rows[state.best_generation].best != state.best_fitness or (not learning and
                 state.best_generation > 0 and rows[state.best_generation - 1].best >= state.best_fitness):
             raise bad(f"best_generation {state.best_generation} is not where the log first reaches the best")
 
@@ -466,10 +502,11 @@ def _load_v2(run_dir: Path, manifest: Mapping[str, Any]) -> tuple[GAState | None
         return None, None, b""
     config = GAConfig.from_dict(manifest["config"])
     where = str(run_dir / CHECKPOINT)
-    state = _state_from_doc(doc, config, where)
+    learning = _learns(manifest)
+    state = _state_from_doc(doc, config, where, learning)
     data, rows = _read_log(run_dir, doc["log"])
     state = state.replace(history=tuple(rows))
-    _check_state(state, config, where)
+    _check_state(state, config, where, learning)
     return state, doc, data
 
 
@@ -675,8 +712,8 @@ def archive_run(run_dir: str | Path) -> bytes:
 
 def reproduce_command(out: str | Path, config: GAConfig, strategy: str, params: Mapping[str, Any],
                       seed: int, robot_file: str | None, checkpoint_every: int, plugins: Sequence[str] = (),
-                      readings: Mapping[str, Any] | None = None) -> str:
-    """The ``hexlab evolve`` command line that repeats a run (strategy parameters and readings included)."""
+                      readings: Mapping[str, Any] | None = None, transfer=None) -> str:
+    """The ``hexlab evolve`` command line that repeats a run (strategy parameters, readings and transfer included)."""
     default = GAConfig()
     args = ["hexlab", "evolve", "--strategy", strategy]
     for plugin in plugins:
@@ -702,6 +739,14 @@ def reproduce_command(out: str | Path, config: GAConfig, strategy: str, params: 
         args += ["--robot", str(robot_file)]
     if checkpoint_every != 10:
         args += ["--checkpoint-every", str(checkpoint_every)]
+    if transfer is not None and transfer.method != "none":
+        from hexlab.transfer import TransferConfig
+
+        args += ["--transfer", transfer.method]
+        default_transfer = TransferConfig()
+        for key, value in transfer.used().items():
+            if key != "method" and value != getattr(default_transfer, key):
+                args += ["--transfer-param", f"{key}={value}"]
     args += ["--seed", str(seed), "--out", str(out)]
     return shlex.join(args)
 
@@ -760,6 +805,7 @@ class Run(Record):
         summarize: Summarize | None = None,
         plugins: Sequence[str] = (),
         readings: Mapping[str, Any] | None = None,
+        transfer=None,
     ) -> "Run":
         """Start a new run in folder ``out`` (which must not already hold a run unless ``overwrite``).
 
@@ -777,11 +823,14 @@ class Run(Record):
             summarize: ``(robot, (B, 18, 9)) -> CycleSummary``; default :func:`hexlab.motion.evaluate_gaits`.
             plugins: modules or ``.py`` files registering strategies, named by the caller (imported
                 now; recorded as data, never imported from the record).
+            transfer: a :class:`hexlab.transfer.TransferConfig` (or its dict): how the run makes
+                its gaits walk in MuJoCo too; recorded under ``"transfer"`` (absent: the model alone).
 
         Raises:
             FolderLockedError: another process is writing ``out``.
         """
         from hexlab.fitness import load_plugins
+        from hexlab.transfer import TransferConfig
 
         plugins = [str(Path(p).resolve()) if p.endswith(".py") else p for p in plugins]
         load_plugins(plugins)
@@ -795,8 +844,10 @@ class Run(Record):
         if config.n_states != robot.states:
             raise InvalidInputError(f"GAConfig.n_states ({config.n_states}) must equal the robot's states ({robot.states})")
         readings, params, config = apply_readings(strategy, strategy_params, readings, config)
-        evaluate = make_evaluator(robot, strategy, params, summarize, readings)
-        ga = GeneticAlgorithm(config, evaluate, seed)
+        if transfer is not None and not isinstance(transfer, TransferConfig):
+            transfer = TransferConfig.from_dict(transfer)
+        transfer = None if transfer is None or transfer.method == "none" else transfer
+        ga = _make_ga(robot, strategy, params, summarize, readings, config, seed, transfer)
         embedded = robot_file is None and robot.to_dict() != cls._robot(None, None).to_dict()
         robot_file = ROBOT_COPY if embedded else str(robot_file) if robot_file else None  # None: the default robot
         robot_entry = {"name": robot.name, "file": robot_file, "source": robot.source, "geometry": robot.to_dict()}
@@ -807,6 +858,7 @@ class Run(Record):
             "config": config.to_dict(),
             "strategy": {"name": strategy, "params": params},
             "readings": readings,
+            **({"transfer": transfer.to_dict()} if transfer else {}),
             "robot": robot_entry,
             "seed": ga.seed,
             "plugins": plugins,
@@ -814,7 +866,7 @@ class Run(Record):
             "command": list(command) if command is not None else list(sys.argv),
             "reproduce": reproduce_command(out, config, strategy, params, ga.seed,
                                            str(out / ROBOT_COPY) if embedded else robot_file, checkpoint_every,
-                                           plugins, readings),
+                                           plugins, readings, transfer),
             "sessions": [session(from_generation=0, hexlab_version=hexlab.__version__)],
         }
         manifest["run_sha256"] = run_sha256(manifest)
@@ -878,10 +930,11 @@ class Run(Record):
     def _open_locked(cls, run_dir, lock, generations, wall_time_s, summarize, robot, plugins, load_plugins) -> "Run":
         manifest = read_manifest(run_dir)
         legacy = manifest["version"] == 1 and not _is_v2_checkpoint(run_dir)
+        doc = None
         if legacy:
             state, prefix = _load_v1(run_dir, manifest), None
         else:
-            state, _, prefix = _load_v2(run_dir, manifest)
+            state, doc, prefix = _load_v2(run_dir, manifest)
         load_plugins(list(plugins))
         strategy = require_strategy(manifest, run_dir)
         config = GAConfig.from_dict(manifest["config"])
@@ -896,25 +949,32 @@ class Run(Record):
             if robot is None:
                 robot = cls._robot(None, robot_file)
             readings = from_manifest(manifest)
-            evaluate = make_evaluator(robot, strategy, params, summarize, readings)
+            transfer = _transfer_of(manifest)
+            kept = (doc or {}).get("state", {}).get("transfer", {}) if transfer else {}
+            if not isinstance(kept, dict) or not isinstance(kept.get("observations", []), list):
+                raise InvalidInputError(f"{CHECKPOINT}: transfer must hold a list of observations")
+            ga = _make_ga(robot, strategy, params, summarize, readings, config, seed, transfer,
+                          kept.get("observations", []), state.evaluations if state else 0)
         except InvalidInputError as err:
             raise RunRecordError(f"{run_dir / MANIFEST}: {err}") from None
         if robot.to_dict() != manifest["robot"]["geometry"]:
             raise RunRecordError(
                 f"the robot geometry ({robot_file or 'default robot'}) differs from the one recorded in {run_dir / MANIFEST}")
         if state is not None:
-            scored = np.asarray(evaluate(np.asarray(state.population)), dtype=np.float64)
+            population = np.asarray(state.population)
+            rescore = getattr(ga, "transfer", None)
+            scored = np.asarray(ga.evaluate(population) if rescore is None else rescore.evaluate(population, charge=False),
+                                dtype=np.float64)
             if not np.allclose(scored, state.fitness, rtol=1e-9, atol=1e-9):
                 raise RunRecordError(f"{run_dir / CHECKPOINT}: the recorded fitness does not match its population "
                                      f"(re-scored now); the checkpoint was edited or made by another model")
-        ga = GeneticAlgorithm(config, evaluate, seed)
         every = manifest.get("checkpoint_every", 10)
         manifest = {k: v for k, v in manifest.items() if k not in _PROGRESS}  # a version-1 manifest held progress
         manifest["version"] = VERSION
         manifest["config"] = config.to_dict()
         manifest["readings"] = readings
         manifest["reproduce"] = reproduce_command(run_dir, config, strategy, params, seed, robot_file, every,
-                                                  manifest.get("plugins", []), readings)
+                                                  manifest.get("plugins", []), readings, transfer)
         manifest.setdefault("sessions", []).append(session(hexlab_version=hexlab.__version__,
                                                            from_generation=state.generation if state else 0))
         manifest["run_sha256"] = run_sha256(manifest)
@@ -1028,6 +1088,9 @@ class Run(Record):
                 "stop_reason": state.stop_reason if status == "finished" else None,
             },
         }
+        transfer = getattr(self.ga, "transfer", None)
+        if transfer is not None and transfer.config.method == "transferability":
+            doc["state"]["transfer"] = {"observations": [o.to_dict() for o in transfer.observations]}
         atomic_write_bytes(self.run_dir / CHECKPOINT, (_signed_json(doc) + "\n").encode(), sync=sync)
         if sync:
             fsync_folder(self.run_dir / BEST_DIR)
@@ -1060,6 +1123,7 @@ def summarize_run(run_dir: str | Path) -> dict[str, Any]:
         strategy=record["strategy"]["name"],
         strategy_params=record["strategy"]["params"],
         readings=from_manifest(record),
+        transfer=None if "transfer" not in record else _transfer_of(record).used(),
         robot=record["robot"]["name"],
         population_size=record["config"]["population_size"],
         generations_budget=record["config"]["generations"],

@@ -22,8 +22,8 @@ function of the table) has:
 
 ``transferability`` -- the transferability approach (Koos, Mouret & Doncieux 2013,
 "The transferability approach: crossing the reality gap in evolutionary robotics").
-Every ``every`` generations (counted back from the last, so the last generation is
-one) the ``replays`` best gaits not replayed before walk ``physics_cycles`` cycles in
+At generation 0 and every ``every`` generations after it (a schedule that does not
+depend on the budget, so a resumed run replays where a straight one does) the ``replays`` best gaits not replayed before walk ``physics_cycles`` cycles in
 MuJoCo, at most ``budget`` walks in a run. Each replay measures the *disagreement*
 
     d = max(|ln r| / ln 1.25, e / 10 deg),  d = D_MAX if the robot fell (capped at D_MAX)
@@ -62,6 +62,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -361,6 +362,7 @@ class Transfer:
         motion_rule: the run's model reading (the model side of every walk).
         seed: the run's seed (the envelope's perturbations when ``config.seed`` is None).
         observations: replays to start from (a record's, to continue a run).
+        spent: MuJoCo walks already spent by a ``mujoco`` run (its evaluations so far).
 
     ``evaluate(states (B, 18, 9)) -> (B,)`` is the fitness; :meth:`update` is called
     after every generation with the population and returns whether the fitness
@@ -368,14 +370,14 @@ class Transfer:
     """
 
     def __init__(self, config: TransferConfig, robot, score, motion_rule: str = "paper", seed: int = 0,
-                 observations=()) -> None:
+                 observations=(), spent: int = 0) -> None:
         self.config = config
         self.robot = robot
         self.score = score
         self.motion_rule = motion_rule
         self.observations: list[Observation] = [o if isinstance(o, Observation) else Observation.from_dict(o)
                                                 for o in observations]
-        self.mujoco_walks = len(self.observations)
+        self.mujoco_walks = int(spent) if config.method == "mujoco" else len(self.observations)
         self._gp = None
         if config.method == "envelope":
             base = seed if config.seed is None else config.seed
@@ -389,7 +391,8 @@ class Transfer:
             self._fit()
 
     # -- fitness
-    def evaluate(self, states) -> np.ndarray:
+    def evaluate(self, states, charge: bool = True) -> np.ndarray:
+        """``(B,)`` fitness of ``states (B, 18, 9)``; ``charge=False`` (a record's check) spends no budget."""
         from hexlab.motion import evaluate_gaits, evaluate_gaits_support
 
         states = np.asarray(states)
@@ -407,10 +410,11 @@ class Transfer:
             from hexlab.physics import evaluate_physics
 
             arr = states.reshape(-1, 18, 9)
-            if self.mujoco_walks + len(arr) > self.config.budget:
-                raise InvalidInputError(f"transfer method 'mujoco' would walk {self.mujoco_walks + len(arr)} gaits "
-                                        f"in MuJoCo, over its budget of {self.config.budget}")
-            self.mujoco_walks += len(arr)
+            if charge:
+                if self.mujoco_walks + len(arr) > self.config.budget:
+                    raise InvalidInputError(f"transfer method 'mujoco' would walk {self.mujoco_walks + len(arr)} "
+                                            f"gaits in MuJoCo, over its budget of {self.config.budget}")
+                self.mujoco_walks += len(arr)
             return np.asarray(self.score(evaluate_physics(self.robot, arr, self.config.physics_cycles)),
                               dtype=np.float64)
         summary, support = evaluate_gaits_support(self.robot, states, self.motion_rule)
@@ -427,15 +431,14 @@ class Transfer:
         return self._gp.predict(np.asarray(x, dtype=np.float64))
 
     # -- learning
-    def due(self, generation: int, generations: int) -> bool:
-        """Whether ``generation`` replays (transferability; counted back from the last generation)."""
+    def due(self, generation: int) -> bool:
+        """Whether ``generation`` replays (transferability: 0, ``every``, ``2 every``, ... while the budget lasts)."""
         c = self.config
-        return c.method == "transferability" and (generations - generation) % c.every == 0 and \
-            self.mujoco_walks < c.budget
+        return c.method == "transferability" and generation % c.every == 0 and self.mujoco_walks < c.budget
 
-    def update(self, generation: int, generations: int, population, fitness) -> bool:
+    def update(self, generation: int, population, fitness) -> bool:
         """After a generation: replay the due elites, refit the GP; ``True`` if the fitness changed."""
-        if not self.due(generation, generations):
+        if not self.due(generation):
             return False
         from hexlab.motion import evaluate_gaits_support
 
@@ -508,12 +511,14 @@ class TransferGA(GeneticAlgorithm):
         return self._learn(super().step(state))
 
     def _learn(self, state: GAState) -> GAState:
-        if not self.transfer.update(state.generation, self.config.generations, state.population, state.fitness):
+        start = time.perf_counter()
+        if not self.transfer.update(state.generation, state.population, state.fitness):
             return state
         fitness = self._fitness(state.population)
         best = int(np.argmax(fitness))
-        row = state.history[-1]
-        stats = self._stats(state.generation, state.population, fitness, state.evaluations, row.offspring_won,
-                            state.elapsed_s)
+        elapsed = state.elapsed_s + (time.perf_counter() - start)  # the replays' time is the run's too
+        stats = self._stats(state.generation, state.population, fitness, state.evaluations,
+                            state.history[-1].offspring_won, elapsed)
         return state.replace(fitness=fitness, best_lut=state.population[best], best_fitness=float(fitness[best]),
-                             best_generation=state.generation, history=state.history[:-1] + (stats,))
+                             best_generation=state.generation, history=state.history[:-1] + (stats,),
+                             elapsed_s=elapsed)

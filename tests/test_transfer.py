@@ -135,7 +135,7 @@ def transferability_run():
 
 def test_transferability_replays_elites_on_schedule_and_rescores(transferability_run):
     transfer, states = transferability_run
-    assert [o.generation for o in transfer.observations] == [0, 0, 2, 2, 4, 4]  # counted back from generation 4
+    assert [o.generation for o in transfer.observations] == [0, 0, 2, 2, 4, 4]  # every 2nd from 0
     assert transfer.mujoco_walks == 6 and len({o.states for o in transfer.observations}) == 6
     last = states[-1]
     # the record's consistency: the fitness is what the final surrogate gives the population, and the best is its best
@@ -168,3 +168,84 @@ def test_mujoco_in_the_loop_scores_the_physics_walk_within_budget():
     assert transfer.mujoco_walks == 3
     with pytest.raises(hexlab.InvalidInputError, match="would walk 6 gaits in MuJoCo, over its budget of 5"):
         transfer.evaluate(luts)
+
+
+# ---------------------------------------------------------------- records and the CLI
+
+def _hexlab(*args, check=True):
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "hexlab", *args], capture_output=True, text=True, timeout=600)
+    if check:
+        assert res.returncode == 0, res.stderr
+    return res
+
+
+def test_a_transfer_run_is_recorded_and_reproduced(tmp_path):
+    from hexlab.runs import Run, read_manifest, read_state
+
+    out = tmp_path / "env"
+    res = _hexlab("evolve", "--generations", "3", "--population", "10", "--transfer", "envelope",
+                  "--transfer-param", "models=3", "--transfer-param", "aggregate=worst", "--seed", "4",
+                  "--out", str(out), "--quiet")
+    manifest = read_manifest(out)
+    assert manifest["transfer"] == TransferConfig(method="envelope", models=3, aggregate="worst").to_dict()
+    assert "--transfer envelope --transfer-param models=3 --transfer-param aggregate=worst" in manifest["reproduce"]
+    state = read_state(out)
+    transfer = Transfer(TransferConfig(method="envelope", models=3, aggregate="worst"), ROBOT, score, seed=4)
+    np.testing.assert_array_equal(transfer.evaluate(state.population), state.fitness)
+    assert "transfer envelope: the fitness is not the model's score alone" in _hexlab("show", str(out)).stdout
+    again = Run.create(tmp_path / "again", strategy="paper", config=GAConfig(population_size=10, generations=3),
+                       seed=4, transfer=manifest["transfer"])
+    again.execute()
+    np.testing.assert_array_equal(read_state(tmp_path / "again").population, state.population)
+    assert res.returncode == 0
+
+
+def test_a_resumed_transferability_run_is_the_straight_run(tmp_path):
+    pytest.importorskip("mujoco")
+    from hexlab.runs import read_record, read_state
+
+    flags = ["--population", "10", "--transfer", "transferability", "--transfer-param", "every=2",
+             "--transfer-param", "physics_cycles=1", "--transfer-param", "replays=1", "--seed", "5", "--quiet"]
+    _hexlab("evolve", "--generations", "4", *flags, "--out", str(tmp_path / "straight"))
+    _hexlab("evolve", "--generations", "2", *flags, "--checkpoint-every", "1", "--out", str(tmp_path / "split"))
+    _hexlab("resume", str(tmp_path / "split"), "--generations", "4", "--quiet")
+    a, b = read_state(tmp_path / "straight"), read_state(tmp_path / "split")
+    np.testing.assert_array_equal(a.population, b.population)
+    np.testing.assert_array_equal(a.fitness, b.fitness)
+    assert a.best_fitness == b.best_fitness and a.best_generation == b.best_generation
+    record = read_record(tmp_path / "straight")
+    assert record["transfer"]["method"] == "transferability"
+    import json
+
+    kept = json.loads((tmp_path / "straight" / "checkpoint.json").read_text())["state"]["transfer"]["observations"]
+    assert [o["generation"] for o in kept] == [0, 2, 4]
+
+
+def test_an_edited_replay_is_refused_on_resume(tmp_path):
+    pytest.importorskip("mujoco")
+    import json
+
+    out = tmp_path / "tr"
+    _hexlab("evolve", "--generations", "2", "--population", "10", "--transfer", "transferability",
+            "--transfer-param", "every=2", "--transfer-param", "physics_cycles=1", "--seed", "6", "--quiet",
+            "--out", str(out))
+    doc = json.loads((out / "checkpoint.json").read_text())
+    doc["state"]["transfer"]["observations"][0]["disagreement"] = 0.0
+    (out / "checkpoint.json").write_text(json.dumps(doc))
+    res = _hexlab("resume", str(out), "--generations", "3", check=False)
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "checkpoint" in res.stderr
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--transfer-param", "models=3"], "--transfer-param needs --transfer envelope, transferability or mujoco"),
+    (["--transfer", "envelope", "--transfer-param", "budget=3"], "transfer method 'envelope' does not use it"),
+    (["--transfer", "envelope", "--transfer-param", "models=0"], "--transfer-param: transfer models must be"),
+    (["--transfer", "mujoco", "--generations", "2"], "walks every evaluation in MuJoCo: population 100 x"),
+    (["--transfer", "jakobi"], "unknown --transfer 'jakobi' (choose from none, envelope, transferability, mujoco)"),
+])
+def test_bad_transfer_flags_are_one_line_and_exit_2(tmp_path, args, match):
+    res = _hexlab("evolve", *args, "--out", str(tmp_path / "x"), check=False)
+    assert res.returncode == 2 and match in res.stderr and not (tmp_path / "x").exists()
