@@ -936,16 +936,18 @@ def cmd_adapt(args) -> int:
     from hexlab.adapt import AdaptConfig, adapt_steps
     from hexlab.damage import damaged
     from hexlab.gait import Gait, save_gait
-    from hexlab.illumination_record import read_elites, read_illumination
+    from hexlab.illumination_record import load_map
 
-    manifest = read_illumination(args.map_dir)
+    manifest, elites, intact = load_map(args.map_dir)  # checked, every elite re-scored on the map's robot
     if manifest["robot"].get("damage"):
         raise HexlabError(f"{args.map_dir} was illuminated on a damaged robot ({manifest['robot']['damage']}); "
                           "adapt starts from a map of the intact robot")
-    robot = damaged(_robot(args), args.damage)
+    if args.robot and _robot(args).to_dict() != intact.to_dict():  # finding 9: it used to adapt another robot
+        raise HexlabError(f"--robot {args.robot} is not the robot {args.map_dir} was illuminated on "
+                          f"({intact.name}, recorded in its manifest.json); leave --robot out to use the map's")
+    robot = damaged(intact, args.damage)
     if robot.to_dict().get("damage") is None:
         raise HexlabError("adapt: --damage names no damage; give e.g. --damage leg_removed:FR")
-    elites = read_elites(args.map_dir)
     config = AdaptConfig(kappa=args.kappa, rho=args.rho, alpha=args.alpha, max_trials=args.max_trials,
                          trials=args.trials, physics_cycles=args.physics_cycles)
     quality, params = manifest["config"]["quality"], manifest["config"]["quality_params"]
@@ -1000,7 +1002,8 @@ def _add_illumination_commands(sub) -> None:
     p.add_argument("map_dir", metavar="MAP_DIR", help="a map recorded by `hexlab illuminate`")
     p.add_argument("--damage", required=True, metavar="SPEC",
                    help="leg_removed:LEG, short_tibia:LEG:FRACTION or stuck:LEG_JOINT:STATE (join with +)")
-    p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
+    p.add_argument("--robot", metavar="TOML",
+                   help="the map's robot as a file, checked against the map (default: the robot the map records)")
     p.add_argument("--kappa", type=_finite_float, default=0.05, help="UCB exploration weight (default 0.05)")
     p.add_argument("--rho", type=_finite_float, default=0.4, help="GP length scale, range-scaled units (default 0.4)")
     p.add_argument("--alpha", type=_finite_float, default=0.9, help="stop at this share of the best prediction (default 0.9)")

@@ -34,4 +34,11 @@ class FolderLockedError(RunRecordError):
 
 
 class FileWriteError(HexlabError, OSError):
-    """A file could not be written (read-only folder, full disk, ...); the old file is unchanged."""
+    """A file could not be written (read-only folder, full disk, ...); the old file is unchanged.
+
+    Its message names the file and the reason; the ``errno`` is kept as an attribute, not
+    printed (``[Errno 28]`` told a user nothing the words do not).
+    """
+
+    def __str__(self) -> str:
+        return self.strerror if self.strerror else super().__str__()

@@ -398,14 +398,18 @@ def read_npz(path: str | os.PathLike, max_bytes: int, max_unpacked: int, what: s
     in all before anything is decompressed, so neither a zip bomb nor a header declaring
     two billion rows allocates the memory it asks for.
     """
+    path = Path(path)
+    return npz_arrays(read_limited(path, max_bytes, what, error, root=root), max_unpacked, f"{what} {path}", error)
+
+
+def npz_arrays(data: bytes, max_unpacked: int, where: str = "archive",
+               error: type[Exception] = InvalidInputError) -> dict[str, Any]:
+    """The arrays of the ``.npz`` bytes ``data``, checked as :func:`read_npz` does (``where`` names it in errors)."""
     import io
     import zipfile
 
     import numpy as np
 
-    path = Path(path)
-    data = read_limited(path, max_bytes, what, error, root=root)
-    where = f"{what} {path}"
     try:
         archive = zipfile.ZipFile(io.BytesIO(data))
         members = archive.infolist()

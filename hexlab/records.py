@@ -26,7 +26,9 @@ into one by the CLI) it saves with status ``interrupted``, on any other error wi
 is released and the first error propagates.
 
 **Saving.** A save holds off Ctrl-C, SIGTERM and SIGHUP while it writes (they are
-delivered right after it), writes every file atomically (:mod:`hexlab.fileio`) and
+delivered right after it; :func:`signals_deferred`, which kinds also use where their
+state changes in memory), writes every file atomically (:mod:`hexlab.fileio`, no link
+followed inside the folder) and
 syncs to the disk only when the session ends and at most every :data:`SYNC_EVERY_S`
 seconds in between.
 
@@ -39,6 +41,8 @@ from __future__ import annotations
 
 import datetime as _dt
 import hashlib
+import json
+import os
 import platform
 import signal
 import threading
@@ -52,10 +56,11 @@ import numpy as np
 
 import hexlab
 from hexlab.errors import HexlabError, InvalidInputError, RunRecordError
-from hexlab.fileio import acquire_lock, compact_json, decode_text, read_limited, release_lock, strict_json
+from hexlab.fileio import (acquire_lock, compact_json, decode_text, read_limited, release_lock, remove_inside,
+                           strict_json)
 
-__all__ = ["Record", "Progress", "read_json", "content_sha256", "record_format", "header", "session", "now",
-           "STATUSES", "SYNC_EVERY_S", "MANIFEST"]
+__all__ = ["Record", "Progress", "read_json", "content_sha256", "signed_json", "check_signed", "record_format",
+           "header", "session", "now", "signals_deferred", "STATUSES", "SYNC_EVERY_S", "MANIFEST"]
 
 #: Every kind of record describes itself in this file.
 MANIFEST = "manifest.json"
@@ -71,14 +76,18 @@ def now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
-def read_json(path: str | Path, what: str, max_bytes: int = _MAX_MANIFEST_BYTES) -> dict[str, Any]:
+def read_json(path: str | Path, what: str, max_bytes: int = _MAX_MANIFEST_BYTES, *,
+              root: str | Path | None = None) -> dict[str, Any]:
     """A record's JSON object (at most ``max_bytes``, strict: no duplicate keys, NaN or huge numbers).
+
+    ``root``: the record folder ``path`` is in; no link is followed below it, and a FIFO or
+    device in place of the file is refused (:func:`hexlab.fileio.read_limited`).
 
     Raises:
         RunRecordError: missing, too large, not UTF-8, not JSON, or not an object (naming the file).
     """
     path = Path(path)
-    data = read_limited(path, max_bytes, what, error=RunRecordError)
+    data = read_limited(path, max_bytes, what, error=RunRecordError, root=root)
     doc = strict_json(decode_text(data, f"{what} {path}", RunRecordError), f"{what} {path}", RunRecordError,
                       max_int_digits=40)
     if not isinstance(doc, dict):
@@ -89,7 +98,7 @@ def read_json(path: str | Path, what: str, max_bytes: int = _MAX_MANIFEST_BYTES)
 def record_format(folder: str | Path) -> str | None:
     """The ``format`` a folder's manifest names (``hexlab-run``, ``hexlab-illumination``), else ``None``."""
     try:
-        return read_json(Path(folder) / MANIFEST, "manifest").get("format")
+        return read_json(Path(folder) / MANIFEST, "manifest", root=folder).get("format")
     except RunRecordError:
         return None
 
@@ -102,6 +111,28 @@ def content_sha256(manifest: Mapping[str, Any], volatile: Iterable[str], budget:
     if isinstance(ident.get("config"), Mapping):
         ident["config"] = {k: v for k, v in ident["config"].items() if k not in budget}
     return hashlib.sha256(compact_json(ident).encode("utf-8")).hexdigest()
+
+
+def signed_json(doc: Mapping[str, Any]) -> str:
+    """``compact_json({**doc, "sha256": sha256 of compact_json(doc)})``, each value encoded once (not twice).
+
+    A checkpoint's own hash: :func:`check_signed` tells an edit from the written document.
+    """
+    parts = {key: compact_json(value) for key, value in doc.items()}
+
+    def joined() -> str:  # what compact_json makes of a dict: sorted keys, no spaces
+        return "{" + ",".join(f"{json.dumps(key)}:{parts[key]}" for key in sorted(parts)) + "}"
+
+    parts["sha256"] = json.dumps(hashlib.sha256(joined().encode("utf-8")).hexdigest())
+    return joined()
+
+
+def check_signed(doc: dict[str, Any], path: str | Path) -> dict[str, Any]:
+    """``doc`` (read from ``path``) without its ``sha256``, which must be the hash :func:`signed_json` gave it."""
+    claimed = doc.pop("sha256", None)
+    if claimed != hashlib.sha256(compact_json(doc).encode("utf-8")).hexdigest():
+        raise RunRecordError(f"{path} was changed after it was written (its content hash does not match)")
+    return doc
 
 
 def header(format: str, version: int, **versions: str) -> dict[str, Any]:
@@ -124,15 +155,41 @@ _DEFERRED = (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", signal.SIG
 
 @contextmanager
 def signals_deferred():
-    """Hold off Ctrl-C, SIGTERM and SIGHUP while a save writes (delivered right after it)."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+    """Hold off Ctrl-C, SIGTERM and SIGHUP while a record's state changes (delivered right after the block).
+
+    The signals' Python handlers are swapped for one that notes them, and the original
+    handlers are called once the block is over (a default disposition is re-raised with
+    ``os.kill``). Not a signal mask: a mask is per thread, and a signal sent to the process
+    goes to any thread that does not block it -- numba's worker threads among them -- whose
+    C handler then has the main thread raise at once. A signal pending when the block
+    begins is held too. In other threads (which get no Python signals) it does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, set(_DEFERRED))
+    held: list[int] = []
+    old: dict[int, Any] = {}
+
+    def hold(signum, frame) -> None:
+        held.append(signum)
+
     try:
+        for signum in _DEFERRED:
+            old[signum] = signal.signal(signum, hold)
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for signum, handler in old.items():
+            signal.signal(signum, handler)
+        for signum in dict.fromkeys(held):
+            _deliver(signum, old.get(signum))
+
+
+def _deliver(signum: int, handler: Any) -> None:
+    """Act on a held signal as its own handler would have."""
+    if callable(handler):
+        handler(signum, None)
+    elif handler != signal.SIG_IGN:  # SIG_DFL, or a handler set outside Python: the default action
+        os.kill(os.getpid(), signum)
 
 
 @dataclass(frozen=True)
@@ -239,8 +296,7 @@ class Record:
         try:
             if (out / MANIFEST).exists() and not overwrite:
                 raise RunRecordError(occupied())
-            for path in stale():
-                path.unlink(missing_ok=True)
+            remove_inside(out, stale(), "stale record file")  # never through a folder that is a link
             return begin(lock)
         except BaseException:
             release_lock(lock)

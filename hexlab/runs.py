@@ -60,13 +60,13 @@ import numpy as np
 
 import hexlab
 from hexlab.errors import FileWriteError, HexlabError, InvalidInputError, RunRecordError
-from hexlab.evolution import STOP_REASONS, STREAMS, GAConfig, GAState, GenerationStats, GeneticAlgorithm
-from hexlab.fileio import (atomic_write_bytes, atomic_write_json, atomic_write_text, compact_json, decode_text,
-                           fsync_folder, read_limited)
+from hexlab.evolution import MAX_SEED, STOP_REASONS, STREAMS, GAConfig, GAState, GenerationStats, GeneticAlgorithm
+from hexlab.fileio import (atomic_write_bytes, atomic_write_json, atomic_write_text, decode_text,
+                           files_inside, fsync_folder, open_append, read_limited, read_prefix, remove_inside)
 from hexlab.fitness import get_strategy
 from hexlab.numerics import differences, started_on
-from hexlab.records import (MANIFEST, STATUSES, SYNC_EVERY_S, Progress, Record, content_sha256, header, now,
-                            read_json, session)
+from hexlab.records import (MANIFEST, STATUSES, SYNC_EVERY_S, Progress, Record, check_signed, content_sha256, header,
+                            now, read_json, session, signals_deferred, signed_json)
 from hexlab.readings import READINGS, from_manifest, reading_names, split_readings
 from hexlab.readings import evaluate as evaluate_readings
 from hexlab.readings import resolve as resolve_readings
@@ -107,6 +107,8 @@ _RUN_FORMAT = "hexlab-run"
 _COLUMNS = tuple(f.name for f in fields(GenerationStats))
 _MAX_MANIFEST_BYTES = 1 << 20
 _MAX_CHECKPOINT_BYTES = 64 << 20
+#: Largest run folder :func:`archive_run` zips (bytes, summed over its files).
+_MAX_ARCHIVE_BYTES = 256 << 20
 #: Manifest keys that describe a session or the record's progress, not the run: left out of ``run_sha256``.
 _VOLATILE = frozenset({
     "run_sha256", "version", "status", "stop_reason", "generation", "best_fitness", "best_generation", "best_gait",
@@ -217,17 +219,6 @@ def _sha256(text: str | bytes) -> str:
     return hashlib.sha256(text.encode("utf-8") if isinstance(text, str) else text).hexdigest()
 
 
-def _signed_json(doc: Mapping[str, str]) -> str:
-    """``compact_json({**doc, "sha256": sha256 of compact_json(doc)})``, each value encoded once (not twice)."""
-    parts = {key: compact_json(value) for key, value in doc.items()}
-
-    def joined() -> str:  # what compact_json makes of a dict: sorted keys, no spaces
-        return "{" + ",".join(f"{json.dumps(key)}:{parts[key]}" for key in sorted(parts)) + "}"
-
-    parts["sha256"] = json.dumps(_sha256(joined()))
-    return joined()
-
-
 def run_sha256(manifest: Mapping[str, Any]) -> str:
     """Content hash of what defines a run: every manifest key but the session and progress ones.
 
@@ -293,10 +284,12 @@ class _Log:
         self.rows = prefix.count(b"\n")
         self.bytes = len(prefix)
         self.pending: list[bytes] = []
+        # a regular file of the run (no link followed, no FIFO: open_append refuses them), appended to
+        self.fd = open_append(path, path.parent, "generation log", RunRecordError)
         try:
-            self.fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o666)
             os.ftruncate(self.fd, len(prefix))  # drop rows written after the last checkpoint
         except OSError as err:
+            os.close(self.fd)
             raise RunRecordError(f"cannot write {path}: {err.strerror or err}") from None
 
     def append(self, row: GenerationStats) -> None:
@@ -341,7 +334,7 @@ def read_manifest(run_dir: str | Path) -> dict[str, Any]:
     if not run_dir.is_dir():
         raise RunRecordError(f"run folder not found: {run_dir}")
     path = run_dir / MANIFEST
-    doc = read_json(path, "run manifest", _MAX_MANIFEST_BYTES)
+    doc = read_json(path, "run manifest", _MAX_MANIFEST_BYTES, root=run_dir)
     if doc.get("format") != _RUN_FORMAT:
         raise RunRecordError(f"{path} is not a hexlab run manifest")
     version = doc.get("version")
@@ -365,8 +358,11 @@ def _check_manifest(doc: Mapping[str, Any], path: Path) -> None:
     except (InvalidInputError, TypeError) as err:
         raise bad(f"config: {err}") from None
     seed = doc.get("seed")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise bad(f"seed must be a non-negative integer, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+        raise bad(f"seed must be a non-negative integer of at most 128 bits, got {seed!r}")
+    sessions = doc.get("sessions", [])
+    if not isinstance(sessions, list) or not all(isinstance(x, dict) for x in sessions):
+        raise bad("sessions must be a list of objects")
     every = doc.get("checkpoint_every", 10)
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise bad(f"checkpoint_every must be an integer >= 1, got {every!r}")
@@ -455,16 +451,14 @@ def _check_state(state: GAState, config: GAConfig, where: str, learning: bool = 
 def _read_checkpoint(run_dir: Path, manifest: Mapping[str, Any]) -> dict[str, Any] | None:
     """The version-2 checkpoint document, checked against itself and the manifest (``None``: none yet)."""
     path = run_dir / CHECKPOINT
-    if not path.exists():
+    if not os.path.lexists(path):
         return None
-    doc = read_json(path, "checkpoint", _MAX_CHECKPOINT_BYTES)
+    doc = read_json(path, "checkpoint", _MAX_CHECKPOINT_BYTES, root=run_dir)
     if doc.get("format") != _CHECKPOINT_FORMAT:
         raise RunRecordError(f"{path} is not a hexlab checkpoint (format {doc.get('format')!r})")
     if doc.get("version") != VERSION:
         raise RunRecordError(f"{path}: checkpoint version {doc.get('version')!r}, expected {VERSION}")
-    claimed = doc.pop("sha256", None)
-    if claimed != _sha256(compact_json(doc)):
-        raise RunRecordError(f"{path} was changed after it was written (its content hash does not match)")
+    check_signed(doc, path)
     if doc.get("run_sha256") != run_sha256(manifest):
         raise RunRecordError(f"{path} belongs to another run than {run_dir / MANIFEST} (run hashes differ)")
     if doc.get("status") not in STATUSES:
@@ -479,13 +473,7 @@ def _read_checkpoint(run_dir: Path, manifest: Mapping[str, Any]) -> dict[str, An
 def _read_log(run_dir: Path, log: Mapping[str, Any]) -> tuple[bytes, list[GenerationStats]]:
     """The log prefix a checkpoint vouches for, checked against its hash."""
     path = run_dir / LOG
-    try:
-        with open(path, "rb") as handle:
-            data = handle.read(log["bytes"])
-    except FileNotFoundError:
-        raise RunRecordError(f"generation log not found: {path}") from None
-    except OSError as err:
-        raise RunRecordError(f"cannot read {path}: {err.strerror or err}") from None
+    data = read_prefix(path, log["bytes"], "generation log", RunRecordError, root=run_dir)  # no link, FIFO, device
     if len(data) != log["bytes"] or _sha256(data) != log.get("sha256"):
         raise RunRecordError(f"{path} does not hold the {log['rows']} generations its checkpoint vouches for "
                              f"(truncated or edited)")
@@ -513,9 +501,9 @@ def _load_v2(run_dir: Path, manifest: Mapping[str, Any]) -> tuple[GAState | None
 def _load_v1(run_dir: Path, manifest: Mapping[str, Any]) -> GAState | None:
     """The state of a version-1 checkpoint (history inside), checked; ``None`` if there is none."""
     path = run_dir / CHECKPOINT
-    if not path.exists():
+    if not os.path.lexists(path):
         return None
-    doc = read_json(path, "checkpoint", _MAX_CHECKPOINT_BYTES)
+    doc = read_json(path, "checkpoint", _MAX_CHECKPOINT_BYTES, root=run_dir)
     if doc.get("format") != _CHECKPOINT_FORMAT or doc.get("version") != 1:
         raise RunRecordError(f"{path} is not a version-1 hexlab checkpoint")
     config = GAConfig.from_dict(manifest["config"])
@@ -554,9 +542,9 @@ def read_state(run_dir: str | Path) -> GAState | None:
 def _is_v2_checkpoint(run_dir: Path) -> bool:
     """A version-1 manifest beside a version-2 checkpoint: a migration that was interrupted."""
     try:
-        return json.loads(read_limited(run_dir / CHECKPOINT, _MAX_CHECKPOINT_BYTES, error=RunRecordError)).get(
-            "version") == VERSION
-    except (RunRecordError, ValueError, AttributeError):
+        return json.loads(read_limited(run_dir / CHECKPOINT, _MAX_CHECKPOINT_BYTES, error=RunRecordError,
+                                       root=run_dir)).get("version") == VERSION
+    except (RunRecordError, ValueError, AttributeError, RecursionError):
         return False
 
 
@@ -594,7 +582,7 @@ def read_record(run_dir: str | Path) -> dict[str, Any]:
 
 
 def _snapshot_v1(run_dir: Path, out: dict[str, Any]) -> dict[str, Any]:
-    from hexlab.gait import load_gait
+    from hexlab.gait import parse_gait
 
     out.setdefault("generation", None)
     if out.get("generation") is None:
@@ -609,10 +597,15 @@ def _snapshot_v1(run_dir: Path, out: dict[str, Any]) -> dict[str, Any]:
     if not isinstance(out.get("timings", {}), dict):
         raise RunRecordError(f"{run_dir / MANIFEST}: timings must be an object")
     candidates = [run_dir / str(out.get("best_gait") or ""), run_dir / LEGACY_BEST]
-    gait_file = next((p for p in candidates if p.is_file() and p.suffix == ".json"), None)
+    gait_file = next((p for p in candidates if p.suffix == ".json" and ".." not in p.relative_to(run_dir).parts
+                      and os.path.lexists(p)), None)
     if gait_file is None:
         raise RunRecordError(f"no best gait recorded in {run_dir}")
-    out["best_states"] = load_gait(gait_file).states.tolist()
+    data = read_limited(gait_file, 1 << 20, "best gait", RunRecordError, root=run_dir)
+    try:
+        out["best_states"] = parse_gait(data, fmt="json", source=str(gait_file)).states.tolist()
+    except HexlabError as err:
+        raise RunRecordError(str(err)) from None
     history = ()
     if (run_dir / LEGACY_GENERATIONS).is_file():
         frame = _read_legacy_csv(run_dir)
@@ -624,7 +617,7 @@ def _snapshot_v1(run_dir: Path, out: dict[str, Any]) -> dict[str, Any]:
 
 def _read_legacy_csv(run_dir: Path) -> list[dict[str, str]]:
     path = run_dir / LEGACY_GENERATIONS
-    text = decode_text(read_limited(path, _MAX_CHECKPOINT_BYTES, "generations table", RunRecordError),
+    text = decode_text(read_limited(path, _MAX_CHECKPOINT_BYTES, "generations table", RunRecordError, root=run_dir),
                        str(path), RunRecordError)
     return list(csv.DictReader(io.StringIO(text)))
 
@@ -670,9 +663,9 @@ def list_runs(root: str | Path, problems: list[tuple[Path, str]] | None = None) 
     for path in root.glob(f"*/{MANIFEST}"):
         folder = path.parent
         try:
-            record = read_record(folder)
-            stamp = (folder / CHECKPOINT) if (folder / CHECKPOINT).exists() else path
-            mtime = stamp.stat().st_mtime
+            record = read_record(folder)  # bounded reads of regular files only: a FIFO or /dev/zero cannot hang it
+            stamp = (folder / CHECKPOINT) if os.path.lexists(folder / CHECKPOINT) else path
+            mtime = stamp.lstat().st_mtime
         except HexlabError as err:
             if problems is not None and path.exists() and not _being_written(path):
                 problems.append((folder, str(err)))
@@ -687,8 +680,11 @@ def list_runs(root: str | Path, problems: list[tuple[Path, str]] | None = None) 
 
 def _being_written(manifest: Path) -> bool:
     try:
-        return json.loads(manifest.read_text(encoding="utf-8")).get("format") != _RUN_FORMAT
-    except (OSError, ValueError, AttributeError):
+        data = read_limited(manifest, _MAX_MANIFEST_BYTES, "run manifest", RunRecordError, root=manifest.parent)
+        return json.loads(data).get("format") != _RUN_FORMAT
+    except RunRecordError:
+        return False  # a FIFO, a link, too large: there, and unreadable
+    except (ValueError, AttributeError, RecursionError):
         return True  # half-written, or not a run at all: not a problem worth a notice
 
 
@@ -703,10 +699,14 @@ def archive_run(run_dir: str | Path) -> bytes:
     run_dir = Path(run_dir)
     read_manifest(run_dir)
     buf = io.BytesIO()
+    total = 0
     with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
         for path in sorted(run_dir.rglob("*")):
-            if path.is_file() and not path.is_symlink() and not path.name.startswith("."):
-                zf.write(path, (Path(run_dir.name) / path.relative_to(run_dir)).as_posix())
+            if path.is_symlink() or path.name.startswith(".") or not path.is_file():
+                continue  # links, FIFOs and devices are not part of a record
+            data = read_limited(path, _MAX_ARCHIVE_BYTES - total, "record file", RunRecordError, root=run_dir)
+            total += len(data)
+            zf.writestr((Path(run_dir.name) / path.relative_to(run_dir)).as_posix(), data)
     return buf.getvalue()
 
 
@@ -881,13 +881,13 @@ class Run(Record):
             if embedded:
                 from hexlab.robot import robot_to_toml
 
-                atomic_write_text(out / ROBOT_COPY, robot_to_toml(robot))
-            atomic_write_json(out / MANIFEST, manifest)
+                atomic_write_text(out / ROBOT_COPY, robot_to_toml(robot), root=out, what="robot copy")
+            atomic_write_json(out / MANIFEST, manifest, root=out, what="run manifest")
             return cls(out, ga, manifest, None, checkpoint_every, lock, _Log(out / LOG))
 
         # the checkpoint goes first: a crash half-way leaves no checkpoint to mix with the new manifest
         stale = lambda: [out / CHECKPOINT, out / LOG, out / LEGACY_GENERATIONS, out / LEGACY_POPULATION,  # noqa: E731
-                         *(out / BEST_DIR).glob("gen_*.json")]
+                         *files_inside(out, BEST_DIR, "gen_*.json", "best gait", RunRecordError)]
         return cls._create(out, overwrite, occupied, stale, begin)
 
     @classmethod
@@ -929,6 +929,7 @@ class Run(Record):
     @classmethod
     def _open_locked(cls, run_dir, lock, generations, wall_time_s, summarize, robot, plugins, load_plugins) -> "Run":
         manifest = read_manifest(run_dir)
+        files_inside(run_dir, BEST_DIR, "gen_*.json", "best gait", RunRecordError)  # best/ is a folder, not a link
         legacy = manifest["version"] == 1 and not _is_v2_checkpoint(run_dir)
         doc = None
         if legacy:
@@ -979,8 +980,8 @@ class Run(Record):
                                                            from_generation=state.generation if state else 0))
         manifest["run_sha256"] = run_sha256(manifest)
         if state is None:  # killed before its first checkpoint: the seed restarts it exactly
-            for stale in (run_dir / BEST_DIR).glob("gen_*.json"):
-                stale.unlink()
+            remove_inside(run_dir, files_inside(run_dir, BEST_DIR, "gen_*.json", "best gait", RunRecordError),
+                          "best gait", RunRecordError)
         log = _Log(run_dir / LOG, b"" if legacy or state is None else prefix)
         run = cls(run_dir, ga, manifest, None if state is None else state.replace(stop_reason=None), every, lock, log)
         if legacy:  # migrate: the whole history into the log, a version-2 checkpoint, then the manifest
@@ -988,10 +989,10 @@ class Run(Record):
                 log.append(row)
             run.saved = -1
             run.save(status="interrupted", sync=True)
-        atomic_write_json(run_dir / MANIFEST, manifest)
+        atomic_write_json(run_dir / MANIFEST, manifest, root=run_dir, what="run manifest")
         if legacy:
-            for name in (LEGACY_GENERATIONS, LEGACY_POPULATION):
-                (run_dir / name).unlink(missing_ok=True)
+            remove_inside(run_dir, [run_dir / LEGACY_GENERATIONS, run_dir / LEGACY_POPULATION], "old record file",
+                          RunRecordError)
         return run
 
     @staticmethod
@@ -1009,7 +1010,8 @@ class Run(Record):
 
     def _advance(self) -> Iterator[GAState]:
         for state in self.ga.run(self.state):
-            self._observe(state)
+            with signals_deferred():  # the log, the pending best gaits and the state change together
+                self._observe(state)
             yield state
 
     def _position(self) -> int | None:
@@ -1065,7 +1067,7 @@ class Run(Record):
         for generation, lut, fit in self._pending_best:
             gait = Gait(lut, name=_best_name(self.run_dir, generation, strategy, fit))
             atomic_write_bytes(self.run_dir / BEST_DIR / f"gen_{generation:04d}.json",
-                               gait_to_json(gait).encode(), sync=False)
+                               gait_to_json(gait).encode(), sync=False, root=self.run_dir, what="best gait")
         self._pending_best.clear()
         log = self._log.write(sync)
         doc = {
@@ -1091,7 +1093,8 @@ class Run(Record):
         transfer = getattr(self.ga, "transfer", None)
         if transfer is not None and transfer.config.method == "transferability":
             doc["state"]["transfer"] = {"observations": [o.to_dict() for o in transfer.observations]}
-        atomic_write_bytes(self.run_dir / CHECKPOINT, (_signed_json(doc) + "\n").encode(), sync=sync)
+        atomic_write_bytes(self.run_dir / CHECKPOINT, (signed_json(doc) + "\n").encode(), sync=sync,
+                           root=self.run_dir, what="checkpoint")
         if sync:
             fsync_folder(self.run_dir / BEST_DIR)
 

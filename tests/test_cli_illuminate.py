@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 import hexlab
+from hexlab.illumination_record import read_illumination
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -26,7 +27,7 @@ def test_illuminate_show_adapt(tmp_path):
                    "--batch-size", "200", "--seed", "5", "--out", "m", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert "600 evaluations" in r.stdout and "illuminate" in r.stderr  # the summary, and the progress bar
-    manifest = json.loads((tmp_path / "m" / "manifest.json").read_text())
+    manifest = read_illumination(tmp_path / "m")  # the manifest, and the progress of its checkpoint
     assert manifest["status"] == "finished" and manifest["seed"] == 5
 
     # the reproduce command repeats the map byte for byte
@@ -67,9 +68,9 @@ def test_resume_and_errors(tmp_path):
                       cwd=tmp_path).returncode == 0
     r = hexlab_cli("illuminate", "--resume", "m", "--evaluations", "300", "--quiet", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert json.loads((tmp_path / "m" / "manifest.json").read_text())["evaluations"] == 300
+    assert read_illumination(tmp_path / "m")["evaluations"] == 300
     for args, message in [
-        (("illuminate", "--evaluations", "200", "--seed", "1", "--out", "m"), "already holds a record"),
+        (("illuminate", "--evaluations", "200", "--seed", "1", "--out", "m"), "already holds a map"),
         (("illuminate", "--descriptor", "speed", "--out", "x"), "unknown descriptor 'speed'"),
         (("illuminate", "--quality", "fast", "--out", "x"), "unknown quality 'fast'"),
         (("illuminate", "--evaluations", "0", "--out", "x"), "expected a positive integer"),

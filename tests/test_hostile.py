@@ -80,3 +80,37 @@ def test_export_out_a_device_node_keeps_the_node(tmp, capsys):
 
 def test_the_corpus_names_every_finding_it_covers():
     assert {c.finding for c in corpus.CASES.values()} >= {0, 4, 12}
+
+
+def test_a_run_whose_best_folder_is_another_runs_writes_nothing_there(tmp, capsys):
+    """Finding 3: `resume RUN --generations 100` wrote new gen_NNNN.json files into the other run."""
+    run = corpus._linked_best(tmp)
+    other = tmp / "other" / "best"
+    before = {p.name: p.read_bytes() for p in other.iterdir()}
+    for argv in (["resume", str(run), "--generations", "100", "--quiet"],
+                 ["evolve", "--generations", "3", "--force", "--quiet", "--out", str(run)]):
+        code, _, err = run_cli(argv, capsys)
+        assert code == 2 and "best is a symbolic link inside the record" in err
+        assert {p.name: p.read_bytes() for p in other.iterdir()} == before
+
+
+def test_the_apps_run_list_skips_fifos_devices_and_huge_manifests_at_once(tmp):
+    """Finding 14/15: a FIFO manifest hung the Gait page for every session; /dev/zero read 22.8 GB."""
+    from hexlab.runs import list_runs
+
+    good = corpus._run(tmp, "good")
+    corpus._replace(corpus._run(tmp, "fifo") / "manifest.json", os.mkfifo)
+    corpus._replace(corpus._run(tmp, "zero") / "manifest.json", lambda p: p.symlink_to("/dev/zero"))
+    corpus._replace(corpus._run(tmp, "log-fifo") / "generations.jsonl", os.mkfifo)
+    corpus._replace(corpus._run(tmp, "big") / "manifest.json", lambda p: p.write_bytes(b"{" * 50_000_000))
+    problems: list = []
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(30)
+    try:
+        listed = list_runs(tmp, problems)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    assert listed == [good]
+    assert sorted(folder.name for folder, _ in problems) == ["big", "fifo", "log-fifo", "zero"]
+    assert all("\n" not in message for _, message in problems)

@@ -170,7 +170,7 @@ def test_resume_with_a_larger_budget_continues(tmp_path):
 
 def test_record_is_data_and_guarded(tmp_path):
     _record(tmp_path / "m", evaluations=200)
-    with pytest.raises(RunRecordError, match="already holds a record"):
+    with pytest.raises(RunRecordError, match="already holds a map"):
         IlluminationRun.create(tmp_path / "m", IlluminationConfig(evaluations=200), seed=1)
     elites = read_elites(tmp_path / "m")
     assert elites.states.dtype == np.int8 and elites.states.shape[1:] == (18, 9)
@@ -185,7 +185,7 @@ def test_record_is_data_and_guarded(tmp_path):
     np.savez(buf, cell=np.array([0]), states=np.array([object()], dtype=object),
              objective=np.array([1.0]), measures=np.array([[0.0, 0.0]]))
     path.write_bytes(buf.getvalue())
-    with pytest.raises(RunRecordError, match="cannot read archive"):
+    with pytest.raises(RunRecordError, match="does not match its checkpoint"):  # refused before it is unpacked
         read_elites(tmp_path / "m")
     with zipfile.ZipFile(io.BytesIO(good)) as zf:  # fixed timestamps: bytes depend only on the arrays
         assert {i.date_time for i in zf.infolist()} == {(1980, 1, 1, 0, 0, 0)}

@@ -491,10 +491,11 @@ def test_an_interrupted_map_saves_once_with_its_status(tmp_path):
     assert IlluminationRun.open(out).execute().evaluations == 500
 
 
-def test_the_map_record_format_did_not_change(tmp_path):
-    """A map written before the records base opens, shows and resumes; a new map writes the same files and
-    every key the old one did (new keys may join, e.g. a model version)."""
-    from hexlab.illumination_record import IlluminationRun, read_elites, read_illumination
+def test_a_version_1_map_is_read_and_migrated_on_resume(tmp_path):
+    """A map written before map records were hashed (version 1, 9db7ad3) opens, shows and resumes, and is
+    version 2 from then on (a signed checkpoint, then a hashed manifest without progress); a new map writes
+    the same files, and its record gives every key the old one did."""
+    from hexlab.illumination_record import IlluminationRun, map_sha256, read_elites, read_illumination
 
     old = read_illumination(V1_MAP)
     assert len(read_elites(V1_MAP)) > 0 and old["evaluations"] == 200
@@ -504,6 +505,9 @@ def test_the_map_record_format_did_not_change(tmp_path):
     out = tmp_path / "old"
     shutil.copytree(V1_MAP, out)
     assert IlluminationRun.open(out, evaluations=300).execute().evaluations == 300
+    migrated = json.loads((out / "manifest.json").read_text())
+    assert migrated["version"] == 2 and migrated["map_sha256"] == map_sha256(migrated)
+    assert "evaluations" not in migrated and read_illumination(out)["evaluations"] == 300
     small_map(tmp_path / "new").execute()
     assert files(tmp_path / "new") == files(V1_MAP)
     new = read_illumination(tmp_path / "new")

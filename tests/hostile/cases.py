@@ -54,6 +54,81 @@ def _study(tmp: Path, built: Path, edit: Callable[[Path], None]) -> list[str]:
     return ["report", str(out), "--out", str(tmp / "r.html")]
 
 
+def _run(tmp: Path, name: str = "run", generations: int = 2, saved: bool = True) -> Path:
+    """A small finished run (or one killed before its first checkpoint: ``saved=False``)."""
+    from hexlab.evolution import GAConfig
+    from hexlab.runs import Run
+
+    return _finish(Run.create(tmp / name, config=GAConfig(population_size=8, generations=generations), seed=1,
+                              checkpoint_every=1, command=["test"]), saved)
+
+
+def _finish(record, saved: bool) -> Path:
+    if saved:
+        record.execute()
+    else:
+        record._release()  # the manifest is written, then the process died
+    return record.run_dir
+
+
+def _replace(path: Path, make) -> Path:
+    """``path`` removed and made again by ``make(path)`` (a link, a FIFO)."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink(missing_ok=True)
+    make(path)
+    return path
+
+
+def _to_notes(tmp: Path):
+    return lambda path: path.symlink_to(tmp / NOTES)
+
+
+def _edit_manifest(run: Path, change) -> Path:
+    from hexlab.runs import run_sha256
+
+    return _rehashed(run, change, "run_sha256", run_sha256)
+
+
+def _rehashed(folder: Path, change, key: str, digest) -> Path:
+    """The record's manifest edited by ``change`` and its content hash recomputed (a careful forger)."""
+    doc = json.loads((folder / "manifest.json").read_text())
+    change(doc)
+    doc[key] = digest(doc)
+    (folder / "manifest.json").write_text(json.dumps(doc))
+    return folder
+
+
+def _map(tmp: Path, name: str = "map", saved: bool = True) -> Path:
+    """A small map (or one killed before its first checkpoint: ``saved=False``)."""
+    from hexlab.illumination import IlluminationConfig
+    from hexlab.illumination_record import IlluminationRun
+
+    return _finish(IlluminationRun.create(tmp / name, IlluminationConfig(evaluations=40, batch_size=20), seed=1,
+                                          checkpoint_every=1, command=["test"]), saved)
+
+
+def _edit_map_manifest(out: Path, change) -> Path:
+    from hexlab.illumination_record import map_sha256
+
+    return _rehashed(out, change, "map_sha256", map_sha256)
+
+
+def _other_robot(tmp: Path) -> Path:
+    path = tmp / "big.toml"
+    path.write_text((HERE.parent.parent / "data" / "robots" / "ch3r.toml").read_text().replace(
+        "femur_mm = 57.0", "femur_mm = 80.0"))
+    return path
+
+
+def _linked_best(tmp: Path) -> Path:
+    other = _run(tmp, "other")
+    run = _run(tmp)
+    _replace(run / "best", lambda p: p.symlink_to(other / "best"))
+    return run
+
+
 DEEP = "[" * 60_000
 LONG = "1" * 5_000
 SEED_45 = "1" + "0" * 45
@@ -97,6 +172,54 @@ CASES: dict[str, Case] = {
                                                "--seed cannot change it"),
     "illuminate --resume ignores --batch-size": Case(
         0, lambda t: ["illuminate", "--resume", str(t / "m"), "--batch-size", "7"], "--batch-size cannot change it"),
+    # hostile run folders (findings 1-3, 14, 15): nothing outside the record is written, nothing hangs
+    "resume: .lock a link to the user's notes": Case(1, lambda t: ["resume", str(_replace(
+        _run(t) / ".lock", _to_notes(t)).parent), "--generations", "4"], ".lock is a symbolic link"),
+    "sweep: study .lock a link to the user's notes": Case(1, lambda t: ["sweep", "--strategies", "paper", "--seeds",
+                                                                        "1", "--generations", "1", "--quiet", "--out", str(
+        _replace(_folder(t, "study") / ".lock", _to_notes(t)).parent)], ".lock is a symbolic link"),
+    "evolve --force: .lock a FIFO": Case(0, lambda t: ["evolve", "--generations", "1", "--force", "--out", str(
+        _replace(_run(t) / ".lock", os.mkfifo).parent)], "named pipe (FIFO), not a regular file"),
+    "resume before a checkpoint: log a link to the notes": Case(2, lambda t: ["resume", str(_replace(
+        _run(t, saved=False) / "generations.jsonl", _to_notes(t)).parent)], "symbolic link inside the record"),
+    "resume: best/ a link to another run's": Case(3, lambda t: ["resume", str(_linked_best(t)), "--generations",
+                                                                "100", "--quiet"],
+                                                  "best is a symbolic link inside the record"),
+    "evolve --force: best/ a link to another run's": Case(3, lambda t: ["evolve", "--generations", "1", "--force",
+                                                                        "--out", str(_linked_best(t))],
+                                                          "best is a symbolic link inside the record"),
+    "show: log a FIFO": Case(14, lambda t: ["show", str(_replace(_run(t) / "generations.jsonl", os.mkfifo).parent)],
+                             "named pipe (FIFO)"),
+    "resume: log a FIFO": Case(14, lambda t: ["resume", str(_replace(_run(t) / "generations.jsonl",
+                                                                     os.mkfifo).parent)], "named pipe (FIFO)"),
+    "show: checkpoint a FIFO": Case(14, lambda t: ["show", str(_replace(_run(t) / "checkpoint.json",
+                                                                        os.mkfifo).parent)], "named pipe (FIFO)"),
+    "show: manifest a FIFO": Case(14, lambda t: ["show", str(_replace(_run(t) / "manifest.json", os.mkfifo).parent)],
+                                  "named pipe (FIFO)"),
+    "show: manifest a link to /dev/zero": Case(15, lambda t: ["show", str(_replace(
+        _run(t) / "manifest.json", lambda p: p.symlink_to("/dev/zero")).parent)], "symbolic link inside the record"),
+    "show: a manifest 100,000 deep": Case(0, lambda t: ["show", str(_replace(
+        _run(t) / "manifest.json", lambda p: p.write_text("[" * 100_000)).parent)], "nested deeper than 32"),
+    "show: a 50 MB manifest": Case(15, lambda t: ["show", str(_replace(
+        _run(t) / "manifest.json", lambda p: p.write_bytes(b" " * 50_000_000)).parent)], "too large"),
+    "resume: junk sessions": Case(0, lambda t: ["resume", str(_edit_manifest(_run(t), lambda d: d.update(
+        sessions="x")))], "sessions must be a list"),
+    # hostile maps (findings 6-9, 14, 15; tests/test_map_records.py has the forgeries one by one)
+    "illuminate --resume: archive a FIFO": Case(14, lambda t: ["illuminate", "--resume", str(_replace(
+        _map(t) / "archive.npz", os.mkfifo).parent), "--quiet"], "named pipe (FIFO)"),
+    "show: map checkpoint a FIFO": Case(14, lambda t: ["show", str(_replace(_map(t) / "checkpoint.json",
+                                                                            os.mkfifo).parent)], "FIFO"),
+    "show: map archive a link to /dev/zero": Case(15, lambda t: ["show", str(_replace(
+        _map(t) / "archive.npz", lambda p: p.symlink_to("/dev/zero")).parent)], "symbolic link inside the record"),
+    "adapt: map manifest without its descriptor": Case(8, lambda t: ["adapt", str(_edit_map_manifest(
+        _map(t), lambda d: d.pop("descriptor"))), "--damage", "leg_removed:FR"], "descriptor must give"),
+    "adapt: map manifest deleted": Case(8, lambda t: ["adapt", str(_replace(_map(t) / "manifest.json", lambda p: None)
+                                                                .parent), "--damage", "leg_removed:FR"],
+                                     "illumination manifest not found"),
+    "adapt --robot not the map's": Case(9, lambda t: ["adapt", str(_map(t)), "--damage", "leg_removed:FR",
+                                                      "--robot", str(_other_robot(t))], "is not the robot"),
+    "illuminate --out a map killed before its first save": Case(0, lambda t: ["illuminate", "--out", str(
+        _map(t, saved=False)), "--quiet"], "with nothing saved yet; continue it with `hexlab illuminate --resume"),
     # names: lone surrogates (finding 0: broke simulate, score and the Gait page)
     "simulate a gait named \\ud800": Case(0, lambda t: ["simulate", str(_gait_json(t, "\\ud800"))],
                                           "lone surrogate"),
