@@ -121,15 +121,15 @@ def _int_at_least(minimum: int, what: str, digits: int = 18):
     """An argparse type: an integer >= ``minimum`` of at most ``digits`` digits, else a one-line error naming ``what``."""
 
     def parse(text: str) -> int:
-        value = None
-        if len(text.strip().lstrip("+-")) <= digits:
-            try:
-                value = int(text)
-            except ValueError:
-                pass
-        if value is None or value < minimum:
+        if len(text.strip().lstrip("+-")) > digits:
             raise argparse.ArgumentTypeError(f"expected a {what} integer of at most {digits} digits, "
-                                             f"got {_shown(text)!r}")
+                                             f"got {len(text.strip().lstrip('+-')):,} characters")
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"expected a {what} integer, got {_shown(text)!r}")
         return value
 
     return parse
