@@ -238,9 +238,12 @@ def accuracy_text(csv: Path) -> str:
             f"{best['turn_error_max_deg']:.1f}° of the asked turn, on {best['steps_median']:g} steps a cycle "
             f"(`tests/test_designer.py` holds every request to its measured tolerance). At the presets' duty factor "
             f"7/9 the foot must lift and swing in a single transition; with all servos moving at one state per "
-            f"increment the swinging foot scrapes through the ground and the designs fall apart (median direction error "
-            f"{swing['direction_error_median_deg']:.0f}°, distance ratio down to {swing['distance_ratio_min']:.2f}) — "
-            f"which is why the presets swing the pelvis only, and why the designer's default is 4/9. A snapped foot is "
+            f"increment the swinging foot scrapes through the ground"
+            + (" and the designs fall apart" if swing["direction_error_median_deg"] > 4 * best["direction_error_median_deg"]
+               else "") +
+            f" (median direction error {swing['direction_error_median_deg']:.0f}° against "
+            f"{best['direction_error_median_deg']:.1f}° at 4/9, distance ratio down to {swing['distance_ratio_min']:.2f}) "
+            f"— which is why the presets swing the pelvis only, and why the designer's default is 4/9. A snapped foot is "
             f"at most {a['grid_foot_error_max_mm'].max():.1f} mm from its target.")
 
 
@@ -254,11 +257,18 @@ def shows_text(csv: Path) -> str:
     ev = {s: t.loc[f"evolved under {s}"] for s in ("distance", "target", "bounded", "paper")}
     small = t.loc["designed tripod 5 mm"]
     many = t.loc[["designed ripple 60 mm", "designed wave 60 mm"]]
+    negative = all((presets[f"fitness_{s}"] < 0).all() for s in ("target", "bounded", "paper"))
+    top = presets["fitness_distance"].min() >= t["fitness_distance"].max()
+    better = ripple["fitness_paper"] > ev["paper"]["fitness_paper"]
+    tripods = t.loc[[g for g in t.index if "tripod" in g and g.startswith("designed")], "fitness_paper"].max()
     return "\n".join([
         f"* The presets (hand-made for straight, fast walking) walk straight at {span(presets['rho_mm'], 3)} mm per "
-        f"cycle — {span(presets['rho_mm'] / 10, 2)} m in 100 cycles, far past the paper's 1 m target — and so score "
-        f"below zero under `target`, `bounded` and `paper`. They top `distance`, like the gaits evolved under it.",
-        f"* A hand-tuner who reads the fitness can do better: the presets' stroke shrunk to a single 4.5° state "
+        f"cycle — {span(presets['rho_mm'] / 10, 2)} m in 100 cycles, far past the paper's 1 m target — and score "
+        f"{span(presets['fitness_paper'], 3)} under `paper`"
+        + (" (below zero under `target`, `bounded` and `paper` alike)" if negative else "") + "."
+        + (" They top `distance`, like the gaits evolved under it." if top else ""),
+        f"* A hand-tuner who reads the fitness {'can do better' if better else 'gets close'}: the presets' stroke "
+        f"shrunk to a single 4.5° state "
         f"(\"ripple sweep 4.5°\") walks straight at {ripple['rho_mm']:.1f} mm per cycle, close to 1 m in 100 cycles, "
         f"and scores **{ripple['fitness_paper']:.1f} under `paper`, "
         f"{'above' if ripple['fitness_paper'] > ev['paper']['fitness_paper'] else 'below'} the evolved median of "
@@ -272,7 +282,9 @@ def shows_text(csv: Path) -> str:
         f"5 mm stroke, the designed tripod moves {small['rho_mm']:.1f} mm per cycle {small['direction_deg']:.0f}° off "
         f"course, because the snapped feet no longer follow the stroke.",
         f"* Only `paper` rewards few steps: the designed ripple and wave ({' and '.join(f'{x:g}' for x in many['steps'])} "
-        f"steps) lose there to the six-step tripods.",
+        f"steps) score {' and '.join(f'{x:.1f}' for x in many['fitness_paper'])} there, "
+        f"{'below' if (many['fitness_paper'] < tripods).all() else 'not all below'} the best designed tripod "
+        f"({tripods:.1f}).",
     ])
 
 
@@ -291,8 +303,10 @@ def readings_text(csv: Path) -> str:
             f"({r['paper_best_designed_gait'].iloc[0]}: {span(r['paper_best_designed'], 3)}), while the evolved "
             f"`paper` gaits lose most under `{worst}` ({r.loc[worst, 'paper_evolved_median']:.1f})")
     if rigid is not None:
-        text += (f"; under `{rigid}` the evolved gaits' arcs and diagonals — found under the default model — mostly "
-                 f"stop working (medians {span(r.loc[rigid, medians], 2)} over the strategies)")
+        drop = (r.loc[rigid, medians] < 0.5 * r.loc["(defaults)", medians]).sum()
+        text += (f"; under `{rigid}` the evolved gaits, found under the default model, keep "
+                 f"{span(r.loc[rigid, medians], 2)} over the strategies (below half their default median in "
+                 f"{int(drop)} of {len(medians)})")
     return text + "."
 
 

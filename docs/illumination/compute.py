@@ -295,8 +295,7 @@ def landing_text(landing: Path) -> str:
         d, turn = h["direction_deg"].abs().median(), h["heading_change_deg"].abs().median()
         kind = next(k for k, (lo, hi) in DIRECTIONS.items() if lo <= d < hi)
         words.append(f"`{strategy}` {kind} ({d:.0f}°) turning {figure(turn, 2)}° per cycle")
-    return ("Each strategy lands in its own region of the map (medians): " + "; ".join(words)
-            + " — the §4 story as positions on one map.")
+    return "Where each strategy's best gaits land (medians): " + "; ".join(words) + "."
 
 
 def adapt_text(adapt_csv: Path) -> str:
@@ -307,14 +306,17 @@ def adapt_text(adapt_csv: Path) -> str:
     by = a.groupby("damage", sort=False)
     share = by.apply(lambda d: (d.recovered / d.intact_best).median(), include_groups=False)
     reached = a["ga_evaluations_to_recovered"]
-    return (f"Every damage costs the intact best gait most of its fitness (to {span(by.intact_best_on_damaged.median())} "
-            f"from {figure(a.intact_best.median(), 2)}, medians); in {span(by.trials.median())} trials ITE finds a map "
+    return (f"The damages take the intact best gait to {span(by.intact_best_on_damaged.median())} from "
+            f"{figure(a.intact_best.median(), 2)} (medians); in {span(by.trials.median())} trials ITE finds a map "
             f"gait that recovers {span(share * 100)} % of the intact best, {int((a.stop == 'alpha').sum())} of "
             f"{len(a)} runs stopping at the 90 % criterion. The GA re-run needs a median of {reached.median():,.0f} "
             f"evaluations to match that (up to {reached.max():,.0f}; {int(reached.isna().sum())} never); given its "
-            f"full {BUDGET:,} it ends at {span(by.ga_best_in_budget.median())}. So on this model the map's value is the "
-            f"number of *trials* — about {reached.median() / a.trials.median():.0f}× fewer walks of the damaged robot "
-            f"in the median — not a better final gait; on a real robot the trials are what cost.")
+            f"full {BUDGET:,} it ends at {span(by.ga_best_in_budget.median())}"
+            + (f". So on this model the map's value is the number of *trials* — about "
+               f"{reached.median() / a.trials.median():.0f}× fewer walks of the damaged robot in the median — not a "
+               f"better final gait; on a real robot the trials are what cost."
+               if a.ga_best_in_budget.median() > a.recovered.median() else
+               f", below ITE's recovery: on this model the map gives both fewer trials and a better gait."))
 
 
 def adapt_physics_text(physics_csv: Path) -> str:

@@ -353,19 +353,20 @@ def joint(defaults: Path, arms: Path) -> str:
         lift = S.tripod_mm_per_lift()
         straight = int((g["heading_change_deg"].abs() < 0.45).sum())
         inefficient = int((g["mm_per_lift"] < lift / 2).sum())
-        parts.append(f"Its {len(g)}-seed arm above gives the same picture: median best {_n(close['median best'])} "
-                     f"(the paper: 61.06), 61.06 first reached at a median generation "
-                     f"{_n(close['median generation to 61.06'])} (the paper: 684), approximately straight in "
-                     f"{straight} and inefficient in {inefficient} of {len(g)} runs. So it comes closer than any other "
-                     f"reading, but it does not reproduce the final §4 claim: its verdict is \"{final['verdict']}\" "
-                     f"({final['meet']}/{final['runs']}) because no run meets every part at once.")
+        arms_close = S.closeness(runs).set_index("arm")["distance to the paper"]
+        closest = arms_close.idxmin() == name
+        parts.append(f"Its {len(g)}-seed arm above: median best {_n(close['median best'])} (the paper: 61.06), 61.06 "
+                     f"first reached at a median generation {_n(close['median generation to 61.06'])} (the paper: "
+                     f"684), approximately straight in {straight} and inefficient in {inefficient} of {len(g)} runs; "
+                     f"of the one-reading arms it is {'the closest' if closest else 'not the closest'} to the paper "
+                     f"(distance {_n(arms_close[name])}), and its verdict on the final §4 claim is "
+                     f"\"{final['verdict']}\" ({final['meet']} of {final['runs']} runs meet every part at once).")
     ten = combos[combos["reading_target_mm"] == 10000.0]
     if len(ten):
         lift = S.tripod_mm_per_lift()
         ineff = int((ten["mm_per_lift"] < lift / 2).sum())
-        parts.append(f"Every combination that reads the target as 10 m walks efficiently ({ineff} of {len(ten)} "
-                     f"runs inefficient), so it moves away from §4's \"inefficient\" although it makes the "
-                     f"`target` arcs.")
+        parts.append(f"Of the combinations that read the target as 10 m, {ineff} of {len(ten)} runs are inefficient"
+                     + (": every one walks efficiently, away from §4's \"inefficient\"." if ineff == 0 else "."))
     return " ".join(parts)
 
 
@@ -395,8 +396,9 @@ def reality_gap(defaults: Path, arms: Path) -> str:
     fine = [int(x.split("/")[0]) for x in table["walk without falling"]]
     out = head + (f" What the table shows: the gaits that creep in the model (median {_span(creep['rho_mm'])} mm per cycle: "
            f"{', '.join(sorted(set(creep['strategy'])))} under a 1 m target) go {_span(creep['distance ratio'])}x as "
-           f"far in MuJoCo, {_span(creep['direction error (deg)'])} deg off the model's direction (medians per arm), so "
-           f"their \"inefficiency\" is a property of the kinematic model, not of the gait in physics; every "
+           f"far in MuJoCo, {_span(creep['direction error (deg)'])} deg off the model's direction (medians per arm)"
+           + (", so their \"inefficiency\" is a property of the kinematic model, not of the gait in physics"
+              if len(creep) and (creep["distance ratio"] > 1.5).all() else "") + f"; every "
            f"strategy's gaits under the 10 m target walk {_span(walk['rho_mm'])} mm per cycle and go "
            f"{_span(walk['distance ratio'])}x as far, "
            f"{_span(walk['direction error (deg)'])} deg off. Between {min(fine)} and {max(fine)} of each "
@@ -438,24 +440,29 @@ def paper_words(defaults: Path, arms: Path, designer: Path) -> str:
     per_arm = paper.groupby("arm", sort=False)["gen_to_paper_best"].median()
     bullets = [
         f"* **\"approximately level at 11 cm\"** (§4, Figure 8). hexlab's robot stands {neutral:.1f} mm high in its "
-        f"neutral pose, the paper's 11 cm, but no evolved `paper` gait walks there: the defaults arm's best gaits "
+        f"neutral pose, the paper's 11 cm, but "
+        + ("no evolved `paper` gait walks there" if (paper["height_mean_mm"] - neutral).abs().min() > 10 else
+           "few evolved `paper` gaits walk there") + ": the defaults arm's best gaits "
         f"stand {_span(base['height_mean_mm'], 3)} mm high on average over their cycle "
         f"({_span(paper['height_mean_mm'], 3)} mm over every arm), with a height deviation of "
         f"{_span(paper['height_std_mm'])} mm.",
         f"* **\"the fall happened at sequence iteration 100 and 9. The plot then shows the robot standing back up to "
         f"level\"** (§4). hexlab's dynamic model walks one cycle and eq. 16 repeats it, so every cycle of a gait is "
-        f"the same and a gait cannot fall once and stand back up; the static model never rests the body on a pose "
-        f"that tips either: the share of unstable poses is 0 in {int((every['unstable_fraction'] == 0).sum())} of "
-        f"{len(every)} committed best gaits (every arm and the joint search).",
+        f"the same and a gait cannot fall once and stand back up; the share of poses that would tip is 0 in "
+        f"{int((every['unstable_fraction'] == 0).sum())} of {len(every)} committed best gaits (every arm and the joint "
+        f"search).",
         f"* **\"A perfect fitness of 100% would result in the robot stopping at exactly (0, 1,000), with a six step "
         f"tripod gait being evolved that maintains ultimate stability\"** (§3.1). A gait in hexlab does not stop: "
         f"it walks its 100 cycles. The tripod preset, six steps and level, scores under the two target readings: "
-        + "; ".join(rows) + ". Its secondary terms are already perfect, so only a tripod that ends its 100 cycles "
-        f"exactly on the target would score 100, and the hand-made one walks "
-        f"{tripod.rho_mm[0] * 100 / 1000:.1f} m.",
-        f"* **\"as yet unattained with hand tuning of the gaits\"** (§3.1, of the 1 m target). In hexlab it is attained "
-        f"by hand: the best hand-designed gait of docs/designer.md ({designed['gait']}, `{designed['how']}`) scores "
-        f"{designed['fitness_paper']:.1f} under `paper`, above the evolved median of {evolved:.1f} (defaults arm).",
+        + "; ".join(rows) + f". A tripod's Efficiency and Stability are at most "
+        f"{get_strategy('paper').defaults['efficiency_base'] - 6 * get_strategy('paper').defaults['efficiency_per_step']:g} "
+        f"and {get_strategy('paper').defaults['stability_base']:g}, so only a tripod that ends its 100 cycles exactly "
+        f"on the target would score 100, and the hand-made one walks {tripod.rho_mm[0] * 100 / 1000:.1f} m.",
+        f"* **\"as yet unattained with hand tuning of the gaits\"** (§3.1, of the 1 m target). In hexlab the best "
+        f"hand-designed gait of docs/designer.md ({designed['gait']}, `{designed['how']}`) scores "
+        f"{designed['fitness_paper']:.1f} under `paper`, "
+        f"{'above' if designed['fitness_paper'] > evolved else 'below'} the evolved median of {evolved:.1f} "
+        f"(defaults arm).",
         f"* **\"Evolution of this gait occurred after 684 generations\"** (§4). hexlab's `paper` GA first reaches "
         f"61.06 % at a median generation of {_span(per_arm, 3)} across the arms "
         f"({', '.join(f'{a} {_n(v)}' for a, v in per_arm.items())}); of {len(late)} `paper` runs (every arm and the "

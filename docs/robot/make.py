@@ -144,18 +144,26 @@ def regular_text(csv: Path) -> str:
     stand = t[(t["gait"] == "stand") & (t["setting"] == "default")].iloc[0]
     slip = base["model_foot_slip_mm"] / CYCLES
     travel = base["model_dy_mm"] / CYCLES
-    return (f"* **Standing: it holds.** No foot moves, and MuJoCo stands still (dy {stand['physics_dy_mm']:.1f} mm). "
+    still = abs(stand["physics_dy_mm"]) < 1.0 and abs(stand["physics_dx_mm"]) < 1.0
+    ratio = base["physics_dy_mm"] / base["model_dy_mm"]
+    straight = base["physics_heading_change_deg"].abs().max() < 5.0
+    alike = 0.8 <= (base["physics_foot_slip_mm"] / base["model_foot_slip_mm"]).median() <= 1.25
+    return (f"* **Standing: {'it holds' if still else 'it drifts'}.** No foot moves, and MuJoCo "
+            f"{'stands still' if still else 'moves'} (dy {stand['physics_dy_mm']:.1f} mm, dx "
+            f"{stand['physics_dx_mm']:.1f} mm). "
             f"The body is {stand['model_height_mean_mm'] - stand['physics_height_mean_mm']:.1f} mm lower because the "
             f"servos sag under the weight; that sag is the only height difference.\n"
-            f"* **Regular gaits (tripod, ripple, wave): the direction holds, the distance does not.** At least three feet "
-            f"always support, and the gaits are left/right symmetric. MuJoCo walks them straight ahead, with heading "
+            f"* **Regular gaits (tripod, ripple, wave): the direction "
+            f"{'holds' if straight else 'does not hold'}, the distance {'does not' if ratio.max() < 0.9 else 'roughly'}.** "
+            f"At least three feet always support, and the gaits are left/right symmetric. MuJoCo walks them with heading "
             f"drift of at most {base['physics_heading_change_deg'].abs().max():.1f}° and side drift of at most "
             f"{base['physics_dx_mm'].abs().max():.0f} mm in {CYCLES} cycles, at {span(base['physics_dy_mm'] / base['model_dy_mm'], 2)}× "
             f"the predicted distance. The shortfall is not noise. The pelvis servos swing each stance foot along an "
             f"arc about its own axis, and the arcs of the three or more stance feet do not fit one rigid motion of the "
             f"body. The model moves the body by their mean, which leaves its own feet sliding {span(slip, 3)} mm per "
             f"cycle in total against {span(travel, 2)} mm of body travel, so assumption 3 (\"the feet will stay "
-            f"approximately static\") cannot hold exactly for these gaits. In MuJoCo the feet slide about as much "
+            f"approximately static\") cannot hold exactly for these gaits. In MuJoCo the feet slide "
+            f"{'about as much' if alike else 'a different amount'} "
             f"({span(base['physics_foot_slip_mm'], 3)} mm against the model's {span(base['model_foot_slip_mm'], 3)} mm "
             f"over {CYCLES} cycles), but against the body's motion, and the distance depends on friction and servo "
             f"compliance: the tripod goes {tripod.loc['mu_0.3', 'physics_dy_mm']:.0f} mm at μ 0.3 and "
@@ -176,7 +184,9 @@ def evolved_text(csv: Path) -> str:
     ev = t[(t["setting"] == "default") & t["gait"].str.startswith("evolved")]
     ratio = ev["physics_dy_mm"] / ev["model_dy_mm"]
     fell = ev[ev["physics_fell"].astype(bool)]["gait"].str.removeprefix("evolved: ").tolist()
-    return (f"* **Evolved gaits: it fails.** GA-evolved gaits exploit the model's rules: the single-slipping-foot "
+    fails = ((ratio < 0.8) | (ratio > 1.25)).sum()
+    return (f"* **Evolved gaits: {'it fails' if fails > len(ev) / 2 else 'it holds for some'}** ({int(fails)} of "
+            f"{len(ev)} outside 0.8-1.25x the model's forward distance). GA-evolved gaits exploit the model's rules: the single-slipping-foot "
             f"clause of assumption 3, support triangles that change at every increment, and poses near tipping. "
             f"MuJoCo disagrees in distance (ratios from {ratio.min():.1f} to {ratio.max():.1f}), in direction and in "
             f"heading (MuJoCo turns up to {ev['physics_heading_change_deg'].abs().max():.0f}° in {CYCLES} cycles where "

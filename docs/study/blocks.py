@@ -17,7 +17,7 @@ import numpy as np
 from hexlab.docblocks import figure as _n
 from hexlab.docblocks import span as _range
 
-PAPER_BEST = 61.06
+PAPER_BEST, PAPER_GENERATIONS = 61.06, 684
 
 
 @lru_cache(maxsize=None)
@@ -158,8 +158,8 @@ def section4(study: Path, arms: Path) -> str:
     left = arm[arm["strategy"] == "paper"]["corridor_cycle"]
     reached = arm[arm["strategy"] == "paper"]["gen_to_paper_best"].dropna()
     cells["approximately straight, inefficient, 61 %"] = (
-        f"endpoint on target (median {_n(p['end_y_mm'].median())} mm forward, {_n(p['lateral_drift_mm'].abs().median())} "
-        f"mm drift), {_n(p['steps'].median())} steps (bounded: {_n(b['steps'].median())}), an arc of "
+        f"ends {_n(p['end_y_mm'].median())} mm forward and {_n(p['lateral_drift_mm'].abs().median())} mm sideways "
+        f"(medians after 100 cycles), {_n(p['steps'].median())} steps (bounded: {_n(b['steps'].median())}), an arc of "
         f"{_n(turn(p).median())} deg/cycle against bounded's {_n(turn(b).median())} (A12 = {pb['a12']:.2f}, "
         f"Wilcoxon p = {pb['wilcoxon_p']:.2g}); {int((left > 0).sum())}/{len(left)} runs scored where they leave the "
         f"corridor; 61.06 % reached by {len(reached)}/{len(left)} runs, median generation {_n(reached.median())}; "
@@ -230,15 +230,20 @@ def why(study: Path, gaits: Path, robot: Path) -> str:
                          f"x = {scored['x_mm'][j]:.0f} mm, y = {scored['y_mm'][j]:.0f} mm in cycle "
                          f"{int(r['corridor_cycle'])} (Target F {scored['target_f'][j]:.0f})")
     reached = paper["gen_to_paper_best"].dropna()
+    creep = [g["rho_mm"].median() for g in (b, p)]
+    near = all(5 <= c <= 20 for c in creep)
+    on_chord = abs(corr_b) >= 0.9
+    out_b = int((arm[arm["strategy"] == "bounded"]["corridor_cycle"] > 0).sum())
+    early = reached.median() < PAPER_GENERATIONS / 2 if len(reached) else False
     bullets = [
         f"* **The 1 m / 100-cycle target rewards ~{1000 / 100:g} mm per cycle.** Every strategy from `target` on "
         f"scores the eq. 16 position after (at most) 100 cycles against (0, 1000) mm, so the ideal gait nets "
-        f"{1000 / 100:g} mm per cycle. bounded and paper gaits do nearly that ({_n(b['rho_mm'].median())} and "
-        f"{_n(p['rho_mm'].median())} mm/cycle, medians), while the hand-made presets walk "
-        f"{_range(t['rho_mm'], 2)} mm. {_n(b['steps'].median())} leg lifts a cycle for about a centimetre of progress "
-        f"is the \"very inefficient\" gait of §4; it is what the fitness asks for, not a failure of the GA. (Section "
-        f"4 writes \"1000 cm\" where §3 writes one metre and eq. 17 uses (0, 1000): with a 10 m target the tripod "
-        f"preset would score {at_10m:.0f} % under `paper`, "
+        f"{1000 / 100:g} mm per cycle. bounded and paper gaits {'do nearly that' if near else 'do not'} "
+        f"({_n(creep[0])} and {_n(creep[1])} mm/cycle, medians), while the hand-made presets walk "
+        f"{_range(t['rho_mm'], 2)} mm. {_n(b['steps'].median())} leg lifts a cycle for {_n(creep[0], 2)} mm of "
+        f"progress (bounded) is the \"very inefficient\" gait of §4; it is what the fitness asks for, not a failure of "
+        f"the GA. (Section 4 writes \"1000 cm\" where §3 writes one metre and eq. 17 uses (0, 1000): with a 10 m target "
+        f"the tripod preset would score {at_10m:.0f} % under `paper`, "
         f"{'above' if at_10m > evolved_best else 'below'} the best evolved `paper` gait here "
         f"({evolved_best:.1f} %); docs/readings.md runs that reading.)",
         f"* **The fitness sees only the endpoint, and the model makes turning cheap and straightness rare.** Among "
@@ -246,23 +251,26 @@ def why(study: Path, gaits: Path, robot: Path) -> str:
         f"{_n(np.median(turn), 2)} deg/cycle and only {np.mean(turn < 0.01):.2%} turn less than 0.01 deg/cycle; the "
         f"median speed is {_n(np.median(rnd.rho_mm), 2)} mm/cycle. A constant-turn gait walks a circular arc (eq. 16), "
         f"and the endpoint after 100 cycles lies on the chord direction `theta1 + {chord:g} theta2`. The evolved "
-        f"bounded gaits sit near that line: direction of travel = {slope:.1f} x heading change with correlation "
-        f"{abs(corr_b):.3f} (paper: {abs(corr_p):.2f}), so the chord points at the target while the path bows "
-        f"{_range(_bow_m(b), 2)} m sideways inside the corridor. Straight and arced paths to the same endpoint score "
-        f"the same, and arcs are far more plentiful in the model's gait space.",
-        f"* **The GA can find straight gaits when asked.** Under `distance`, whose heading penalty is the only term "
-        f"that rewards straightness, {straight}/{len(d)} runs reach a heading change below 0.001 deg/cycle. So the "
-        f"arcs of target, bounded and paper come from what those fitnesses measure together with the model's gait "
-        f"space, not from the GA's search power.",
+        f"bounded gaits {'sit near that line' if on_chord else 'do not all sit on that line'}: the best linear fit "
+        f"is direction of travel = {slope:.1f} x heading change, with correlation {abs(corr_b):.3f} (paper: "
+        f"{abs(corr_p):.2f}); their 100-cycle paths stray {_range(_bow_m(b), 2)} m sideways from their chords, and "
+        f"{out_b} of {len(b)} leave the corridor. Straight and arced paths to the same endpoint score the same, and "
+        f"arcs are far more plentiful in the model's gait space.",
+        f"* **{'The GA can find straight gaits when asked' if straight == len(d) else 'Straight gaits when asked'}.** "
+        f"Under `distance`, whose heading penalty is the only term that rewards straightness, {straight}/{len(d)} "
+        f"runs reach a heading change below 0.001 deg/cycle."
+        + (" So the arcs of target, bounded and paper come from what those fitnesses measure together with the "
+           "model's gait space, not from the GA's search power." if straight == len(d) else ""),
         f"* **The corridor check is a stop rule, not a penalty** (the `corridor` reading, docs/readings.md). "
-        f"bounded and paper score the position where the path first leaves the corridor. A gait that walks off "
-        f"diagonally and leaves it beside the target scores well: " + ("; ".join(stops) if stops else "no run here")
-        + (" — and would carry on for metres." if stops else "."),
-        f"* **Why 61.06 % comes so early.** The GA passes 61.06 % under `paper` after {_range(reached, 3)} "
-        f"generations (median {_n(reached.median())}); the paper needed 684. Evolved `paper` gaits reach "
-        f"{_range(p['best_fitness'], 2)} % here. The random-search control (docs/readings.md) puts these figures "
-        f"beside the best of as many random tables. Possible causes: the paper's model (e.g. its step count alpha or "
-        f"height deviation, which dominate the secondary 25 %), its random initialisation, or its 39-hour MATLAB runs "
-        f"being fewer and shorter than reported; hexlab cannot tell which.",
+        f"bounded and paper score the position where the path first leaves the corridor. The `paper` runs whose best "
+        f"gait leaves it: " + ("; ".join(stops) + " — each scored there, though it would walk on."
+                              if stops else "none."),
+        f"* **{'Why 61.06 % comes so early' if early else 'When 61.06 % comes'}.** The GA passes 61.06 % under "
+        f"`paper` after {_range(reached, 3)} generations (median {_n(reached.median())}, in {len(reached)} of "
+        f"{len(paper)} runs); the paper needed 684. Evolved `paper` gaits reach {_range(p['best_fitness'], 2)} % here. "
+        f"The random-search control (below, and docs/readings.md) puts these figures beside the best of as many random "
+        f"tables. Possible causes: the paper's model (e.g. its step count alpha or height deviation, which dominate "
+        f"the secondary 25 %), its random initialisation, or its 39-hour MATLAB runs being fewer and shorter than "
+        f"reported; hexlab cannot tell which.",
     ]
     return "\n".join(bullets)
