@@ -170,6 +170,12 @@ def section4(study: Path, arms: Path) -> str:
         v = verdicts.loc[c.name]
         lines.append(f"| {c.name} ({c.strategy}) | {c.paper} | {cells[c.name]} | **{v['verdict']}** "
                      f"({v['meet']}/{v['runs']}) | {standing[('defaults', c.name)]} |")
+    final = V.CLAIMS["approximately straight, inefficient, 61 %"].thresholds["max_turn"]
+    arcs = int((turn(p) >= final).sum())
+    if arcs > len(p) / 2:
+        lines += ["", f"{arcs} of {len(p)} `paper` gaits turn {final:g} deg/cycle or more: they are \"approximately "
+                  f"straight\" only as a chord, and the paper's own conclusion (other runs \"formed larger arcs\") "
+                  f"matches hexlab better than its Figure 7."]
     return "\n".join(lines)
 
 
