@@ -192,11 +192,40 @@ def user_error(err: BaseException | str) -> str:
     Paths under the runs folder are shown from the runs folder's name on (``runs/RUN/checkpoint.json``);
     any other absolute path keeps only its last part.
     """
-    text = str(err)
+    message = str(err)
     root = runs_dir()
     for prefix in sorted({str(root.resolve()), str(root.absolute())}, key=len, reverse=True):
-        text = text.replace(prefix, root.name)
-    return printable(_ABSOLUTE_DIRS.sub("", text), 300)
+        message = message.replace(prefix, root.name)
+    return text(_ABSOLUTE_DIRS.sub("", message), 300)
+
+
+#: Characters that start Markdown, HTML or a Streamlit directive anywhere in a line.
+_MARKUP = re.compile(r"[\\`*$~&<\[\]]")
+#: An underscore that could open or close emphasis (one inside a word, as in ``FR_pelvis``, cannot).
+_EMPHASIS = re.compile(r"(?<![A-Za-z0-9])_|_(?![A-Za-z0-9])")
+#: A colon that starts ``:emoji:``, ``:red[...]``, ``:material/icon:`` or ends a scheme (``http:``).
+_DIRECTIVE = re.compile(r":(?=[A-Za-z/])")
+#: Marks that make a heading, a quote or a list at the start of a line.
+_LINE_START = re.compile(r"^([#>+=-]|\d+(?=[.)]))")
+
+
+def text(value, max_len: int = 300) -> str:
+    """``value`` (a name, a file name, a message that holds one) as literal text in Streamlit's Markdown.
+
+    Captions, notices, headers, labels and help texts render Markdown, so a gait named
+    ``![](http://host/x.png)`` made the page fetch that image and ``[x](javascript:...)`` was a
+    link. Here each character that could start an image, a link, HTML, a code span, emphasis,
+    math, a Streamlit directive or an autolink gets a backslash (Markdown then shows the
+    character itself), as does a heading or list mark at the start; the text is one printable
+    line (:func:`hexlab.fileio.printable`). Plain-text widgets (select boxes, tables) take names as
+    they are.
+    """
+    value = printable(str(value), max_len)
+    value = _MARKUP.sub(lambda m: "\\" + m.group(), value)
+    value = _EMPHASIS.sub(r"\\_", value)
+    value = _DIRECTIVE.sub(r"\\:", value)
+    value = re.sub(r"(?i)\b(www)\.", r"\1\\.", value)
+    return _LINE_START.sub(lambda m: m.group() + "\\" if m.group()[0].isdigit() else "\\" + m.group(), value)
 
 
 # ------------------------------------------------------------------ run records
@@ -229,7 +258,7 @@ def skipped_runs_notice() -> None:
     """One line about the records :func:`saved_runs` skipped (a corrupt neighbour breaks nothing)."""
     problems = st.session_state.get("skipped_runs") or []
     if problems:
-        names = ", ".join(printable(folder.name, 40) for folder, _ in problems[:3])
+        names = ", ".join(text(folder.name, 40) for folder, _ in problems[:3])
         more = f" and {len(problems) - 3} more" if len(problems) > 3 else ""
         st.caption(f"Skipped {len(problems)} unreadable run record(s) in {runs_dir().name}: {names}{more}.",
                    help="\n\n".join(user_error(msg) for _, msg in problems[:10]))
@@ -402,7 +431,10 @@ class _Worker:
     """The evolution worker process (apps/ga_worker.py): started on first use, again if it ended.
 
     One request at a time (the lock): the evolutions of all sessions take turns, a slice each,
-    in one process at a lower OS priority, so that the server's pages come first.
+    in one process at a lower OS priority, so that the server's pages come first. When the
+    process ends (killed, out of memory), the jobs it was running are gone with it; each
+    session is told so at its job's next request -- which run, that its last save stands and
+    how to go on -- instead of "unknown job", and the next new run starts a new process.
     """
 
     SCRIPT = Path(__file__).with_name("ga_worker.py")
@@ -410,10 +442,23 @@ class _Worker:
     def __init__(self) -> None:
         self.proc: subprocess.Popen | None = None
         self.lock = threading.Lock()
+        self.lives = 0  # processes lost so far: a job started in another life than this one is gone
+        self.jobs: dict[int, tuple[int, str]] = {}  # job id -> (the life it started in, its folder)
+        self.ended = ""  # how the last process that ended did
 
     def request(self, **req) -> dict:
         with self.lock:
-            if self.proc is None or self.proc.poll() is not None:
+            if self.proc is not None and self.proc.poll() is not None:  # it ended between two requests
+                self._lost(self.proc.returncode)
+            job = self.jobs.get(req.get("id")) if req.get("op") != "start" else None
+            if job is not None and job[0] != self.lives:
+                if req["op"] == "stop":
+                    del self.jobs[req["id"]]
+                    return {"ok": True}  # nothing runs there any more; its last save stands
+                raise hexlab.HexlabError(f"the evolution worker process {self.ended}; this run "
+                                         f"({text(Path(job[1]).name, 60)}) stopped with it and its last save "
+                                         f"stands: start it again to go on (a new worker process takes it)")
+            if self.proc is None:
                 self.proc = subprocess.Popen([sys.executable, str(self.SCRIPT)], stdin=subprocess.PIPE,
                                              stdout=subprocess.PIPE, text=True, encoding="utf-8")
             try:
@@ -424,13 +469,24 @@ class _Worker:
                 line = ""
             if not line:
                 self.proc.kill()
-                self.proc.wait()
-                self.proc = None
-                raise hexlab.HexlabError("the evolution worker process ended unexpectedly; start the run again")
+                self._lost(self.proc.wait())
+                raise hexlab.HexlabError(f"the evolution worker process {self.ended}; this run stopped and its "
+                                         f"last save stands: start it again to go on")
+            if req.get("op") == "start":
+                self.jobs[req["id"]] = (self.lives, str(req.get("folder", "")))
+            elif req.get("op") == "stop":
+                self.jobs.pop(req.get("id"), None)
         answer = json.loads(line)
         if not answer["ok"]:
             raise hexlab.HexlabError(answer["error"])
         return answer
+
+    def _lost(self, code: int | None) -> None:
+        """The process ended: its jobs are gone (their runs' folders were let go with it)."""
+        self.ended = (f"was stopped by signal {-code}" if code is not None and code < 0
+                      else f"ended (exit code {code})")
+        self.proc = None
+        self.lives += 1
 
     def warm(self) -> None:
         try:

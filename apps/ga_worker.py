@@ -142,7 +142,8 @@ def main() -> None:
             answer = {"ok": True, **handler[req["op"]](req)}
         except (HexlabError, OSError, KeyError) as err:
             worker.fail(req)
-            answer = {"ok": False, "error": str(err) if not isinstance(err, KeyError) else f"unknown job or request {err}"}
+            answer = {"ok": False, "error": str(err) if not isinstance(err, KeyError) else
+                      f"the evolution worker has no job or request {err} (it ended, or was started again)"}
         answers.write(json.dumps(answer) + "\n")
         answers.flush()
     for job in worker.jobs.values():  # the server is gone (our stdin closed): save what runs

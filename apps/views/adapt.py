@@ -93,7 +93,7 @@ left, right = st.columns(2)
 for col, row, label in ((left, trials[0].row, "The intact robot's best gait"), (right, best.row, "The recovered gait")):
     with col:
         st.subheader(label)
-        st.caption(f"on the damaged robot ({result['spec']})")
+        st.caption(f"on the damaged robot ({common.text(result['spec'])})")
         tr = hexlab.simulate(broken, hexlab.Gait(elites.states[row]), cycles=2).trajectory
         st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
 if st.button("Open the recovered gait in the Gait page", key="adapt_open"):

@@ -137,7 +137,7 @@ for label in ss.get("cmp_loaded", []):
         try:
             loaded = common.load_run(runs[label])
         except hexlab.HexlabError as err:
-            st.error(f"Cannot load {label}: {common.user_error(err)}")
+            st.error(f"Cannot load {common.text(label)}: {common.user_error(err)}")
             continue
         entries.append((loaded.label, loaded.strategy, loaded.curve, loaded.gait))
 

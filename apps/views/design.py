@@ -34,7 +34,7 @@ def design_from_widgets() -> GaitDesign:
 def open_in_gait_page() -> None:
     made = ss.get("designed")
     if made is not None:
-        common.set_gait(made.gait, f"Opened the designed gait '{made.gait.name}'.")
+        common.set_gait(made.gait, f"Opened the designed gait '{common.text(made.gait.name)}'.")
 
 
 def neutral_stance() -> tuple[float, float]:

@@ -47,7 +47,7 @@ def load_run_best() -> None:
     except hexlab.HexlabError as err:
         common.notify("error", f"Not loaded: {common.user_error(err)}. The current gait is unchanged.")
         return
-    common.set_gait(gait, f"Loaded the best gait of run {runs[label].name}.")
+    common.set_gait(gait, f"Loaded the best gait of run {common.text(runs[label].name)}.")
 
 
 def on_upload(key: str) -> None:
@@ -63,7 +63,7 @@ def on_upload(key: str) -> None:
     except hexlab.GaitFileError as err:
         common.notify("error", f"Not loaded: {common.user_error(err)}. The current gait is unchanged.")
         return
-    common.set_gait(gait, f"Loaded {upload.name}.")
+    common.set_gait(gait, f"Loaded {common.text(upload.name)}.")
 
 
 def set_entry() -> None:
@@ -196,7 +196,7 @@ with load[2]:
     st.file_uploader("Upload a gait (.csv or .json)", type=["csv", "json"], key=upload_key, on_change=on_upload,
                      args=(upload_key,))
 
-st.subheader(f"Look-up table — {gait.name or 'unnamed'}")
+st.subheader(f"Look-up table — {common.text(gait.name) if gait.name else 'unnamed'}")
 edit_col, side_col = st.columns([1.6, 1], gap="medium")
 with edit_col:
     notice = ss.pop("grid_notice", None)

@@ -65,7 +65,7 @@ def use_draft() -> None:
         ss["robot_notice"] = ("error", f"Not used: {common.user_error(err)}")
         return
     common.set_robot(robot)
-    ss["robot_notice"] = ("success", f"Every page now uses robot '{robot.name}'.")
+    ss["robot_notice"] = ("success", f"Every page now uses robot '{common.text(robot.name)}'.")
 
 
 def reset_default() -> None:
@@ -85,7 +85,8 @@ def on_upload() -> None:
         return
     common.set_robot(robot)
     load_into_widgets(robot)
-    ss["robot_notice"] = ("success", f"Loaded {upload.name}: every page now uses robot '{robot.name}'.")
+    ss["robot_notice"] = ("success", f"Loaded {common.text(upload.name)}: every page now uses robot "
+                                     f"'{common.text(robot.name)}'.")
 
 
 if field_key("femur_mm") not in ss or field_key("step_deg") not in ss:
@@ -94,9 +95,9 @@ if field_key("femur_mm") not in ss or field_key("step_deg") not in ss:
 st.title("Robot")
 current = common.robot()
 current_states = current.states
-st.caption(f"Every page uses robot **{current.name}** ({current.description}). Edit its dimensions and joint "
-           "zeros, check the neutral pose (every servo at 0°), then use it everywhere or download its TOML file "
-           "(`hexlab ... --robot FILE`). Values are checked by hexlab's robot loader.")
+st.caption(f"Every page uses robot **{common.text(current.name)}** ({common.text(current.description)}). "
+           "Edit its dimensions and joint zeros, check the neutral pose (every servo at 0°), then use it everywhere "
+           "or download its TOML file (`hexlab ... --robot FILE`). Values are checked by hexlab's robot loader.")
 notice = ss.pop("robot_notice", None)
 if notice:
     getattr(st, notice[0])(notice[1])
