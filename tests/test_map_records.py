@@ -3,19 +3,14 @@ the map's own robot in adapt, and a restart from the seed before the first check
 
 from __future__ import annotations
 
-import hashlib
-import io
 import json
-import os
 import shutil
 import signal
 import subprocess
 import sys
 import time
-import zipfile
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 pytest.importorskip("ribs")
@@ -23,17 +18,14 @@ pytest.importorskip("ribs")
 from hexlab.cli import main  # noqa: E402
 from hexlab.errors import HexlabError, RunRecordError  # noqa: E402
 from hexlab.illumination import IlluminationConfig  # noqa: E402
-from hexlab.illumination_record import (IlluminationRun, _npz_bytes, load_map, map_sha256, read_elites,  # noqa: E402
-                                        read_illumination, summarize_illumination)
-from hexlab.records import signed_json  # noqa: E402
+from hexlab.illumination_record import (IlluminationRun, load_map, read_elites, read_illumination,  # noqa: E402
+                                        summarize_illumination)
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "hostile"))
+import forgeries  # noqa: E402  (tests/hostile/forgeries.py)
+from forgeries import _objective_1e300, _swap_measures, edit_manifest, make_map  # noqa: E402
 
 ROBOT = Path(__file__).resolve().parent.parent / "data" / "robots" / "ch3r.toml"
-
-
-def make_map(out: Path, evaluations: int = 200, **kw) -> Path:
-    IlluminationRun.create(out, IlluminationConfig(evaluations=evaluations, batch_size=50), seed=kw.pop("seed", 2),
-                           checkpoint_every=1, command=["test"], **kw).execute()
-    return out
 
 
 @pytest.fixture(scope="module")
@@ -51,126 +43,9 @@ def m(built, tmp_path):
 # ------------------------------------------------------------------ forging helpers
 
 
-def checkpoint(folder: Path) -> dict:
-    return json.loads((folder / "checkpoint.json").read_text())
-
-
-def write_checkpoint(folder: Path, doc: dict, resign: bool = True) -> None:
-    doc = dict(doc)
-    if resign:  # a careful forger recomputes the checkpoint's own hash
-        doc.pop("sha256", None)
-        (folder / "checkpoint.json").write_text(signed_json(doc))
-    else:
-        (folder / "checkpoint.json").write_text(json.dumps(doc))
-
-
-def edit_manifest(folder: Path, change, rehash: bool = False) -> None:
-    doc = json.loads((folder / "manifest.json").read_text())
-    change(doc)
-    if rehash:
-        doc["map_sha256"] = map_sha256(doc)
-    (folder / "manifest.json").write_text(json.dumps(doc))
-
-
-def archive_arrays(folder: Path) -> dict:
-    with np.load(folder / "archive.npz", allow_pickle=False) as npz:
-        return {k: np.array(npz[k]) for k in npz.files}
-
-
-def write_archive(folder: Path, arrays: dict | None = None, data: bytes | None = None, fix_stats: bool = False):
-    """Replace the archive and bind the checkpoint to it again (hash, and with ``fix_stats`` its statistics)."""
-    data = data if data is not None else _npz_bytes(arrays)
-    (folder / "archive.npz").write_bytes(data)
-    doc = checkpoint(folder)
-    doc["archive_sha256"], doc["archive_bytes"] = hashlib.sha256(data).hexdigest(), len(data)
-    if fix_stats and arrays is not None:
-        from hexlab.illumination import qd_score
-
-        best, qd = float(arrays["objective"].max()), qd_score(arrays["objective"])
-        doc["stats"].update(best=best, qd_score=qd)
-        doc["history"][-1].update(best=best, qd_score=qd)
-    write_checkpoint(folder, doc)
-
-
-def _objective_1e300(folder, fix_stats):
-    arrays = archive_arrays(folder)
-    arrays["objective"][0] = 1e300
-    write_archive(folder, arrays, fix_stats=fix_stats)
-
-
-def _swap_measures(folder):
-    arrays = archive_arrays(folder)
-    arrays["measures"][[0, -1]] = arrays["measures"][[-1, 0]]
-    write_archive(folder, arrays)
-
-
-def _npy_header(shape) -> bytes:
-    header = io.BytesIO()
-    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": shape})
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as zf:  # the huge header first: it is refused before any other member is read
-        zf.writestr("objective.npy", header.getvalue() + b"\0" * 64)
-        for name in ("cell", "states", "measures"):
-            zf.writestr(f"{name}.npy", b"")
-    return buf.getvalue()
-
-
-def _bomb() -> bytes:
-    buf = io.BytesIO()
-    np.savez_compressed(buf, cell=np.zeros(80_000_000, dtype=np.int8))
-    return buf.getvalue()
-
-
-def _other_map(folder):
-    other = folder.parent / "other"
-    return other if other.exists() else make_map(other, seed=9)
-
-
-FORGERIES = {
-    # name: (forge the map folder, words of the refusal)
-    "archive objective 1e300": (lambda f: (f / "archive.npz").write_bytes(_npz_bytes(
-        {**archive_arrays(f), "objective": np.r_[1e300, archive_arrays(f)["objective"][1:]]})),
-        "does not match its checkpoint"),
-    "archive objective 1e300, rehashed": (lambda f: _objective_1e300(f, False), "impossible state: the archive holds"),
-    "measures swapped, rehashed": (_swap_measures, "do not fall in its cell"),
-    "another map's archive linked in": (lambda f: ((f / "archive.npz").unlink(), (f / "archive.npz").symlink_to(
-        _other_map(f) / "archive.npz")), "symbolic link inside the record"),
-    "another map's archive copied in": (lambda f: shutil.copy(_other_map(f) / "archive.npz", f / "archive.npz"),
-                                        "does not match its checkpoint"),
-    "another map's checkpoint and archive": (lambda f: [shutil.copy(_other_map(f) / n, f / n) for n in (
-        "archive.npz", "checkpoint.json")], "belongs to another map"),
-    "manifest quality_params": (lambda f: edit_manifest(f, lambda d: d["config"]["quality_params"].update(
-        target_mm=5000.0)), "was changed after the map was created"),
-    "manifest batch_size": (lambda f: edit_manifest(f, lambda d: d["config"].update(batch_size=7)), "was changed"),
-    "manifest seed": (lambda f: edit_manifest(f, lambda d: d.update(seed=99)), "was changed"),
-    "manifest ranges": (lambda f: edit_manifest(f, lambda d: d["descriptor"]["ranges"][0].__setitem__(1, 90.0)),
-                        "was changed"),
-    "manifest seed, rehashed": (lambda f: edit_manifest(f, lambda d: d.update(seed=99), rehash=True),
-                                "belongs to another map"),
-    "manifest without descriptor, rehashed": (lambda f: edit_manifest(f, lambda d: d.pop("descriptor"), rehash=True),
-                                              "descriptor must give"),
-    "manifest 100,000 deep": (lambda f: (f / "manifest.json").write_text("[" * 100_000), "nested deeper than 32"),
-    "manifest 50 MB": (lambda f: (f / "manifest.json").write_bytes(b" " * 50_000_000), "too large"),
-    "manifest a FIFO": (lambda f: ((f / "manifest.json").unlink(), os.mkfifo(f / "manifest.json")), "FIFO"),
-    "checkpoint evaluations": (lambda f: write_checkpoint(f, {**checkpoint(f), "evaluations": 300}, resign=False),
-                               "was changed after it was written"),
-    "checkpoint evaluations, rehashed": (lambda f: write_checkpoint(f, {**checkpoint(f), "evaluations": 300}),
-                                         "impossible state"),
-    "checkpoint rng, unsigned": (lambda f: write_checkpoint(f, {**checkpoint(f), "rng_states": {}}, resign=False),
-                                 "was changed after it was written"),
-    "checkpoint rng junk, rehashed": (lambda f: write_checkpoint(f, {**checkpoint(f), "rng_states": {"x": 1}}),
-                                      "rng_states must give"),
-    "checkpoint a FIFO": (lambda f: ((f / "checkpoint.json").unlink(), os.mkfifo(f / "checkpoint.json")), "FIFO"),
-    "archive a FIFO": (lambda f: ((f / "archive.npz").unlink(), os.mkfifo(f / "archive.npz")), "FIFO"),
-    "archive header of 2e9 elites, rehashed": (lambda f: write_archive(f, data=_npy_header((2_000_000_000,))),
-                                               "declares"),
-    "archive zip bomb, rehashed": (lambda f: write_archive(f, data=_bomb()), "unpacks to 80,000,"),
-}
-
-
-@pytest.mark.parametrize("name", list(FORGERIES))
+@pytest.mark.parametrize("name", list(forgeries.MAP))
 def test_a_forged_map_is_refused_by_show_adapt_and_resume(m, name):
-    forge, words = FORGERIES[name]
+    forge, words = forgeries.MAP[name]
     forge(m)
     for use in (read_illumination, summarize_illumination, load_map, lambda f: IlluminationRun.open(f)):
         with pytest.raises(RunRecordError, match=words) as info:

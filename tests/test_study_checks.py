@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import signal
@@ -11,7 +10,6 @@ import sys
 import time
 from pathlib import Path
 
-import pandas as pd
 import pytest
 
 from hexlab.errors import HexlabError, RunRecordError
@@ -19,6 +17,9 @@ from hexlab.report import build_report
 from hexlab.study import GENERATIONS_TABLE, RUNS_TABLE, STUDY_FILE, StudySpec, run_study, verify_study
 
 REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "tests" / "hostile"))
+import forgeries  # noqa: E402  (tests/hostile/forgeries.py)
+from forgeries import _set_cell, edit_table  # noqa: E402
 
 
 def spec(**kw) -> StudySpec:
@@ -44,12 +45,6 @@ def snapshot(folder: Path) -> dict[str, bytes]:
     return {name: (folder / name).read_bytes() for name in (STUDY_FILE, RUNS_TABLE, GENERATIONS_TABLE)}
 
 
-def edit_table(path: Path, change) -> None:
-    table = pd.read_parquet(path)
-    table = change(table)
-    table.to_parquet(path, index=False)
-
-
 def hexlab(*args):
     return subprocess.run([sys.executable, "-m", "hexlab", *map(str, args)], capture_output=True, text=True,
                           timeout=300)
@@ -62,56 +57,6 @@ def one_line(proc) -> str:
 
 
 # ------------------------------------------------------------------ report: finding 10
-
-
-def _set_cell(column, value, row=0):
-    def change(table):
-        table.loc[row, column] = value
-        return table
-    return change
-
-
-FORGERIES = {
-    # name: (forge the study folder, words of the one-line refusal)
-    "best fitness edited": (lambda s: edit_table(s / RUNS_TABLE, _set_cell("best_fitness", 99.0)),
-                            "distance-seed001: best_fitness is 99.0 in the table"),
-    "paper score edited": (lambda s: edit_table(s / RUNS_TABLE, _set_cell("score_paper", 61.06)),
-                           "score_paper is 61.06 in the table"),
-    "row dropped": (lambda s: edit_table(s / RUNS_TABLE, lambda t: t.drop(index=1)),
-                    "no rows for distance-seed002"),
-    "curve edited": (lambda s: edit_table(s / GENERATIONS_TABLE, _set_cell("best", 100.0, row=2)),
-                     "generations.parquet does not match the run records"),
-    "curve rows dropped": (lambda s: edit_table(s / GENERATIONS_TABLE, lambda t: t.iloc[:-1]), "rows"),
-    "run folder deleted": (lambda s: shutil.rmtree(s / "runs" / "paper-seed002"),
-                           "rows for paper-seed002, which has no record"),
-    "run folders swapped": (lambda s: (os.rename(s / "runs" / "paper-seed001", s / "runs" / "x"),
-                                       os.rename(s / "runs" / "paper-seed002", s / "runs" / "paper-seed001"),
-                                       os.rename(s / "runs" / "x", s / "runs" / "paper-seed002")),
-                            "holds a different run than the study's paper-seed001 (seed 2 != 1)"),
-    "unknown strategy": (lambda s: _edit_json(s / STUDY_FILE, lambda d: d.update(strategies=["nosuch"])),
-                         "unknown fitness strategy 'nosuch'"),
-    "runs list edited": (lambda s: _edit_json(s / STUDY_FILE, lambda d: d["runs"].pop()), "its list of runs"),
-    "junk sessions": (lambda s: _edit_json(s / STUDY_FILE, lambda d: d.update(sessions=[{"wall_time_s": "x"}])),
-                      "sessions must be"),
-    "seed out of range": (lambda s: _edit_json(s / STUDY_FILE, lambda d: d.update(seeds=[1, 2 ** 130])),
-                          "seeds must be"),
-    "junk table": (lambda s: (s / RUNS_TABLE).write_bytes(b"PAR1 junk"), "not a readable parquet table"),
-    "truncated table": (lambda s: (s / GENERATIONS_TABLE).write_bytes((s / GENERATIONS_TABLE).read_bytes()[:300]),
-                        "not a readable parquet table"),
-    "truncated study.json": (lambda s: (s / STUDY_FILE).write_bytes((s / STUDY_FILE).read_bytes()[:40]),
-                             "not valid JSON"),
-    "table is a FIFO": (lambda s: ((s / RUNS_TABLE).unlink(), os.mkfifo(s / RUNS_TABLE)), "FIFO"),
-    "table is a link": (lambda s: ((s / RUNS_TABLE).unlink(), (s / RUNS_TABLE).symlink_to("/dev/zero")),
-                        "symbolic link inside the record"),
-    "a column added": (lambda s: edit_table(s / RUNS_TABLE, lambda t: t.assign(verdict="paper wins")),
-                       "column 'verdict' is not a column the records give"),
-}
-
-
-def _edit_json(path: Path, change) -> None:
-    doc = json.loads(path.read_text())
-    change(doc)
-    path.write_text(json.dumps(doc))
 
 
 def test_an_untouched_study_verifies(study):
@@ -127,9 +72,9 @@ def _page(study) -> str:
     return render_html(build_report(study, target=50.0), "t")
 
 
-@pytest.mark.parametrize("name", list(FORGERIES))
+@pytest.mark.parametrize("name", list(forgeries.STUDY))
 def test_report_refuses_a_study_whose_tables_or_grid_were_forged(study, name):
-    forge, words = FORGERIES[name]
+    forge, words = forgeries.STUDY[name]
     forge(study)
     with pytest.raises(HexlabError) as info:
         build_report(study, target=50.0)
@@ -139,7 +84,7 @@ def test_report_refuses_a_study_whose_tables_or_grid_were_forged(study, name):
 
 
 def test_cli_report_of_a_forged_study_is_one_line_and_writes_no_page(study):
-    FORGERIES["best fitness edited"][0](study)
+    forgeries.STUDY["best fitness edited"][0](study)
     line = one_line(hexlab("report", study))
     assert "runs.parquet does not match the run records" in line
     assert not (study / "report.html").exists()
