@@ -516,8 +516,11 @@ MAX_COMPARE_RUNS = 24
 
 
 def start_job(strategy: str, seed: int, population: int, generations: int, label: str | None = None,
-              reuse: bool = False) -> EvolutionJob:
+              reuse: bool = False, transfer: dict | None = None) -> EvolutionJob:
     """Create a run record and its GA loop (nothing is evaluated yet), under the sidebar's readings.
+
+    ``transfer``: a :class:`hexlab.transfer.TransferConfig` as a dict (the Evolve page's
+    transfer options), recorded in the run; ``None``: the model alone.
 
     ``reuse`` (the Compare page): the run lives in its :func:`compare_folder`; if that holds this
     very run, it is reopened (a finished one is shown as it is, a stopped one continues).
@@ -530,7 +533,8 @@ def start_job(strategy: str, seed: int, population: int, generations: int, label
     folder = compare_folder(strategy, seed, config) if reuse else new_run_folder(strategy, seed)
     job_id = next(_JOB_IDS)
     answer = _WORKER.request(op="start", id=job_id, folder=str(folder), strategy=strategy, seed=int(seed),
-                             config=config.to_dict(), robot=robot().to_dict(), readings=readings(), reuse=reuse)
+                             config=config.to_dict(), robot=robot().to_dict(), readings=readings(), reuse=reuse,
+                             transfer=transfer)
     job = EvolutionJob(label=label or f"{strategy} s{seed}", strategy=strategy, seed=int(seed), id=job_id,
                        folder=folder, budget=config.generations, population=config.population_size,
                        reproduce=answer["reproduce"], started_at=time.perf_counter())

@@ -13,7 +13,7 @@ robot's geometry (checked by hexlab's robot loader); nothing in it is imported o
 request                                                                answer
 =====================================================================  ================================
 ``{"op": "start", "id", "folder", "strategy", "seed", "config",``      ``{"ok", "reproduce", "state"}``
-``"robot", "readings", "reuse"}``
+``"robot", "readings", "reuse", "transfer"}``
 ``{"op": "advance", "id", "budget_s"}``                                ``{"ok", "state", "done"}``
 ``{"op": "stop", "id"}``                                               ``{"ok"}``
 ``{"op": "warm"}`` (load the compiled kernels)                         ``{"ok"}``
@@ -62,7 +62,8 @@ def _open_or_create(req: dict):
                 return run
             run.close()
     return Run.create(folder, strategy=strategy, config=config, seed=seed, robot=robot, checkpoint_every=25,
-                      command=["hexlab app"], readings=req["readings"], overwrite=req["reuse"])
+                      command=["hexlab app"], readings=req["readings"], overwrite=req["reuse"],
+                      transfer=req.get("transfer"))
 
 
 class Worker:

@@ -498,6 +498,10 @@ def _show_map(args):
         f"  filled {info['filled']} cells ({100 * info['coverage']:.1f}%), QD-score {info['qd_score']:.1f}, "
         f"{info['elapsed_s'] or 0:.1f} s",
     ]
+    if info.get("transfer"):
+        used = {k: v for k, v in info["transfer"].items() if k != "method"}
+        lines.append(f"  transfer {info['transfer']['method']}: the quality is not the model's score alone "
+                     f"({', '.join(f'{k} {v}' for k, v in used.items())})")
     best = info.get("best_elite")
     if not best:
         return info, lines, None
@@ -913,7 +917,8 @@ def cmd_illuminate(args) -> int:
     if args.resume:
         fixed = [flag for flag in ("--descriptor", "--quality", "--param", "--batch-size", "--genes-per-child",
                                    "--cvt-cells", "--seed", "--robot", "--damage", "--checkpoint-every", "--out",
-                                   "--force") if getattr(args, flag[2:].replace("-", "_")) not in (None, [], False)]
+                                   "--force", "--transfer", "--transfer-param")
+                 if getattr(args, flag[2:].replace("-", "_")) not in (None, [], False)]
         if fixed:  # they were silently ignored: a map continues as it was recorded
             raise HexlabError(f"illuminate --resume continues the map as it was recorded: {fixed[0]} cannot change "
                               f"it (only --evaluations can); leave it out, or start a new map with --out")
@@ -924,11 +929,12 @@ def cmd_illuminate(args) -> int:
             raise HexlabError("illuminate: give --out MAP_DIR for a new map, or --resume MAP_DIR")
         run = IlluminationRun.create(args.out, _illumination_config(args), seed=args.seed, robot_file=args.robot,
                                      damage=args.damage, checkpoint_every=args.checkpoint_every or 10,
-                                     command=["hexlab", *sys.argv[1:]], overwrite=args.force)
+                                     command=["hexlab", *sys.argv[1:]], overwrite=args.force, transfer=_transfer(args))
     ill = run.illumination
     if not args.quiet:
+        how = f", transfer {ill.transfer.config.method}" if ill.transfer is not None else ""
         print(f"map {run.run_dir}: {ill.descriptor.name} ({ill.cells} cells), quality {ill.config.quality}, "
-              f"seed {ill.seed}", file=sys.stderr)
+              f"seed {ill.seed}{how}", file=sys.stderr)
     return _drive(run, args.quiet)
 
 
@@ -991,6 +997,7 @@ def _add_illumination_commands(sub) -> None:
     p.add_argument("--robot", metavar="TOML", help="robot geometry file (default: the CH3-R stand-in)")
     p.add_argument("--damage", metavar="SPEC", help="illuminate a damaged robot, e.g. leg_removed:FR")
     p.add_argument("--checkpoint-every", type=_positive_int, help="save every N iterations (default 10)")
+    _transfer_options(p)
     p.add_argument("--out", type=_path_arg, metavar="MAP_DIR", help="record folder to create")
     p.add_argument("--resume", type=_path_arg, metavar="MAP_DIR",
                    help="continue a recorded map (optionally with --evaluations)")

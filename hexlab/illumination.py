@@ -350,10 +350,15 @@ class Illumination:
         config: settings (default :class:`IlluminationConfig`).
         robot: the robot whose gaits are illuminated (default: the default robot).
         seed: run seed (an integer; ``None`` draws one, see :attr:`seed`).
+        transfer: a :class:`hexlab.transfer.TransferConfig`: the quality is the transfer method's
+            (the envelope's aggregate, MuJoCo's, or the score less the transferability penalty;
+            the measures stay the model's), and with ``transferability`` the archive is re-scored
+            after each replay of its best elites (every ``every`` iterations).
+        observations: a record's replays to continue from (:class:`hexlab.transfer.Observation` dicts).
     """
 
     def __init__(self, config: IlluminationConfig | None = None, robot=None, seed: int | None = None,
-                 centroids: np.ndarray | None = None) -> None:
+                 centroids: np.ndarray | None = None, transfer=None, observations=()) -> None:
         from hexlab.evolution import new_seed
         from hexlab.robot import default_robot
 
@@ -380,6 +385,16 @@ class Illumination:
         self.evaluations = 0
         self.elapsed_s = 0.0
         self.history: list[IterationStats] = []
+        self.transfer = None
+        if transfer is not None and transfer.method != "none":
+            from hexlab.transfer import Transfer
+
+            if transfer.method == "mujoco" and self.config.evaluations > transfer.budget:
+                raise InvalidInputError(
+                    f"transfer method 'mujoco' walks every evaluation in MuJoCo: {self.config.evaluations} "
+                    f"evaluations, over its budget of {transfer.budget}; give --evaluations {transfer.budget} "
+                    "or fewer, or a larger budget")
+            self.transfer = Transfer(transfer, self.robot, self._score, "paper", self.seed, observations)
 
     @property
     def cells(self) -> int:
@@ -396,7 +411,18 @@ class Illumination:
     def measure(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``objective (B,)`` and ``measures (B, D)`` of ``states (B, 18, 9)`` on this run's robot."""
         summary, measures = self.descriptor.evaluate(self.robot, states)
+        if self.transfer is not None:
+            return self.transfer.evaluate(states), measures
         return np.asarray(self._score(summary), dtype=np.float64), measures
+
+    def _learn(self) -> None:
+        """Transferability: after an iteration, replay the due elites; if the quality changed, re-score the archive."""
+        elites = self.elites()
+        if not len(elites) or not self.transfer.update(self.iteration, elites.states, elites.objective):
+            return
+        objective = self.transfer.evaluate(elites.states, charge=False)
+        self.archive.clear()
+        self.archive.add(elites.states, objective, elites.measures)
 
     def step(self) -> IterationStats:
         """One iteration: ask a batch (cut to the remaining budget), evaluate, insert."""
@@ -409,6 +435,8 @@ class Illumination:
         self.scheduler.tell(objective, measures)
         self.iteration += 1
         self.evaluations += len(states)
+        if self.transfer is not None:
+            self._learn()
         self.elapsed_s += time.perf_counter() - start
         stats = self.stats()
         self.history.append(stats)
@@ -466,6 +494,8 @@ class Illumination:
             self.rngs[name].bit_generator.state = dict(state)
         self.iteration, self.evaluations, self.elapsed_s = int(iteration), int(evaluations), float(elapsed_s)
         self.history = list(history)
+        if self.transfer is not None and self.transfer.config.method == "mujoco":
+            self.transfer.mujoco_walks = self.evaluations
 
     def rng_states(self) -> dict[str, dict]:
         return {name: rng.bit_generator.state for name, rng in self.rngs.items()}

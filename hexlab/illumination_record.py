@@ -165,6 +165,12 @@ def _read_manifest(run_dir: Path) -> dict[str, Any]:
         raise _bad(path, f"seed must be an integer in 0..2**128 - 1, got {doc.get('seed')!r}")
     if not _is_int(doc.get("checkpoint_every", 10), 1):
         raise _bad(path, f"checkpoint_every must be an integer >= 1, got {doc.get('checkpoint_every')!r}")
+    if "transfer" in doc:
+        try:
+            if _transfer_config(doc["transfer"]) is None:
+                raise InvalidInputError("a map of the model alone records no transfer")
+        except (InvalidInputError, TypeError) as err:
+            raise _bad(path, f"transfer: {err}") from None
     sessions = doc.get("sessions", [])
     if not isinstance(sessions, list) or not all(isinstance(x, dict) for x in sessions):
         raise _bad(path, "sessions must be a list of objects")
@@ -333,15 +339,56 @@ def _check_cells(elites: Elites, centroids, path: Path, manifest: Mapping[str, A
         raise RunRecordError(f"archive {path}: an elite's measures do not fall in its cell (edited or swapped)")
 
 
-def _rescore(elites: Elites, robot, config: IlluminationConfig, path: Path) -> None:
-    """Refuse elites whose gaits do not give their recorded quality and measures (re-evaluated now)."""
+#: A ``mujoco`` map's check re-walks this many elites in MuJoCo (the best first), not all of them.
+MUJOCO_RECHECK = 5
+
+
+def _transfer_config(transfer):
+    """A TransferConfig from a config, its dict or ``None``; ``None`` for the model alone."""
+    if transfer is None:
+        return None
+    from hexlab.transfer import TransferConfig
+
+    transfer = transfer if isinstance(transfer, TransferConfig) else TransferConfig.from_dict(transfer)
+    return None if transfer.method == "none" else transfer
+
+
+def _observations(saved, path: Path) -> list:
+    """A transferability map's replays, from its checkpoint (``[]`` for any other map)."""
+    kept = (saved.doc.get("transfer") or {}) if saved is not None else {}
+    if not isinstance(kept, dict) or not isinstance(kept.get("observations", []), list):
+        raise _bad(path, "transfer must hold a list of observations")
+    return kept.get("observations", [])
+
+
+def _rescore(elites: Elites, robot, config: IlluminationConfig, path: Path, transfer=None, observations=(),
+             seed: int = 0) -> None:
+    """Refuse elites whose gaits do not give their recorded quality and measures (re-evaluated now).
+
+    A map with a transfer method is re-scored by it (the replays of a transferability map
+    rebuild its GP); a ``mujoco`` map re-walks its :data:`MUJOCO_RECHECK` best elites in MuJoCo.
+    """
     if not len(elites):
         return
-    from hexlab.illumination import evaluate_behaviour
+    from hexlab.illumination import _quality, evaluate_behaviour
 
     objective, measures = evaluate_behaviour(robot, elites.states, config.descriptor, config.quality,
                                              config.quality_params)
-    if not (np.allclose(objective, elites.objective, rtol=1e-9, atol=1e-9)
+    recorded = elites.objective
+    if transfer is not None:
+        from hexlab.transfer import Transfer
+
+        try:
+            fitness = Transfer(transfer, robot, _quality(config.quality, config.quality_params)[0], "paper", seed,
+                               observations)
+        except InvalidInputError as err:
+            raise _bad(path, f"transfer: {err}") from None
+        states = elites.states
+        if transfer.method == "mujoco":
+            rows = np.argsort(-elites.objective, kind="stable")[:MUJOCO_RECHECK]
+            states, recorded = states[rows], recorded[rows]
+        objective = fitness.evaluate(states, charge=False)
+    if not (np.allclose(objective, recorded, rtol=1e-9, atol=1e-9)
             and np.allclose(measures, elites.measures, rtol=1e-9, atol=1e-9)):
         raise RunRecordError(f"{path}: an elite's recorded quality or measures do not match its gait (re-scored now); "
                              f"the archive was edited or made by another model")
@@ -437,7 +484,7 @@ def _history_csv(history: Sequence[IterationStats]) -> str:
 
 
 def reproduce_command(out, config: IlluminationConfig, seed: int, robot_file: str | None, damage: str | None,
-                      checkpoint_every: int) -> str:
+                      checkpoint_every: int, transfer=None) -> str:
     """The ``hexlab illuminate`` command line that repeats a run."""
     default = IlluminationConfig()
     args = ["hexlab", "illuminate", "--descriptor", config.descriptor, "--quality", config.quality]
@@ -458,6 +505,13 @@ def reproduce_command(out, config: IlluminationConfig, seed: int, robot_file: st
         args += ["--damage", damage]
     if checkpoint_every != 10:
         args += ["--checkpoint-every", str(checkpoint_every)]
+    if transfer is not None:
+        from hexlab.transfer import TransferConfig
+
+        args += ["--transfer", transfer.method]
+        default = TransferConfig()
+        args += [a for k, v in transfer.used().items() if k != "method" and v != getattr(default, k)
+                 for a in ("--transfer-param", f"{k}={v}")]
     args += ["--seed", str(seed), "--out", str(out)]
     return shlex.join(args)
 
@@ -485,7 +539,7 @@ class IlluminationRun(Record):
     @classmethod
     def create(cls, out: str | Path, config: IlluminationConfig | None = None, *, seed: int | None = None,
                robot_file: str | Path | None = None, damage: str | None = None, checkpoint_every: int = 10,
-               command: Sequence[str] | None = None, overwrite: bool = False) -> "IlluminationRun":
+               command: Sequence[str] | None = None, overwrite: bool = False, transfer=None) -> "IlluminationRun":
         """Start a new run in ``out`` (which must not hold a record unless ``overwrite``).
 
         Args:
@@ -494,6 +548,8 @@ class IlluminationRun(Record):
             robot_file: robot TOML (default: the default robot); ``damage``: a
                 :func:`hexlab.damage.parse_damage` spec applied to it.
             checkpoint_every: save the record every this many iterations (>= 1).
+            transfer: a :class:`hexlab.transfer.TransferConfig` (or its dict): the map's quality is
+                the transfer method's; recorded under ``"transfer"`` (absent: the model alone).
 
         Raises:
             FolderLockedError: another process is writing ``out``.
@@ -512,17 +568,19 @@ class IlluminationRun(Record):
         robot_file = str(robot_file) if robot_file else None
         robot = load_robot(robot_file) if robot_file else default_robot()
         robot = damaged(robot, damage) if damage else robot
-        ill = Illumination(config, robot, seed)
+        transfer = _transfer_config(transfer)
+        ill = Illumination(config, robot, seed, transfer=transfer)
         manifest = {
             **header(FORMAT, VERSION, ribs_version=_ribs_version()),
             "config": config.to_dict(),
+            **({"transfer": transfer.to_dict()} if transfer else {}),
             "descriptor": {"name": ill.descriptor.name, "labels": list(ill.descriptor.labels),
                            "ranges": [list(r) for r in ill.descriptor.ranges], "cells": ill.cells},
             "robot": {"name": robot.name, "file": robot_file, "damage": damage, "geometry": robot.to_dict()},
             "seed": ill.seed,
             "checkpoint_every": checkpoint_every,
             "command": list(command) if command is not None else list(sys.argv),
-            "reproduce": reproduce_command(out, config, ill.seed, robot_file, damage, checkpoint_every),
+            "reproduce": reproduce_command(out, config, ill.seed, robot_file, damage, checkpoint_every, transfer),
             "sessions": [session(from_evaluations=0)],
         }
         manifest["map_sha256"] = map_sha256(manifest)
@@ -568,7 +626,13 @@ class IlluminationRun(Record):
             config = config.replace(evaluations=evaluations)
         robot = _map_robot(manifest, run_dir / MANIFEST)
         seed, every = manifest["seed"], manifest.get("checkpoint_every", 10)
-        ill = Illumination(config, robot, seed, centroids=None if saved is None else saved.centroids)
+        transfer = _transfer_config(manifest.get("transfer"))
+        observations = _observations(saved, run_dir / CHECKPOINT) if transfer else []
+        try:
+            ill = Illumination(config, robot, seed, centroids=None if saved is None else saved.centroids,
+                               transfer=transfer, observations=observations)
+        except InvalidInputError as err:
+            raise RunRecordError(f"{run_dir / CHECKPOINT}: {err}") from None
         if saved is not None:
             try:
                 ill.restore(saved.elites, saved.doc["iteration"], saved.doc["evaluations"], saved.doc["elapsed_s"],
@@ -577,7 +641,7 @@ class IlluminationRun(Record):
                 raise RunRecordError(f"{run_dir / CHECKPOINT}: {err}") from None
             if not np.array_equal(ill.elites().cell, saved.elites.cell):
                 raise RunRecordError(f"archive {run_dir / ARCHIVE}: an elite's measures do not fall in its cell")
-            _rescore(saved.elites, robot, config, run_dir / ARCHIVE)
+            _rescore(saved.elites, robot, config, run_dir / ARCHIVE, transfer, observations, seed)
         else:  # killed before its first checkpoint: the seed restarts it exactly
             remove_inside(run_dir, (run_dir / ARCHIVE, run_dir / HISTORY), "stale map file", RunRecordError)
         legacy = manifest["version"] == 1
@@ -585,7 +649,7 @@ class IlluminationRun(Record):
         manifest["version"] = VERSION
         manifest["config"] = config.to_dict()
         manifest["reproduce"] = reproduce_command(run_dir, config, seed, manifest["robot"]["file"],
-                                                  manifest["robot"]["damage"], every)
+                                                  manifest["robot"]["damage"], every, transfer)
         manifest.setdefault("sessions", []).append(session(from_evaluations=ill.evaluations))
         manifest["map_sha256"] = map_sha256(manifest)
         run = cls(run_dir, ill, manifest, every, lock)
@@ -658,6 +722,8 @@ class IlluminationRun(Record):
             "stats": {"filled": stats.filled, "qd_score": stats.qd_score, "best": stats.best},
             "rng_states": ill.rng_states(), "history": [vars(h) for h in ill.history],
         }
+        if ill.transfer is not None and ill.transfer.config.method == "transferability":
+            doc["transfer"] = {"observations": [o.to_dict() for o in ill.transfer.observations]}
         atomic_write_bytes(self.run_dir / CHECKPOINT, (signed_json(doc) + "\n").encode(), sync=sync,
                            root=self.run_dir, what="checkpoint")
         self._saved_evaluations = ill.evaluations
@@ -677,15 +743,18 @@ def summarize_illumination(run_dir: str | Path) -> dict[str, Any]:
     run_dir = Path(run_dir)
     manifest = _read_manifest(run_dir)
     saved = _load(run_dir, manifest)
+    transfer = _transfer_config(manifest.get("transfer"))
     if saved is not None:  # what show prints is re-scored first: a record with recomputed hashes is still refused
         _rescore(saved.elites, _map_robot(manifest, run_dir / MANIFEST),
-                 IlluminationConfig.from_dict(manifest["config"]), run_dir / ARCHIVE)
+                 IlluminationConfig.from_dict(manifest["config"]), run_dir / ARCHIVE, transfer,
+                 _observations(saved, run_dir / CHECKPOINT) if transfer else [], manifest["seed"])
     record = _snapshot(manifest, saved)
     out = {k: record.get(k) for k in ("status", "seed", "iteration", "evaluations", "filled", "coverage",
                                        "qd_score", "best", "reproduce")}
     out.update(config=record.get("config"), descriptor=record.get("descriptor"), robot=record["robot"]["name"],
                damage=record["robot"].get("damage"), elapsed_s=record["timings"].get("elapsed_s"),
-               numerics_changed=differences(started_on(record)), record_version=manifest["version"])
+               numerics_changed=differences(started_on(record)), record_version=manifest["version"],
+               transfer=None if transfer is None else transfer.used())
     if saved is not None and len(saved.elites):
         elites = saved.elites
         i = elites.best()

@@ -174,6 +174,26 @@ def test_evolve_tiny_run_saves_a_record_and_opens_in_gait_page(app, tmp_path):
     assert any(job.folder.name in label for label in app.selectbox(key="gait_run").options)
 
 
+def test_evolve_transfer_options_are_recorded_in_the_run(app):
+    goto(app, "evolve")
+    app.selectbox(key="evo_transfer").set_value("envelope of noise (Jakobi 1997)").run()
+    app.number_input(key="evo_models").set_value(3)
+    app.selectbox(key="evo_aggregate").set_value("worst")
+    app.number_input(key="evo_population").set_value(10)
+    app.number_input(key="evo_generations").set_value(3)
+    app.button(key="evo_start").click().run()
+    assert not app.exception
+    job = app.session_state["evolve_job"]
+    manifest = read_record(job.folder)
+    assert manifest["transfer"]["method"] == "envelope" and manifest["transfer"]["models"] == 3
+    assert manifest["transfer"]["aggregate"] == "worst" and "--transfer envelope" in job.reproduce
+    app.selectbox(key="evo_transfer").set_value("MuJoCo in the loop").run()
+    app.number_input(key="evo_population").set_value(100)
+    app.number_input(key="evo_generations").set_value(10)
+    app.button(key="evo_start").click().run()  # 1,100 MuJoCo walks: refused in one line, nothing started
+    assert any("over its budget of 200" in e.value for e in app.error) and not app.exception
+
+
 def test_evolve_stop_keeps_the_finished_generations(app):
     import common
 

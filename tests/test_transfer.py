@@ -249,3 +249,39 @@ def test_an_edited_replay_is_refused_on_resume(tmp_path):
 def test_bad_transfer_flags_are_one_line_and_exit_2(tmp_path, args, match):
     res = _hexlab("evolve", *args, "--out", str(tmp_path / "x"), check=False)
     assert res.returncode == 2 and match in res.stderr and not (tmp_path / "x").exists()
+
+
+def test_a_map_takes_the_transfer_quality_and_keeps_the_models_measures(tmp_path):
+    pytest.importorskip("ribs")
+    from hexlab.illumination import IlluminationConfig
+    from hexlab.illumination_record import IlluminationRun, read_elites, read_illumination
+
+    config = IlluminationConfig(evaluations=200, batch_size=50)
+    transfer = TransferConfig(method="envelope", models=2, aggregate="worst")
+    run = IlluminationRun.create(tmp_path / "map", config, seed=2, transfer=transfer)
+    run.execute()
+    elites = read_elites(tmp_path / "map")
+    quality = Transfer(transfer, ROBOT, score, seed=2)
+    np.testing.assert_array_equal(elites.objective, quality.evaluate(elites.states))
+    summary = hexlab.evaluate_gaits(ROBOT, elites.states)
+    np.testing.assert_allclose(elites.measures[:, 0], summary.direction_deg, atol=1e-9)
+    manifest = read_illumination(tmp_path / "map")
+    assert manifest["transfer"] == transfer.to_dict() and "--transfer envelope" in manifest["reproduce"]
+    res = _hexlab("illuminate", "--resume", str(tmp_path / "map"), "--transfer", "mujoco", check=False)
+    assert res.returncode == 2 and "--transfer cannot change it" in res.stderr
+
+
+def test_a_resumed_transferability_map_is_the_straight_map(tmp_path):
+    pytest.importorskip("ribs")
+    pytest.importorskip("mujoco")
+    from hexlab.illumination_record import read_elites
+
+    flags = ["--batch-size", "50", "--transfer", "transferability", "--transfer-param", "every=2",
+             "--transfer-param", "physics_cycles=1", "--transfer-param", "replays=1", "--seed", "3", "--quiet"]
+    _hexlab("illuminate", "--evaluations", "250", *flags, "--out", str(tmp_path / "straight"))
+    _hexlab("illuminate", "--evaluations", "150", *flags, "--checkpoint-every", "1", "--out", str(tmp_path / "split"))
+    _hexlab("illuminate", "--resume", str(tmp_path / "split"), "--evaluations", "250", "--quiet")
+    a, b = read_elites(tmp_path / "straight"), read_elites(tmp_path / "split")
+    np.testing.assert_array_equal(a.states, b.states)
+    np.testing.assert_array_equal(a.objective, b.objective)
+    assert (a.objective < score(hexlab.evaluate_gaits(ROBOT, a.states)) - 1e-9).any()  # the penalty is in

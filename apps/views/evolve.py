@@ -5,6 +5,7 @@ import pandas as pd
 import streamlit as st
 
 import hexlab
+from hexlab import extras
 from hexlab.evolution import stop_text
 from hexlab.fitness import get_strategy, strategy_names
 from hexlab.viz import fitness_figure, path_figure, trajectory_html
@@ -16,6 +17,23 @@ robot = common.robot()
 PATH_CYCLES, BOUNDARY_MM, TARGET_MM = 100, 300.0, 1000.0  # the paper's arena (section 4)
 MAX_GENERATIONS = 500
 WALK_CYCLES, WALK_PX = 3, 420
+#: The Evolve page's transfer choices: label -> hexlab.transfer method (docs/transfer.md).
+TRANSFER = {"none (the model alone)": "none", "envelope of noise (Jakobi 1997)": "envelope",
+            "transferability (Koos et al. 2013)": "transferability", "MuJoCo in the loop": "mujoco"}
+NEEDS = {"transferability": ("physics", "illumination"), "mujoco": ("physics",)}
+
+
+def transfer_settings() -> dict | None:
+    """The chosen transfer method and its settings, as a TransferConfig dict (None: the model alone)."""
+    method = TRANSFER[ss.get("evo_transfer", next(iter(TRANSFER)))]
+    if method == "none":
+        return None
+    out = {"method": method}
+    if method == "envelope":
+        out.update(models=int(ss.get("evo_models", 8)), aggregate=ss.get("evo_aggregate", "mean"))
+    else:
+        out.update(budget=int(ss.get("evo_budget", 200)))
+    return out
 
 
 def start() -> None:
@@ -24,7 +42,7 @@ def start() -> None:
         common.stop_job(old)
     try:
         ss["evolve_job"] = common.start_job(ss["evo_strategy"], int(ss["evo_seed"]), int(ss["evo_population"]),
-                                            int(ss["evo_generations"]))
+                                            int(ss["evo_generations"]), transfer=transfer_settings())
     except (hexlab.HexlabError, OSError) as err:  # e.g. the runs folder is read-only or full
         ss["evo_error"] = f"Not started: {common.user_error(err)}"
 
@@ -53,8 +71,29 @@ c[2].number_input("Population", min_value=common.MIN_POPULATION, max_value=400, 
                   key="evo_population", disabled=running)
 c[3].number_input("Generations", min_value=1, max_value=MAX_GENERATIONS, value=100, step=10,
                   key="evo_generations", disabled=running)
+t = st.columns([1.4, 1, 1, 1])
+missing = {label: [e for e in NEEDS.get(method, ()) if not extras.available(e)] for label, method in TRANSFER.items()}
+t[0].selectbox("Transfer to physics", list(TRANSFER), key="evo_transfer", disabled=running,
+               help="How the run makes its gaits walk in MuJoCo too (docs/transfer.md): envelope scores each gait "
+                    "under perturbed models (servo offsets, missed increments, slip) and keeps the mean or worst; "
+                    "transferability replays a few elites in MuJoCo and learns where the model is wrong; MuJoCo in "
+                    "the loop walks every gait in MuJoCo (population x (generations + 1) within the budget)")
+chosen = TRANSFER[ss.get("evo_transfer", next(iter(TRANSFER)))]
+if chosen == "envelope":
+    t[1].number_input("Perturbed models", min_value=1, max_value=64, value=8, key="evo_models", disabled=running)
+    t[2].selectbox("Combined by", ["mean", "worst"], key="evo_aggregate", disabled=running)
+elif chosen in ("transferability", "mujoco"):
+    t[1].number_input("MuJoCo walks at most", min_value=1, max_value=2000, value=200, step=10, key="evo_budget",
+                      disabled=running)
+    t[2].caption("MuJoCo walks take about a second each: a run takes minutes"
+                 if chosen == "transferability" else "Every evaluation is a MuJoCo walk: e.g. population 10, "
+                                                      "19 generations for 200 walks")
+gone = missing[ss.get("evo_transfer", next(iter(TRANSFER)))]
+if gone:
+    t[3].warning(" ".join(extras.requirement(e, f"Transfer '{chosen}'") for e in gone))
 b = st.columns([1, 1, 4])
-b[0].button("Start", key="evo_start", type="primary", on_click=start, disabled=running, width="stretch")
+b[0].button("Start", key="evo_start", type="primary", on_click=start, disabled=running or bool(gone),
+            width="stretch")
 b[1].button("Stop", key="evo_stop", on_click=stop, disabled=not running, width="stretch")
 if st.session_state.get("evo_strategy") and not running:
     b[2].caption(get_strategy(ss["evo_strategy"]).description)
