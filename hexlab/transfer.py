@@ -72,7 +72,7 @@ from hexlab.errors import InvalidInputError
 from hexlab.evolution import GAConfig, GAState, GeneticAlgorithm
 
 __all__ = ["METHODS", "TransferConfig", "Perturbation", "draw_perturbations", "perturb", "slip_summary",
-           "behaviour", "disagreement", "Observation", "Transfer", "TransferGA", "D_MAX"]
+           "behaviour", "disagreement", "replay", "walk_check", "Observation", "Transfer", "TransferGA", "D_MAX"]
 
 #: The transfer methods, ``none`` first (the model alone).
 METHODS: tuple[str, ...] = ("none", "envelope", "transferability", "mujoco")
@@ -522,3 +522,30 @@ class TransferGA(GeneticAlgorithm):
         return state.replace(fitness=fitness, best_lut=state.population[best], best_fitness=float(fitness[best]),
                              best_generation=state.generation, history=state.history[:-1] + (stats,),
                              elapsed_s=elapsed)
+
+
+# ------------------------------------------------------------------ does it walk in physics?
+
+
+def walk_check(robot, states, cycles: int = 10, motion_rule: str = "paper", physics_options=None):
+    """Does each gait walk in MuJoCo as the model says? ``states (B, 18, 9)`` walk ``cycles`` cycles in both.
+
+    Returns:
+        a :class:`pandas.DataFrame`, one row per gait: ``model_mm``, ``physics_mm`` (distance from
+        the first pose at position 1 to the end), ``model_mm_per_cycle``, ``physics_mm_per_cycle``,
+        ``ratio`` (physics / model; NaN when the model moves under 1 mm), ``direction_error_deg``
+        (angle between the two displacements, 0..180; NaN likewise), ``fell`` (MuJoCo) and
+        ``disagreement`` (:func:`disagreement`; a gait transfers when it is at most 1).
+    """
+    import pandas as pd
+
+    mdx, mdy, pdx, pdy, fell = replay(robot, states, cycles, motion_rule, physics_options)
+    model, physics = np.hypot(mdx, mdy), np.hypot(pdx, pdy)
+    moved = model > 1.0
+    turn = np.degrees(np.arctan2(pdy, pdx) - np.arctan2(mdy, mdx))
+    return pd.DataFrame({
+        "model_mm": model, "physics_mm": physics, "model_mm_per_cycle": model / cycles,
+        "physics_mm_per_cycle": physics / cycles,
+        "ratio": np.where(moved, physics / np.where(moved, model, 1.0), np.nan),
+        "direction_error_deg": np.where(moved, np.abs((turn + 180.0) % 360.0 - 180.0), np.nan),
+        "fell": fell, "disagreement": disagreement(mdx, mdy, pdx, pdy, fell)})

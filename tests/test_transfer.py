@@ -285,3 +285,21 @@ def test_a_resumed_transferability_map_is_the_straight_map(tmp_path):
     np.testing.assert_array_equal(a.states, b.states)
     np.testing.assert_array_equal(a.objective, b.objective)
     assert (a.objective < score(hexlab.evaluate_gaits(ROBOT, a.states)) - 1e-9).any()  # the penalty is in
+
+
+def test_walk_check_compares_the_model_and_mujoco_on_the_same_increments():
+    pytest.importorskip("mujoco")
+    from hexlab.physics import _path_summary, simulate_physics
+    from hexlab.transfer import walk_check
+
+    luts = np.stack([hexlab.load_preset("tripod").states, hexlab.Gait.standing().states])
+    check = walk_check(ROBOT, luts, 2)
+    walk = simulate_physics(ROBOT, hexlab.load_preset("tripod"), 2)
+    physics = _path_summary(walk.x_mm, walk.y_mm, walk.heading_deg, walk.height_mm, walk.cycle_start)
+    model = hexlab.simulate(ROBOT, hexlab.load_preset("tripod"), 2).trajectory
+    assert check["physics_mm"][0] == pytest.approx(physics["distance_mm"])
+    assert check["model_mm"][0] == pytest.approx(2 * hexlab.evaluate_gaits(ROBOT, luts[0]).rho_mm[0], rel=1e-6)
+    assert check["ratio"][0] == pytest.approx(check["physics_mm"][0] / check["model_mm"][0])
+    assert 0.5 < check["ratio"][0] < 1.0 and check["direction_error_deg"][0] < 10 and not check["fell"][0]
+    assert math.isnan(check["ratio"][1]) and check["disagreement"][1] == 0.0  # standing agrees: neither moves
+    assert len(model.x_mm) == len(walk.x_mm)
