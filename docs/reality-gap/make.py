@@ -184,11 +184,9 @@ def summary(cells: pd.DataFrame, tripod_mm: float) -> pd.DataFrame:
 
 
 def _fmt(value) -> str:
-    if isinstance(value, (float, np.floating)):
-        if math.isnan(value):
-            return "–"
-        return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
-    return str(value)
+    from hexlab.docblocks import figure
+
+    return figure(float(value)) if isinstance(value, (float, np.floating)) else str(value)
 
 
 def table(cells_path: Path, tripod_path: Path) -> str:
