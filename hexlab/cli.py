@@ -649,7 +649,7 @@ def cmd_physics(args) -> int:
     robot = damaged(_robot(args), args.damage) if args.damage else _robot(args)
     gait = _gait_arg(args.gait)
     result = compare_physics(robot, gait, cycles=args.cycles, settle_s=args.settle)
-    report = {k: v for k, v in result.items() if k != "paths"}
+    report = {k: v for k, v in result.items() if k not in ("paths", "walk")}
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
@@ -662,6 +662,9 @@ def cmd_physics(args) -> int:
             ("height range (mm)", "height_range_mm"), ("stance-foot slip (mm)", "foot_slip_mm")]
     for label, key in rows:
         print(f"  {label:<26} {report['model'][key]:>10.1f} {report['physics'][key]:>10.1f}")
+    if report["distance_ratio"] is not None:
+        print(f"  MuJoCo / model distance {report['distance_ratio']:.2f}, directions {report['direction_error_deg']:.1f} "
+              "deg apart")
     if report["physics"].get("fell"):
         print("  MuJoCo: the body touched the ground or tipped over")
     return 0

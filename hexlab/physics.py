@@ -314,6 +314,7 @@ class PhysicsRun:
     feet_xy_mm          (T, 6, 2) mm  foot centres on the floor, start frame (NaN: a removed leg)
     torso_down          (T,) bool     the torso touching the floor
     angles_deg          (T, 18) deg   joint angles (NaN: a removed leg's servos)
+    rotation            (T, 3, 3)     torso orientation in the start frame (columns: its x, y, z axes)
     cycle_start         int           index of the first pose at position 1
     increments_per_cycle int          samples per cycle
     fell                bool          tilt > FALL_TILT_DEG or the torso touched the floor
@@ -336,6 +337,20 @@ class PhysicsRun:
     fell: bool
     sim_time_s: float
     wall_time_s: float
+    rotation: np.ndarray | None = None
+
+    def points(self, robot) -> np.ndarray:
+        """``(T, 6, 4, 3)`` mm: every leg point of the walk, start frame, floor at ``z = 0`` under the feet.
+
+        The robot's own forward kinematics (:func:`hexlab.leg_points`) of the measured joint angles,
+        turned by the torso's orientation and placed at its position (the foot spheres' centres,
+        the kinematic foot points, drawn on the floor). For the 3-D views (:func:`hexlab.viz.walk_html`).
+        """
+        from hexlab.kinematics import leg_points
+
+        body = leg_points(robot, np.nan_to_num(self.angles_deg))  # a removed leg's servos at 0: its stump
+        centre = np.stack([self.x_mm, self.y_mm, self.height_mm - robot.base_height_mm], axis=-1)
+        return np.einsum("tij,tlpj->tlpi", self.rotation, body) + centre[:, None, None, :]
 
 
 #: Memory (bytes) one rollout call may fill with per-step sensor readings and controls.
@@ -507,6 +522,8 @@ def _run(robot, o: PhysicsOptions, layout: _Layout, samples: np.ndarray, traj_me
     y = -s * ex + c * ey
     fx, fy = (feet_xy[..., 0] - pos[0, 0]) * 1e3, (feet_xy[..., 1] - pos[0, 1]) * 1e3
     feet_xy = np.stack([c * fx + s * fy, -s * fx + c * fy], axis=-1)
+    turn = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])  # world -> start frame
+    rotation = turn @ np.stack([xaxis, np.cross(zaxis, xaxis), zaxis], axis=-1)
     n_settle = max(1, round(o.settle_s / o.timestep_s))
     n_first = max(1, round(o.initial_settle_s / o.timestep_s))
     return PhysicsRun(
@@ -515,7 +532,7 @@ def _run(robot, o: PhysicsOptions, layout: _Layout, samples: np.ndarray, traj_me
         tilt_deg=tilt, feet_down=feet, feet_xy_mm=feet_xy, torso_down=torso_down,
         angles_deg=np.rad2deg(joints), cycle_start=int(traj_meta[0]), increments_per_cycle=int(traj_meta[1]),
         fell=bool(torso_down.any() or tilt.max() > FALL_TILT_DEG),
-        sim_time_s=(n_first + (T - 1) * n_settle) * o.timestep_s, wall_time_s=wall,
+        sim_time_s=(n_first + (T - 1) * n_settle) * o.timestep_s, wall_time_s=wall, rotation=rotation,
     )
 
 
@@ -606,7 +623,10 @@ def compare_physics(robot, gait: Gait, cycles: int = 3, options: PhysicsOptions 
         measured from the first pose at position 1 in its own frame, and
         ``foot_slip_mm``: how far supporting feet slid, summed over feet -- in
         the model the residual its mean-displacement rule leaves, in MuJoCo the
-        measured sliding; ``physics`` also ``fell``), ``options``, ``wall_time_s``, ``wall_time_per_cycle_s`` and
+        measured sliding; ``physics`` also ``fell``), ``distance_ratio`` (MuJoCo / model distance) and
+        ``direction_error_deg`` (angle between the two displacements, 0..180; both ``None`` when the
+        model moves under 1 mm), ``options``, ``wall_time_s``, ``wall_time_per_cycle_s``, ``walk`` (the
+        :class:`PhysicsRun`, for a 3-D replay: :meth:`PhysicsRun.points`) and
         ``paths``: a :class:`pandas.DataFrame` with one row per increment
         (``increment, target_position, model_x_mm, model_y_mm, model_heading_deg,
         model_height_mm, physics_x_mm, physics_y_mm, physics_heading_deg,
@@ -632,9 +652,13 @@ def compare_physics(robot, gait: Gait, cycles: int = 3, options: PhysicsOptions 
         "physics_heading_deg": run.heading_deg, "physics_height_mm": run.height_mm,
         "physics_tilt_deg": run.tilt_deg,
     })
+    moved = model["distance_mm"] > 1.0
+    turn = math.degrees(math.atan2(physics["dy_mm"], physics["dx_mm"]) - math.atan2(model["dy_mm"], model["dx_mm"]))
     return {
         "gait": gait.name or "gait", "robot": robot.name, "cycles": int(cycles), "increments": int(len(traj)),
         "model": model, "physics": physics,
+        "distance_ratio": physics["distance_mm"] / model["distance_mm"] if moved else None,
+        "direction_error_deg": abs((turn + 180.0) % 360.0 - 180.0) if moved else None, "walk": run,
         "options": {f.name: getattr(o, f.name) for f in fields(o)},
         "wall_time_s": run.wall_time_s, "wall_time_per_cycle_s": run.wall_time_s / cycles,
         "paths": paths,

@@ -314,13 +314,16 @@ def test_gait_physics_cross_check_overlays_model_and_mujoco(app):
     goto(app, "gait")
     assert not [c for c in app.get("plotly_chart") if c.proto.id.endswith("-physics_fig")]
     app.number_input(key="phys_cycles").set_value(1)
+    views = len(app.get("iframe"))
     app.button(key="phys_run").click().run()
     assert not app.exception
     (chart,) = [c for c in app.get("plotly_chart") if c.proto.id.endswith("-physics_fig")]
     spec = json.loads(chart.proto.spec)
     assert {t.get("name") for t in spec["data"]} >= {"kinematic model", "MuJoCo"}
     m = metrics(app)
-    assert m["Fell in MuJoCo"] == "no" and 0.5 < float(m["MuJoCo / model forward"]) < 1.0
+    assert m["Fell in MuJoCo"] == "no" and 0.5 < float(m["MuJoCo / model distance"]) < 1.0
+    assert float(m["Directions apart"].rstrip("°")) < 20
+    assert len(app.get("iframe")) == views + 1  # and MuJoCo's walk in 3-D
     numbers = [d for d in app.dataframe if "MuJoCo" in d.value.columns][0].value
     assert numbers.loc["forward dy (mm)", "kinematic model"] == pytest.approx(236.3 / 3, abs=0.2)
     # Another gait: the old cross-check is no longer shown as if it were this gait's.

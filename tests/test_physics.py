@@ -108,7 +108,9 @@ def test_compare_physics_gives_both_paths_per_increment():
     # the model's summary over one cycle is the core's per-cycle summary
     assert result["model"]["dy_mm"] == pytest.approx(sim.summary.dy_mm[0], abs=1e-9)
     assert result["options"]["settle_s"] == 0.05
-    json.dumps({k: v for k, v in result.items() if k != "paths"})  # the CLI's --json
+    json.dumps({k: v for k, v in result.items() if k not in ("paths", "walk")})  # the CLI's --json
+    assert result["distance_ratio"] == pytest.approx(result["physics"]["distance_mm"] / result["model"]["distance_mm"])
+    assert 0 <= result["direction_error_deg"] < 20
 
 
 def test_physics_is_deterministic():
@@ -320,3 +322,17 @@ def test_walk_physics_checks_its_input():
         hexlab.physics.walk_physics(robot, hexlab.load_preset("tripod").states, 0)
     with pytest.raises(hexlab.InvalidInputError, match="one state sequence per gait"):
         hexlab.physics.walk_physics(robot, hexlab.load_preset("tripod").states, 1, sequences=[])
+
+
+def test_a_walk_s_points_are_its_measured_feet_on_the_floor():
+    robot = hexlab.damaged(hexlab.default_robot(), "leg_removed:RL")
+    run = simulate_physics(robot, hexlab.load_preset("ripple"), 1)
+    points = run.points(robot)
+    assert points.shape == (len(run.x_mm), 6, 4, 3) and np.isfinite(points).all()
+    legs = [0, 1, 2, 3, 4]
+    np.testing.assert_allclose(points[:, legs, 3, :2], run.feet_xy_mm[:, legs], atol=0.01)  # mm
+    down = run.feet_down
+    assert np.abs(points[:, :, 3, 2][down]).max() < 3.0  # a foot on the floor is drawn on it (sphere sag)
+    r = run.rotation
+    np.testing.assert_allclose(np.einsum("tji,tjk->tik", r, r), np.broadcast_to(np.eye(3), r.shape), atol=1e-9)
+    assert not run.feet_down[:, 5].any()

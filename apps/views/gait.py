@@ -15,7 +15,7 @@ from hexlab.gait import SERVO_NAMES, gait_to_csv, gait_to_json
 from hexlab.physics import compare_physics
 from hexlab.runs import best_gait
 from hexlab.ssc32 import commands_text, export_ssc32
-from hexlab.viz import lut_figure, motion_figure, path_figure, physics_figure, support_figure, trajectory_html
+from hexlab.viz import lut_figure, motion_figure, path_figure, physics_figure, support_figure, trajectory_html, walk_html
 
 import common
 
@@ -339,20 +339,27 @@ def physics_panel(gait: hexlab.Gait) -> None:
         if done and done["key"] == wanted:
             result = done["result"]
             model, phys = result["model"], result["physics"]
-            ratio = phys["dy_mm"] / model["dy_mm"] if abs(model["dy_mm"]) > 1.0 else None
-            k = st.columns(4)
-            k[0].metric("MuJoCo / model forward", "–" if ratio is None else f"{ratio:.2f}")
-            k[1].metric("Heading change, model / MuJoCo",
+            ratio, apart = result["distance_ratio"], result["direction_error_deg"]
+            k = st.columns(5)
+            k[0].metric("MuJoCo / model distance", "–" if ratio is None else f"{ratio:.2f}",
+                        help="It walks as the model says when this is 0.8-1.25 (docs/transfer.md)")
+            k[1].metric("Directions apart", "–" if apart is None else f"{apart:.1f}°",
+                        help="Angle between the model's and MuJoCo's displacement over the cycles")
+            k[2].metric("Heading change, model / MuJoCo",
                         f"{model['heading_change_deg']:+.1f}° / {phys['heading_change_deg']:+.1f}°")
-            k[2].metric("Mean height, model / MuJoCo",
+            k[3].metric("Mean height, model / MuJoCo",
                         f"{model['height_mean_mm']:.0f} / {phys['height_mean_mm']:.0f} mm")
-            k[3].metric("Fell in MuJoCo", "yes" if phys["fell"] else "no")
+            k[4].metric("Fell in MuJoCo", "yes" if phys["fell"] else "no")
             fig_col, table_col = st.columns([1.7, 1], gap="medium")
             with fig_col:
                 played = hexlab.simulate(robot, gait, cycles=result["cycles"]).trajectory  # ms: for the cycle lines
                 starts = np.r_[played.cycle_start, played.cycle_ends()[:-1]]
                 title = f"{result['gait']}: model and MuJoCo, {result['cycles']} cycle(s)"
                 st.plotly_chart(physics_figure(result["paths"], cycle_starts=starts, title=title), key="physics_fig")
+            st.markdown("**The walk in MuJoCo** (the same servo increments; feet on the floor magenta)")
+            walk = result["walk"]
+            st.iframe(walk_html(walk.points(robot), walk.feet_down, fps=20, height_px=VIEW_PX),
+                      height=VIEW_PX + 10)
             with table_col:
                 st.dataframe(physics_table(result), width="stretch", key="physics_numbers")
                 st.caption(f"Over the cycles, from the first pose at position 1. MuJoCo took "
