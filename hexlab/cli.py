@@ -807,8 +807,10 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_report(args) -> int:
+    from hexlab.fitness import load_plugins
     from hexlab.report import write_report
 
+    load_plugins(args.plugin)  # only what the user names: study.json's plugin list is never imported
     out = write_report(args.study_dir, args.out, target=args.target, markdown=args.markdown)
     print(f"wrote {out}" + (f" and {args.markdown}" if args.markdown else ""))
     return 0
@@ -841,6 +843,8 @@ def _add_study_commands(sub) -> None:
     p.add_argument("--target", type=_finite_float, default=61.06,
                    help="fitness target for generations-to-target (default 61.06, the paper's best)")
     p.add_argument("--markdown", type=_path_arg, metavar="MD", help="also write a markdown summary table here")
+    p.add_argument("--plugin", action="append", default=[], metavar="MODULE_OR_FILE",
+                   help="import the module or .py file that registers a study's plug-in strategy (repeatable)")
     p.set_defaults(func=cmd_report)
 
 

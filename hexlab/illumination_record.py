@@ -26,7 +26,8 @@ archive it vouches for, so a crash at any moment leaves a loadable pair.
 against its own hash, the manifest's and the archive's; the archive's arrays, their
 cells (worked out again from the measures), its statistics and the history against
 each other. Resuming and ``hexlab adapt`` also re-score every elite and refuse a
-quality or measure its gait does not give. The hashes are unkeyed: a forger who
+quality or measure its gait does not give (``show`` does not: a map made by another
+model version is shown as it is). The hashes are unkeyed: a forger who
 recomputes them and keeps the state consistent is not stopped. The archive is an
 ``.npz`` of plain arrays (:func:`hexlab.fileio.read_npz`: no pickles, sizes checked
 before anything is unpacked): nothing in a record is code. The zip entries carry a
@@ -739,15 +740,11 @@ def _ribs_version() -> str:
 
 
 def summarize_illumination(run_dir: str | Path) -> dict[str, Any]:
-    """A JSON-able summary for ``hexlab show``: settings, stats, the best elite (one checked, re-scored snapshot)."""
+    """A JSON-able summary for ``hexlab show``: settings, stats, the best elite (one checked snapshot)."""
     run_dir = Path(run_dir)
     manifest = _read_manifest(run_dir)
-    saved = _load(run_dir, manifest)
+    saved = _load(run_dir, manifest)  # checked; re-scoring is resume's and adapt's (a map of another model shows)
     transfer = _transfer_config(manifest.get("transfer"))
-    if saved is not None:  # what show prints is re-scored first: a record with recomputed hashes is still refused
-        _rescore(saved.elites, _map_robot(manifest, run_dir / MANIFEST),
-                 IlluminationConfig.from_dict(manifest["config"]), run_dir / ARCHIVE, transfer,
-                 _observations(saved, run_dir / CHECKPOINT) if transfer else [], manifest["seed"])
     record = _snapshot(manifest, saved)
     out = {k: record.get(k) for k in ("status", "seed", "iteration", "evaluations", "filled", "coverage",
                                        "qd_score", "best", "reproduce")}

@@ -316,7 +316,6 @@ class StudySpec:
         Raises:
             RunRecordError: incomplete, of the wrong types, or naming what hexlab does not have.
         """
-        from hexlab.fitness import get_strategy
         from hexlab.readings import resolve
 
         def bad(what: str) -> RunRecordError:
@@ -343,9 +342,14 @@ class StudySpec:
             raise bad("plugins must be names and robot_file a file name")
         if not all(isinstance(k, str) for k, _ in spec.axes):
             raise bad("axes must be [name, [values]] pairs")
+        from hexlab.fitness import strategy_names
+
+        missing = [name for name in spec.strategies if name not in strategy_names()]
+        if missing:
+            recorded = f" (the study recorded the plugins {', '.join(spec.plugins)})" if spec.plugins else ""
+            raise bad(f"unknown fitness strategy {missing[0]!r}: not registered here; if a plugin registers it, name "
+                      f"it with --plugin FILE{recorded} (a record's plugins are never imported)")
         try:
-            for name in spec.strategies:
-                get_strategy(name)
             GAConfig.from_dict(spec.config)
             resolve(spec.readings)
             spec.runs()
@@ -1030,7 +1034,7 @@ def _same_table(table, want, path: Path, study_dir: Path, trimmed: set[str]) -> 
         a, b = table[column].to_numpy(), want[column].to_numpy()
         if a.dtype.kind in "fiu" and b.dtype.kind in "fiu":
             close = np.isclose(a.astype(np.float64), b.astype(np.float64), rtol=1e-6, atol=1e-9, equal_nan=True)
-            if column not in _MODEL_COLUMNS:
+            if column not in _MODEL_COLUMNS and not column.startswith("score_"):
                 close &= (a == b) | (np.isnan(a.astype(np.float64)) & np.isnan(b.astype(np.float64)))
         else:
             close = np.array([_same(x, y) for x, y in zip(a, b)], dtype=bool)
@@ -1040,7 +1044,8 @@ def _same_table(table, want, path: Path, study_dir: Path, trimmed: set[str]) -> 
                          f"record" + (f" (generation {want['generation'].iloc[i]})" if "best" in want else ""))
 
 
-#: Columns worked out from the best gaits by the model (may differ in the last digits between machines).
+#: Columns worked out from the best gaits by the model (may differ in the last digits between machines), with
+#: the ``score_<strategy>`` columns.
 _MODEL_COLUMNS = frozenset({"direction_deg", "heading_change_deg", "curvature_per_m", "steps", "height_std_mm",
                             "slide_mm", "rho_mm", "end_x_mm", "end_y_mm", "lateral_drift_mm",
                             "distance_to_target_mm", "unstable_fraction"})

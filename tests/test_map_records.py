@@ -56,8 +56,8 @@ def test_a_forged_map_is_refused_by_show_adapt_and_resume(m, name):
 def test_a_forgery_with_every_hash_and_statistic_recomputed_is_caught_by_re_scoring(m):
     """The unkeyed hashes stop no one who recomputes them; re-scoring the elites on the map's robot does."""
     _objective_1e300(m, fix_stats=True)
-    assert read_illumination(m)["best"] == 1e300  # consistent as a record: read as it is
-    for use in (summarize_illumination, load_map, lambda f: IlluminationRun.open(f)):  # show, adapt, resume
+    assert read_illumination(m)["best"] == summarize_illumination(m)["best"] == 1e300  # consistent: shown as it is
+    for use in (load_map, lambda f: IlluminationRun.open(f)):  # adapt, resume
         with pytest.raises(RunRecordError, match="do not match its gait"):
             use(m)
 

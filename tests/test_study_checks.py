@@ -171,3 +171,30 @@ def test_ctrl_c_while_the_workers_start_is_one_line_without_tracebacks(tmp_path)
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
     assert err.strip().splitlines() == [err.strip()] and "Run the same command again to continue" in err
+
+
+PLUGIN = """
+from hexlab.fitness import FitnessResult, register_strategy
+
+@register_strategy("forward_i28")
+def forward(summary, *, scale_mm=10.0):
+    return FitnessResult(total=summary.dy_mm / scale_mm, components={"dy_mm": summary.dy_mm})
+"""
+
+
+def test_a_plug_in_strategy_study_is_reported_with_its_plugin_named(tmp_path, capsys):
+    """study.json's plugins are never imported: the report names the flag that loads one."""
+    from hexlab.cli import main
+
+    plugin = tmp_path / "forward_plugin.py"
+    plugin.write_text(PLUGIN)
+    out = tmp_path / "study"
+    sweep = hexlab("sweep", "--strategies", "forward_i28", "--seeds", "1", "--generations", "2", "--set",
+                   "population_size=8", "--workers", "1", "--plugin", plugin, "--quiet", "--out", out)
+    assert sweep.returncode == 0, sweep.stderr
+    assert main(["report", str(out), "--out", str(tmp_path / "r.html")]) == 2  # in this process: not registered
+    err = capsys.readouterr().err
+    assert "unknown fitness strategy 'forward_i28'" in err and "--plugin FILE" in err and str(plugin) in err
+    report = hexlab("report", out, "--out", tmp_path / "r.html", "--plugin", plugin)
+    assert report.returncode == 0, report.stderr
+    assert (tmp_path / "r.html").is_file()
