@@ -947,7 +947,12 @@ class Run(Record):
         changes = {k: v for k, v in (("generations", generations), ("wall_time_s", wall_time_s)) if v is not None}
         config = config.replace(**changes) if changes else config
         try:
-            if robot is None:
+            if robot is None and manifest["robot"].get("embedded"):  # the run's own copy: no link followed to it
+                from hexlab.robot import parse_robot
+
+                robot = parse_robot(read_limited(run_dir / ROBOT_COPY, 64 * 1024, "robot copy", RunRecordError,
+                                                 root=run_dir), source=robot_file)
+            elif robot is None:
                 robot = cls._robot(None, robot_file)
             readings = from_manifest(manifest)
             transfer = _transfer_of(manifest)

@@ -71,6 +71,19 @@ def _finish(record, saved: bool) -> Path:
     return record.run_dir
 
 
+def _embedded_run(tmp: Path) -> Path:
+    """A run of a robot given as an object: the run keeps its copy in robot.toml."""
+    import dataclasses
+
+    import hexlab
+    from hexlab.evolution import GAConfig
+    from hexlab.runs import Run
+
+    robot = dataclasses.replace(hexlab.default_robot(), femur_mm=60.0)
+    return _finish(Run.create(tmp / "run", robot=robot, config=GAConfig(population_size=8, generations=2), seed=1,
+                              checkpoint_every=1, command=["test"]), True)
+
+
 def _replace(path: Path, make) -> Path:
     """``path`` removed and made again by ``make(path)`` (a link, a FIFO)."""
     if path.is_dir() and not path.is_symlink():
@@ -188,6 +201,9 @@ CASES: dict[str, Case] = {
     "evolve --force: best/ a link to another run's": Case(3, lambda t: ["evolve", "--generations", "1", "--force",
                                                                         "--out", str(_linked_best(t))],
                                                           "best is a symbolic link inside the record"),
+    "resume: the run's robot copy a link to the notes": Case(0, lambda t: ["resume", str(_replace(
+        _embedded_run(t) / "robot.toml", _to_notes(t)).parent), "--generations", "4"],
+                                                             "robot.toml is a symbolic link inside the record"),
     "show: log a FIFO": Case(14, lambda t: ["show", str(_replace(_run(t) / "generations.jsonl", os.mkfifo).parent)],
                              "named pipe (FIFO)"),
     "resume: log a FIFO": Case(14, lambda t: ["resume", str(_replace(_run(t) / "generations.jsonl",
