@@ -246,28 +246,30 @@ def control(defaults: Path, arms: Path) -> str:
 
 
 def control_summary(defaults: Path, arms: Path) -> str:
-    """Does the GA beat random search, and by how much? One paragraph (README, docs/study.md)."""
+    """Does the GA beat random search, and by how much? One paragraph (README, docs/readings.md, docs/study.md)."""
     import pandas as pd
 
     table, joint = _control(defaults, arms)
     every = pd.concat([table, joint], ignore_index=True) if joint is not None else table
-    base = table.set_index(["arm", "strategy"]).loc[("defaults", "paper")]
-    paper = every[every["strategy"] == "paper"]
-    won = int((every["GA - random"] > 0).sum())
+    base = table[table["arm"] == "defaults"].set_index("strategy")
+    paper = base.loc["paper"]
     seeds = [tuple(int(x) for x in c.split("/")) for c in every["GA above random"]]
-    per_seed = sum(a for a, _ in seeds), sum(n for _, n in seeds)
-    reached = [tuple(int(x) for x in c.split("/")) for c in paper["random reached 61.06"]]
+    reached = [tuple(int(x) for x in c.split("/")) for c in every.loc[every["strategy"] == "paper",
+                                                                      "random reached 61.06"]]
+    per = "; ".join(f"`{k}` {r['GA median best'] - r['random median best']:+.2g} ({r['GA above random']} seeds)"
+                    for k, r in base.iterrows())
     return (f"**Against random search on the same budget** (the best of as many random tables as each run's GA "
-            f"evaluated, {int(base['evaluations']):,} for {int(base['evaluations']) // 100 - 1} generations of 100, the "
-            f"same seeds; `docs/readings-study/random.parquet`): at the defaults the GA's median best under `paper` is "
-            f"{_n(base['GA median best'])} against random search's {_n(base['random median best'])} "
-            f"({base['GA - random']:+.1f} points, the GA higher in {base['GA above random']} seeds); the GA passes "
-            f"61.06 % at a median generation {_n(base['GA generation to 61.06'])}, random search by the draws of "
-            f"generation {_n(base['random generation to 61.06'])} (in {base['random reached 61.06']} seeds). Over every "
-            f"arm, strategy and joint-search combination the GA's median best is higher in {won} of {len(every)} "
-            f"(by {_span(every['GA - random'], 2)} points), and in {per_seed[0]} of {per_seed[1]} seed-by-seed "
-            f"pairings; random search reaches 61.06 % under `paper` in {sum(a for a, _ in reached)} of "
-            f"{sum(n for _, n in reached)} runs' budgets.")
+            f"evaluated, {int(paper['evaluations']):,} for {int(paper['evaluations']) // 100 - 1} generations of 100, "
+            f"with the run's seed; `docs/readings-study/random.parquet`). At the defaults, the GA's median best minus "
+            f"random search's, and the seeds where the GA's best is higher: {per}. Under `paper` the GA's median best "
+            f"is {_n(paper['GA median best'])} against {_n(paper['random median best'])}, and it passes 61.06 % at a "
+            f"median generation {_n(paper['GA generation to 61.06'])} where random search needs the draws of "
+            f"generation {_n(paper['random generation to 61.06'])} (it gets there in {paper['random reached 61.06']} "
+            f"seeds). Over every arm, strategy and joint-search combination the difference of the medians runs from "
+            f"{_span(every['GA - random'], 2)} points (the GA ahead in {int((every['GA - random'] > 0).sum())} of "
+            f"{len(every)}), the GA's best is higher in {sum(a for a, _ in seeds)} of {sum(n for _, n in seeds)} "
+            f"seed-by-seed pairings, and random search reaches 61.06 % under `paper` in {sum(a for a, _ in reached)} "
+            f"of {sum(n for _, n in reached)} runs' budgets.")
 
 
 def rules(verdicts: Path, tripod: Path) -> str:
