@@ -91,9 +91,7 @@ def warm_up() -> None:
     """
     _preparing()
     progress = prepare.PROGRESS
-    if progress.done:
-        return
-    bar = st.progress(0.0)
+    bar = st.empty()  # on every run, so that the page's elements keep their places (a moved 3-D view reloads)
     while not progress.done:
         doing = f"compiling {progress.compiling.rsplit('.', 1)[-1]}, " if progress.compiling else ""
         bar.progress(progress.step / progress.total,
@@ -128,8 +126,45 @@ def set_robot(new: hexlab.Robot | None) -> None:
 
 
 def robot_key(r: hexlab.Robot) -> str:
-    """A cache key for a robot's geometry."""
-    return json.dumps(r.to_dict(), sort_keys=True)
+    """A cache key for a robot's geometry (and its damage, for a damaged robot of the Adapt page)."""
+    damage = getattr(r, "damage", None)
+    return json.dumps(r.to_dict(), sort_keys=True) + ("" if damage is None else f"|{damage!r}")
+
+
+# ------------------------------------------------------------------ walks, cached by the gait's bytes
+# A rerun (any click) runs the page again; what it draws from a gait is looked up by the gait's bytes,
+# so a rerun that did not change the gait neither walks it again nor builds its 3-D view again, and
+# the view's message is the same bytes (Streamlit then sends a reference, not the ~180 kB again).
+# Shared by every session (read-only objects); the least recently used are dropped first.
+
+
+def gait_bytes(gait) -> bytes:
+    """The gait's states as bytes (the cache key of everything drawn from it)."""
+    states = gait.states if isinstance(gait, hexlab.Gait) else gait
+    return np.ascontiguousarray(states, dtype=np.int16).tobytes()
+
+
+@st.cache_resource(max_entries=256, show_spinner=False)
+def _simulation(key: str, states: bytes, cycles: int, _robot: hexlab.Robot) -> hexlab.Simulation:
+    lut = np.frombuffer(states, dtype=np.int16).reshape(18, 9).astype(np.int64)
+    return hexlab.simulate(_robot, hexlab.Gait(lut), cycles=cycles)
+
+
+def simulation(robot: hexlab.Robot, gait, cycles: int) -> hexlab.Simulation:
+    """``hexlab.simulate(robot, gait, cycles)``, once per robot, gait and cycles (do not modify the result)."""
+    return _simulation(robot_key(robot), gait_bytes(gait), int(cycles), robot)
+
+
+@st.cache_resource(max_entries=128, show_spinner=False)
+def _walk(key: str, states: bytes, cycles: int, _robot: hexlab.Robot) -> dict:
+    from hexlab.viz import trajectory_scene
+
+    return trajectory_scene(_simulation(key, states, cycles, _robot).trajectory, fps=20)
+
+
+def walk(robot: hexlab.Robot, gait, cycles: int) -> dict:
+    """The 3-D walk of ``gait`` (``hexlab.viz.trajectory_scene``) for :func:`viewer_component.walk_viewer`."""
+    return _walk(robot_key(robot), gait_bytes(gait), int(cycles), robot)
 
 
 def current_gait() -> hexlab.Gait:
@@ -151,15 +186,18 @@ def remember(gait: hexlab.Gait) -> None:
     del history[:-UNDO_DEPTH]
 
 
-def set_gait(gait: hexlab.Gait, notice: str | None = None, *, undoable: bool = True) -> None:
-    """Replace the session's gait (and reset the grid editor, whose edits are relative to it)."""
+def set_gait(gait: hexlab.Gait, notice: str | None = None, *, undoable: bool = True, where: str = "top") -> None:
+    """Replace the session's gait (and reset the grid editor, whose edits are relative to it).
+
+    ``notice``: a success message shown on the Gait page at ``where`` (see :func:`notify`).
+    """
     ss = st.session_state
     if undoable and "gait" in ss and ss["gait"] != gait:
         remember(ss["gait"])
     ss["gait"] = gait
     ss["gait_version"] = ss.get("gait_version", 0) + 1
     if notice:
-        ss["gait_notice"] = ("success", notice)
+        notify("success", notice, where=where)
 
 
 def undo_gait() -> bool:
@@ -171,14 +209,21 @@ def undo_gait() -> bool:
     return True
 
 
-def notify(kind: str, message: str) -> None:
-    """Queue a message (``"success"``, ``"error"``, ``"info"``) for the next Gait page render."""
-    st.session_state["gait_notice"] = (kind, message)
+def notify(kind: str, message: str, *, where: str = "top") -> None:
+    """Queue a message (``"success"``, ``"error"``, ``"info"``) for the next Gait page render.
+
+    ``where`` names the spot it is shown at, next to what caused it: ``"top"`` (another page opened
+    a gait here), ``"load"`` (under the preset, run and upload controls), ``"edit"`` (under the
+    edit buttons).
+    """
+    st.session_state["gait_notice"] = (kind, message, where)
 
 
-def show_notice() -> None:
-    notice = st.session_state.pop("gait_notice", None)
-    if notice:
+def show_notice(where: str = "top") -> None:
+    """Show (once) the queued notice if it belongs at ``where``."""
+    notice = st.session_state.get("gait_notice")
+    if notice and notice[2] == where:
+        del st.session_state["gait_notice"]
         getattr(st, notice[0])(notice[1])
 
 
@@ -396,6 +441,32 @@ def readings() -> dict:
     return resolve(st.session_state.get("readings", {}))
 
 
+_CODE = re.compile(r"``?([^`]+)``?")
+_NAME = re.compile(r"\b[a-z]+(?:_[a-z]+)+\b|\b[a-z]+\b")
+
+
+def strategy_text(name: str) -> str:
+    """A strategy's description for a student: each parameter written as its value (under the sidebar's
+    readings), not as its code name, e.g. "after all 100 cycles" and "|x| ≤ 300 mm"."""
+    from hexlab.fitness import get_strategy
+
+    strategy = get_strategy(name)
+    values = {**strategy.defaults, **{k: v for k, v in readings().items() if k in strategy.defaults}}
+
+    def value(match: re.Match) -> str:
+        word = match.group(0)
+        if word not in values:
+            return word
+        v = values[word]
+        unit = " mm" if word.endswith("_mm") else ""
+        return f"{v:g}{unit}" if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
+
+    def plain(match: re.Match) -> str:
+        return _NAME.sub(value, match.group(1)).replace("<=", "≤").replace(">=", "≥")
+
+    return _CODE.sub(plain, strategy.description)
+
+
 def readings_control() -> dict:
     """Sidebar expander choosing the paper's open readings (docs/readings.md); returns the full set."""
     from hexlab.readings import PRESETS, READINGS, resolve
@@ -413,16 +484,18 @@ def readings_control() -> dict:
                    "Evolve and Compare.")
         st.selectbox("Preset", list(PRESETS), key="readings_preset", on_change=apply_preset)
         st.button("Reset to the preset", key="readings_reset", on_click=apply_preset)
-        for r in READINGS.values():
-            key, value, tip = f"reading_{r.name}", chosen.get(r.name, r.default), f"{r.where}: {r.quote}"
+        for r in READINGS.values():  # plain titles; the code's name, the meaning and the paper's words on hover
+            key, value = f"reading_{r.name}", chosen.get(r.name, r.default)
+            label, tip = r.title or r.name, f"`{r.name}`: {r.meaning}.\n\n{r.where}: {r.quote}"
             if r.choices:
-                chosen[r.name] = st.selectbox(r.name, r.choices, index=r.choices.index(value), key=key, help=tip)
+                chosen[r.name] = st.selectbox(label, r.choices, index=r.choices.index(value), key=key, help=tip)
             elif isinstance(r.default, bool):
-                chosen[r.name] = st.checkbox(r.name, value=value, key=key, help=tip)
+                chosen[r.name] = st.checkbox(label, value=value, key=key, help=tip)
             elif isinstance(r.default, int):
-                chosen[r.name] = int(st.number_input(r.name, min_value=0, value=int(value), step=1, key=key, help=tip))
+                chosen[r.name] = int(st.number_input(f"{label} ({r.unit})" if r.unit else label, min_value=0,
+                                                     value=int(value), step=1, key=key, help=tip))
             else:
-                chosen[r.name] = float(st.number_input(f"{r.name} ({r.unit})", min_value=1.0, value=float(value),
+                chosen[r.name] = float(st.number_input(f"{label} ({r.unit})", min_value=1.0, value=float(value),
                                                        step=100.0, key=key, help=tip))
     return resolve(chosen)
 

@@ -4,6 +4,8 @@
 meshcat's bundle again each time (~0.6-1 s under software WebGL). This component's
 iframe loads the bundle once and, on every rerun, applies only the pose's transforms
 (``hexlab.viz.pose_update``, ~3 kB), keeping the camera where the user left it.
+The walks of the other pages use it too (:func:`walk_viewer`): a new walk sends only its
+scene and animation (``hexlab.viz.walk_scene``, ~180 kB for 3 cycles), not a 1 MB page.
 
 The component's folder is made at run time in a cache directory: ``viewer_frontend/``'s
 ``index.html`` and ``viewer.html`` plus a copy of the installed meshcat's ``main.min.js`` (Streamlit serves a
@@ -68,3 +70,9 @@ def pose_viewer(scene: dict, pose: dict, *, height_px: int = 480, key: str = "he
         key: the element's identity; keep it fixed so that the iframe (and the camera) survive reruns.
     """
     _component(scene=scene, pose=pose, height_px=int(height_px), key=key, default=None)
+
+
+def walk_viewer(walk: dict, *, height_px: int = 460, key: str) -> None:
+    """Show a walk (``hexlab.viz.walk_scene``) in the persistent viewer: meshcat's bundle is loaded once,
+    a new walk sends only its commands, and the same walk again is not drawn again."""
+    _component(walk=walk, height_px=int(height_px), key=key, default=None)

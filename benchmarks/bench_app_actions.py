@@ -312,7 +312,7 @@ def p95(values: list[float]) -> float:
     return ordered[max(0, math.ceil(0.95 * len(ordered)) - 1)]
 
 
-def measure_root(browser, root: Path, repeats: int) -> dict:
+def measure_root(browser, root: Path, repeats: int, starts: int = 1) -> dict:
     with tempfile.TemporaryDirectory(prefix="hexlab-bench-actions-") as tmp:
         tmp = Path(tmp)
         cache = tmp / "numba_cache"  # empty: a fresh clone
@@ -325,9 +325,16 @@ def measure_root(browser, root: Path, repeats: int) -> dict:
         out["first_start_s"], out["first_start_refused"], proc = measure_start(browser, factory, url)
         stop_server(proc)
         out["later_start_s"], out["later_start_refused"], proc = measure_start(browser, factory, url)
+        later = [out["later_start_s"]]
+        for _ in range(starts - 1):
+            stop_server(proc)
+            took, _, proc = measure_start(browser, factory, url)
+            later.append(took)
+        out["later_starts_s"] = [round(t, 2) for t in later]
+        session = Session(browser, url)
         try:
-            session = Session(browser, url)
-            actions(session, repeats, tmp)
+            if repeats:
+                actions(session, repeats, tmp)
             session.context.close()
         finally:
             stop_server(proc)
@@ -341,7 +348,8 @@ def measure_root(browser, root: Path, repeats: int) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--root", type=Path, action="append", help="checkout to serve (repeatable; default this one)")
-    parser.add_argument("--repeats", type=int, default=6, help="times each action is done (default 6)")
+    parser.add_argument("--repeats", type=int, default=6, help="times each action is done (default 6; 0: starts only)")
+    parser.add_argument("--starts", type=int, default=1, help="later starts measured (default 1)")
     parser.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
@@ -351,7 +359,7 @@ def main() -> None:
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
         for root in roots:
-            results.append(measure_root(browser, root, args.repeats))
+            results.append(measure_root(browser, root, args.repeats, args.starts))
             r = results[-1]
             print(f"{root}: first start {r['first_start_s']:.1f} s (set-up compile {r['setup_compile_s']}), "
                   f"later start {r['later_start_s']:.1f} s ({r['later_start_refused']} refused); load {r['load_average_1min_before']} -> "

@@ -114,6 +114,7 @@ class Descriptor:
     measure: Callable[[Any, np.ndarray, Any, Any], np.ndarray]
     description: str
     uses_support: bool = False
+    titles: tuple[str, ...] = ()  # the measures in plain words, with units (figures, the app); labels are the code's
 
     def evaluate(self, robot, states: np.ndarray):
         """``(summary, measures)`` of ``states (B, 18, 9)``: one walk each."""
@@ -135,9 +136,11 @@ def _duty(robot, states, summary, support) -> np.ndarray:
 
 DESCRIPTORS: Mapping[str, Descriptor] = {
     "travel": Descriptor("travel", ("direction_deg", "heading_change_deg"), ((-180.0, 180.0), (-30.0, 30.0)),
-                         (36, 30), _travel, "direction of travel x heading change per cycle (36 x 30 grid)"),
+                         (36, 30), _travel, "direction of travel x heading change per cycle (36 x 30 grid)",
+                         titles=("direction of travel (° from ahead, left +)", "turn per cycle (°, left +)")),
     "duty": Descriptor("duty", tuple(f"duty_{leg}" for leg in LEG_NAMES), ((0.0, 1.0),) * 6, None, _duty,
-                       "duty factor of each leg (6-D, CVT archive)", uses_support=True),
+                       "duty factor of each leg (6-D, CVT archive)", uses_support=True,
+                       titles=tuple(f"duty factor {leg} (share of the cycle on the ground)" for leg in LEG_NAMES)),
 }
 
 
@@ -152,6 +155,16 @@ def get_descriptor(name: str) -> Descriptor:
 def quality_names() -> tuple[str, ...]:
     """Valid qualities: every registered strategy, then ``"rho"``."""
     return (*strategy_names(), RHO)
+
+
+def quality_unit(name: str) -> str:
+    """The unit of a quality: ``"mm"`` for ``"rho"``, ``"%"`` for a fitness strategy."""
+    return "mm" if name == RHO else "%"
+
+
+def quality_title(name: str) -> str:
+    """A quality in plain words with its unit, e.g. ``"fitness, 'paper' strategy (%)"``."""
+    return "distance per cycle ρ (mm)" if name == RHO else f"fitness, '{name}' strategy (%)"
 
 
 def _quality(name: str, params: Mapping[str, Any] | None) -> tuple[Callable, dict]:

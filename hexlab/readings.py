@@ -71,6 +71,7 @@ class Reading:
         where: section / equation of the quote.
         meaning: what each value means, one line per value.
         why: why the default, in one sentence (the measurements are in docs/readings.md).
+        title: a few plain words naming it for a student (the app's label; ``name`` is the code's).
     """
 
     name: str
@@ -84,6 +85,7 @@ class Reading:
     choices: tuple[Any, ...] = ()
     minimum: float | None = None
     exclusive: bool = False
+    title: str = ""
 
     def check(self, value: Any) -> Any:
         """``value`` validated and normalised to the default's type; else :class:`InvalidInputError`."""
@@ -121,7 +123,7 @@ class Reading:
 
 _ALL: tuple[Reading, ...] = (
     Reading(
-        "target_mm", 1000.0, "fitness", unit="mm", minimum=0.0, exclusive=True,
+        "target_mm", 1000.0, "fitness", unit="mm", minimum=0.0, exclusive=True, title="Target distance ahead",
         quote=("§3.1: \"the robot moving forward one metre in a straight line, after a maximum of 100 iterations\"; "
                "eq. 17: \"Target F = 100 - (sqrt((0-x)^2 + (1000-y)^2) / 10)\", \"the target position (0, 1,000)\"; "
                "§4: \"a target location, 1000 cm in front of the robot\"; §3.1: \"the distance is chosen based on "
@@ -134,7 +136,7 @@ _ALL: tuple[Reading, ...] = (
              "the 10 m reading is measured beside it in the sensitivity study"),
     ),
     Reading(
-        "boundary_mm", 300.0, "fitness", unit="mm", minimum=0.0, exclusive=True,
+        "boundary_mm", 300.0, "fitness", unit="mm", minimum=0.0, exclusive=True, title="Corridor half-width",
         quote=("§3.1: \"the x coordinate of the robot is checked to see if it has remained between ± 30 cm, the "
                "vertical boundaries, thus limiting the path of the robot to an approximate straight line\""),
         where="§3.1 step 2 (bounded and paper strategies)",
@@ -142,7 +144,7 @@ _ALL: tuple[Reading, ...] = (
         why="stated once with its unit; kept at the paper's ±30 cm whatever the target distance",
     ),
     Reading(
-        "corridor", "stop", "fitness", choices=("stop", "whole"),
+        "corridor", "stop", "fitness", choices=("stop", "whole"), title="Leaving the corridor",
         quote=("§3.1 step 3: \"If the position is outside the vertical boundaries, then the iteration is terminated "
                "at its current point, and the fitness calculated at this point\"; step 2: \"the position of the robot "
                "is then calculated for every iteration of the LUT, starting at a single iteration (n = 0) and working "
@@ -155,7 +157,7 @@ _ALL: tuple[Reading, ...] = (
              "measured beside it because a gait leaving the corridor beside the target scores as if it stopped there"),
     ),
     Reading(
-        "beta_unit", "cm", "fitness", choices=("cm", "mm"),
+        "beta_unit", "cm", "fitness", choices=("cm", "mm"), title="Unit of the height spread β (eq. 19)",
         quote=("eq. 19: \"Stability = 50 - β × 8\", \"β is the standard deviation of the height of the robot\"; "
                "eq. 12: \"BaseHeight = 5.1 cm\"; §4: \"approximately level at 11 cm\""),
         where="eq. 19 (paper strategy)",
@@ -163,14 +165,14 @@ _ALL: tuple[Reading, ...] = (
         why="the paper states every height in cm (eq. 12, Figure 8's 11 cm) and eq. 17 alone uses mm",
     ),
     Reading(
-        "min_steps", 6, "fitness", unit="steps", minimum=0,
+        "min_steps", 6, "fitness", unit="steps", minimum=0, title="Fewest steps counted (eq. 18)",
         quote="eq. 18: \"Efficiency = 80 - α × 5\"; \"Note a minimum of six steps has been factored in Equation (18)\"",
         where="eq. 18 (paper strategy)",
         meaning="α = max(steps, min_steps); 6: a gait lifting fewer than six feet scores as a tripod; 0: no floor",
         why="the sentence says a minimum of six is factored in; 0 is offered to see what a 2-step shuffle earns",
     ),
     Reading(
-        "distance_cap", True, "fitness",
+        "distance_cap", True, "fitness", title="Cap the distance score at 100 %",
         quote=("§4: \"The first strategy was simply to get the robot to walk as far as possible while maintaining "
                "a constant forward facing heading\""),
         where="§4, first strategy (distance)",
@@ -178,7 +180,7 @@ _ALL: tuple[Reading, ...] = (
         why="keeps every built-in strategy on the paper's <= 100 % scale; the study shows what the cap does",
     ),
     Reading(
-        "target_clamp", False, "fitness",
+        "target_clamp", False, "fitness", title="Never score the target below 0",
         quote="§3.1: \"Equation (17) converts the distance from the terminated (x, y) position to the target "
               "position (0, 1,000) to a percentage, which is used as the Target Fitness\"",
         where="eq. 17 (target, bounded and paper strategies)",
@@ -186,7 +188,7 @@ _ALL: tuple[Reading, ...] = (
         why="eq. 17 is written without a clamp; clamping makes every gait ending far away score the same 0",
     ),
     Reading(
-        "gene_order", "servo", "ga", choices=("servo", "position"),
+        "gene_order", "servo", "ga", choices=("servo", "position"), title="Crossover gene order",
         quote=("§3.2: \"'Two Point Crossover', a method which chooses two random points within a parent's LUT, and "
                "copies the contents of LUT between these points into the offspring's LUT\"; §3.2: \"using "
                "Matlab's random number generation\""),
@@ -197,7 +199,7 @@ _ALL: tuple[Reading, ...] = (
         why="hexlab's LUT is servo-major; the paper does not give its matrix layout; the study measures both",
     ),
     Reading(
-        "motion_rule", "paper", "model", choices=("paper", "rigid"),
+        "motion_rule", "paper", "model", choices=("paper", "rigid"), title="How the body moves with its feet",
         quote=("§2.2 step 3: \"the supporting feet displacement vectors are added, to result in a vector which "
                "describes the net movement of the robot\"; step 5: \"The resulting change in heading of the robot "
                "is then defined as the average of dθ\"; step 6: \"the feet must have remained stationary in order "

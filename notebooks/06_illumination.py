@@ -120,7 +120,8 @@ for manifest in sorted(study.glob("*/manifest.json")):
 elites = me.elites()
 d = me.descriptor
 map_figure(elites.measures, elites.objective, d.labels, d.ranges, d.cells, selected=elites.best(),
-           marks={k: np.array(v) for k, v in marks.items()}, title="MAP-Elites map (travel), GA bests as crosses")
+           marks={k: np.array(v) for k, v in marks.items()}, title="MAP-Elites map (travel), GA bests as crosses",
+           titles=d.titles, quality="fitness, 'paper' strategy (%)")
 
 # %% [markdown]
 # The best elite walks like this (two cycles):

@@ -71,8 +71,7 @@ def test_pose_reset_preset_and_state_survives_page_switch(app):
     assert app.slider(key="pose_MR_knee").value == -27.0
     app.button(key="pose_reset").click().run()
     assert all(s.value == 0.0 for s in app.slider if s.key.startswith("pose_"))
-    app.selectbox(key="pose_preset").set_value("tripod gait, position 2").run()
-    app.button(key="pose_apply").click().run()
+    app.selectbox(key="pose_preset").set_value("tripod gait, position 2").run()  # applied when chosen: one click
     angles = hexlab.default_robot().states_to_angles(hexlab.load_preset("tripod").states[:, 1]).reshape(6, 3)
     assert app.slider(key="pose_FR_pelvis").value == angles[0, 0]
     assert app.slider(key="pose_FR_hip").value == angles[0, 1]

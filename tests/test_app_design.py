@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import re
 import tomllib
 
 import numpy as np
@@ -10,6 +12,7 @@ import pytest
 pytest.importorskip("streamlit")
 
 import hexlab  # noqa: E402
+import hexlab.viz  # noqa: E402
 from hexlab.designer import design_gait  # noqa: E402
 from hexlab.ik import body_pose_feet, nearest_grid_pose  # noqa: E402
 from hexlab.robot import robot_from_dict  # noqa: E402
@@ -48,10 +51,13 @@ def test_design_page_designs_walks_and_opens_in_the_gait_page(app):
     sim = hexlab.simulate(hexlab.default_robot(), want.gait)
     assert metrics(app)["Direction, model"] == f"{float(sim.summary.direction_deg[0]):+.1f}°"
     assert metrics(app)["Grid foot error"] == f"{want.max_foot_error_mm:.1f} mm"
-    assert len(app.get("iframe")) == 1  # the live 3-D walk
+    (view,) = app.get("component_instance")  # the live 3-D walk, in the persistent viewer: this very gait's
+    walk = hexlab.viz.trajectory_scene(hexlab.simulate(hexlab.default_robot(), want.gait, cycles=3).trajectory, fps=20)
+    assert json.loads(view.proto.json_args)["walk"]["id"] == walk["id"]
     app.button(key="design_open").click().run()
-    goto(app, "gait")
+    assert not app.exception and [t.value for t in app.title] == ["Gait"]  # the button switches pages
     assert app.session_state["gait"] == want.gait
+    assert any(f"Opened the designed gait '{want.gait.name}'" in s.value for s in app.success)
 
 
 def test_design_page_reports_an_unreachable_design(app):
@@ -60,6 +66,13 @@ def test_design_page_reports_an_unreachable_design(app):
     app.slider(key="design_lift").set_value(40.0).run()
     (error,) = app.error
     assert error.value.startswith("Cannot design this gait: position ") and "leg " in error.value
+    # ... and which slider to move, how far: each suggestion, with the other sliders as they are, designs
+    (hint,) = [i.value for i in app.info if i.value.startswith("A foot would have to go where its leg cannot")]
+    suggested = dict(re.findall(r"\*\*(Stride|Turn per cycle|Lift|Direction of travel)\*\* to (-?[\d.]+)", hint))
+    assert suggested.get("Stride") == "35", hint  # (lift, turn or direction alone do not do it here)
+    field = {"Stride": "stride_mm", "Turn per cycle": "turn_deg", "Lift": "lift_mm", "Direction of travel": "direction_deg"}
+    for label, value in suggested.items():
+        design_gait(hexlab.default_robot(), **{"stride_mm": 120.0, "lift_mm": 40.0, field[label]: float(value)})
 
 
 def test_robot_page_validates_with_the_librarys_message(app):

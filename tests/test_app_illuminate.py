@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -30,16 +31,24 @@ def test_illuminate_then_adapt(tmp_path, monkeypatch):
     elites = ill.elites()
     got = {m.label: m.value for m in at.metric}
     assert got["Evaluations"] == "400" and got["Cells filled"] == f"{len(elites)} of 300"
-    assert got["Best quality"] == f"{elites.objective.max():.2f}"
-    assert at.subheader[0].value == f"Cell {elites.cell[elites.best()]}"  # the best cell is shown first
+    assert got["Best quality"] == f"{elites.objective.max():.2f} %"  # quality: the paper strategy's fitness
+    assert at.subheader[0].value == f"Gait ranked 1 of {len(elites)}"  # the best gait is shown first
+    assert any("* duty factor FR (share of the cycle on the ground): " in m.value for m in at.markdown)  # no code names
+    (chart,) = [c for c in at.get("plotly_chart") if c.proto.id.endswith("-ill_figure")]
+    spec = json.loads(chart.proto.spec)
+    marker = spec["data"][0]["marker"]
+    assert (marker["cmin"], marker["cmax"]) == (0.0, float(elites.objective.max()))  # good gaits get the colours
+    assert spec["layout"]["xaxis"]["title"]["text"] == "mean duty factor, tripod FR RR ML"
+    assert marker["colorbar"]["title"]["text"] == "fitness, 'paper' strategy (%)"
 
-    # pick another cell, open it in the Gait page
-    other = int(np.argsort(elites.objective)[0])
-    at.number_input(key=f"ill_row_input_{elites.best()}").set_value(other).run()
-    assert at.subheader[0].value == f"Cell {elites.cell[other]}"
+    # pick the worst gait by its rank, open it in the Gait page
+    other = int(np.argsort(-elites.objective, kind="stable")[-1])
+    at.number_input(key=f"ill_rank_{elites.best()}").set_value(len(elites)).run()
+    assert at.subheader[0].value == f"Gait ranked {len(elites)} of {len(elites)}"
     at.button(key="ill_open").click().run()
     assert not at.exception, at.exception
     assert np.array_equal(at.session_state["gait"].states, elites.states[other])
+    assert at.session_state["gait"].name == f"map gait ranked {len(elites)} of {len(elites)}"
 
     at.switch_page("views/adapt.py").run()
     at.button(key="adapt_run").click().run()  # default damage: the first compared one (leg_removed:FR)
@@ -48,7 +57,7 @@ def test_illuminate_then_adapt(tmp_path, monkeypatch):
     assert trials[0].row == elites.best()
     got = {m.label: m.value for m in at.metric}
     assert got["Trials"] == str(len(trials))
-    assert got["Recovered"] == f"{max(t.observed for t in trials):.2f}"
+    assert got["Recovered"] == f"{max(t.observed for t in trials):.2f} %"
 
 
 def test_adapt_trials_in_mujoco(tmp_path, monkeypatch):

@@ -257,7 +257,8 @@ def test_fitness_figure_styles_per_run():
               "run 2": {"generation": g, "best": g * 3.0}}
     fig = fitness_figure(curves)
     names = [t.name for t in fig.data]
-    assert names == ["run 1 std", "run 1 best", "run 1 mean", "run 2 best"]
+    assert names == ["run 1 mean ± 1 std", "run 1 best", "run 1 mean", "run 2 best"]
+    assert fig.data[0].showlegend is not False  # the band is named in the legend
     assert fig.data[1].line.dash is None and fig.data[2].line.dash == "dash"
     assert fig.data[1].line.color == fig.data[2].line.color != fig.data[3].line.color
     with pytest.raises(InvalidInputError, match="run 3"):

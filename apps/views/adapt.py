@@ -9,9 +9,11 @@ from hexlab import extras
 from hexlab.adapt import AdaptConfig, adapt_steps
 from hexlab.damage import COMPARED_DAMAGES, damaged
 from hexlab.errors import HexlabError
-from hexlab.viz import map_figure, trajectory_html
+from hexlab.illumination import quality_title, quality_unit
+from hexlab.viz import map_figure
 
 import common
+from viewer_component import walk_viewer
 
 ss = st.session_state
 robot = common.robot()
@@ -20,16 +22,20 @@ CUSTOM = "custom…"
 HAS_MUJOCO = extras.available("physics")
 WHERE = {"kinematic model": "model", "MuJoCo (one cycle each)": "physics"}
 
-QUALITIES = {"prior": "the map's quality of the gait (intact robot)", "predicted": "predicted before the trial",
-             "sigma": "uncertainty of the prediction", "observed": "quality on the damaged robot",
-             "best": "best observed so far", "max_predicted": "best prediction after the trial (the stop rule)"}
+#: The trials' columns: (header, what it means); every one is a quality in the map's unit.
+QUALITIES = {"prior": ("map", "the map's quality of the gait (on the intact robot)"),
+             "predicted": ("predicted", "predicted for the damaged robot before the trial"),
+             "sigma": ("± σ", "uncertainty of that prediction: one standard deviation of the Gaussian process"),
+             "observed": ("observed", "quality on the damaged robot, walked in the trial"),
+             "best": ("best so far", "best observed so far"),
+             "max_predicted": ("best predicted", "best prediction after the trial (it stops at 90 % of it)")}
 
 
-def show_trials(slot, trials, **options):
+def show_trials(slot, trials, unit, **options):
     """The trials as a table, qualities to 2 decimals as in the metrics (the full meaning in each header's tooltip)."""
     slot.dataframe(pd.DataFrame([vars(t) for t in trials]).drop(columns=["row"]), hide_index=True, **options,
-                   column_config={c: st.column_config.NumberColumn(c.replace("_", " "), help=why, format="%.2f")
-                                  for c, why in QUALITIES.items()})
+                   column_config={c: st.column_config.NumberColumn(f"{head} ({unit})", help=why, format="%.2f")
+                                  for c, (head, why) in QUALITIES.items()})
 
 
 st.title("Adapt")
@@ -68,7 +74,7 @@ if go_clicked:
     for trial in adapt_steps(elites, ill.descriptor.ranges, broken, ill.config.quality, ill.config.quality_params,
                              AdaptConfig(max_trials=int(ss["adapt_max"]), trials=WHERE[where])):
         trials.append(trial)
-        show_trials(table, trials)
+        show_trials(table, trials, quality_unit(ill.config.quality))
     table.empty()  # the table below shows them (not twice)
     ss["adapt_result"] = {"spec": spec, "trials": trials, "where": where}
 
@@ -78,24 +84,26 @@ if result is None:
 trials = result["trials"]
 best = max(trials, key=lambda t: (t.observed, -t.trial))
 broken = damaged(robot, result["spec"])
+unit = quality_unit(ill.config.quality)
 m = st.columns(3)
 m[0].metric("Trials", len(trials))
-m[1].metric("Intact best, on the damaged robot", f"{trials[0].observed:.2f}",
-             help=f"trials walked in the {result.get('where', 'kinematic model')}")
-m[2].metric("Recovered", f"{best.observed:.2f}", delta=f"{best.observed - trials[0].observed:+.2f}")
-show_trials(st, trials, key="adapt_table")
+m[1].metric("Intact best, on the damaged robot", f"{trials[0].observed:.2f} {unit}",
+            help=f"{quality_title(ill.config.quality)}; trials walked in the {result.get('where', 'kinematic model')}")
+m[2].metric("Recovered", f"{best.observed:.2f} {unit}", delta=f"{best.observed - trials[0].observed:+.2f} {unit}",
+            help=quality_title(ill.config.quality))
+show_trials(st, trials, unit, key="adapt_table")
 desc = ill.descriptor
 tried = elites.measures[[t.row for t in trials]]
 st.plotly_chart(map_figure(elites.measures, elites.objective, desc.labels, desc.ranges, desc.cells,
-                           selected=best.row, marks={"trials": tried}, quality=ill.config.quality,
-                           title=f"Trials on the map (damage {result['spec']})"), key="adapt_map")
+                           selected=best.row, marks={"trials": tried}, quality=quality_title(ill.config.quality),
+                           titles=desc.titles, title=f"Trials on the map (damage {result['spec']})"), key="adapt_map")
 left, right = st.columns(2)
-for col, row, label in ((left, trials[0].row, "The intact robot's best gait"), (right, best.row, "The recovered gait")):
+for col, row, label, key in ((left, trials[0].row, "The intact robot's best gait", "adapt_intact_walk"),
+                             (right, best.row, "The recovered gait", "adapt_recovered_walk")):
     with col:
         st.subheader(label)
         st.caption(f"on the damaged robot ({common.text(result['spec'])})")
-        tr = hexlab.simulate(broken, hexlab.Gait(elites.states[row]), cycles=2).trajectory
-        st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+        walk_viewer(common.walk(broken, elites.states[row], 2), height_px=VIEW_PX, key=key)
 if st.button("Open the recovered gait in the Gait page", key="adapt_open"):
     common.set_gait(hexlab.Gait(elites.states[best.row], name=f"adapted to {result['spec']}"),
                     f"Opened the gait adapted to {result['spec']} (the Gait page walks the intact robot).")

@@ -5,11 +5,13 @@ import pandas as pd
 import streamlit as st
 
 import hexlab
-from hexlab.designer import DESIGN_DUTY, PATTERNS, GaitDesign, design_gait, intended_motion
+from hexlab.designer import (DESIGN_DUTY, PATTERNS, GaitDesign, design_gait, intended_motion, pushing_transitions,
+                             stance_transitions)
 from hexlab.gait import gait_to_csv
-from hexlab.viz import path_figure, trajectory_html
+from hexlab.viz import path_figure
 
 import common
+from viewer_component import walk_viewer
 
 ss = st.session_state
 robot = common.robot()
@@ -31,10 +33,31 @@ def design_from_widgets() -> GaitDesign:
                       height_mm=float(ss["design_height"]))
 
 
-def open_in_gait_page() -> None:
-    made = ss.get("designed")
-    if made is not None:
-        common.set_gait(made.gait, f"Opened the designed gait '{common.text(made.gait.name)}'.")
+#: The sliders a failed design can be eased with: (widget key, label, the value to ease it towards).
+EASE = (("design_stride", "Stride", 0.0), ("design_turn", "Turn per cycle", 0.0), ("design_lift", "Lift", 0.0),
+        ("design_direction", "Direction of travel", 0.0))
+
+
+def easing(failed: GaitDesign) -> list[str]:
+    """For each slider of :data:`EASE`, the nearest setting (the others kept) at which the design can be made,
+    as "Stride to 65 mm": what to move, and how far, instead of only the leg and angle that failed."""
+    steps = {"design_stride": 5.0, "design_turn": 1.0, "design_lift": 1.0, "design_direction": 5.0}
+    field = {"design_stride": "stride_mm", "design_turn": "turn_deg", "design_lift": "lift_mm",
+             "design_direction": "direction_deg"}
+    units = {"design_stride": " mm", "design_turn": "°", "design_lift": " mm", "design_direction": "°"}
+    found = []
+    for key, label, towards in EASE:
+        start = float(getattr(failed, field[key]))
+        gap = start - towards
+        for k in range(1, int(abs(gap) / steps[key] + 1e-9) + 1):
+            value = start - np.sign(gap) * k * steps[key]
+            try:
+                design_gait(robot, GaitDesign(**{**vars(failed), field[key]: value}))
+            except hexlab.HexlabError:
+                continue
+            found.append(f"**{label}** to {value:g}{units[key]}")
+            break
+    return found
 
 
 def neutral_stance() -> tuple[float, float]:
@@ -76,13 +99,23 @@ with left:
     controls()
 with right:
     try:
-        made = design_gait(robot, design_from_widgets())
+        design = design_from_widgets()
     except hexlab.HexlabError as err:
         ss.pop("designed", None)
         st.error(f"Cannot design this gait: {common.user_error(err)}")
         st.stop()
+    try:
+        made = design_gait(robot, design)
+    except hexlab.HexlabError as err:
+        ss.pop("designed", None)
+        hints = easing(design)
+        st.error(f"Cannot design this gait: {common.user_error(err)}")
+        st.info(("A foot would have to go where its leg cannot reach. Move one slider: "
+                 + ", or ".join(hints) + " (each with the others as they are).") if hints else
+                "A foot would have to go where its leg cannot reach: make the stride, the turn or the lift smaller.")
+        st.stop()
     ss["designed"] = made
-    sim = hexlab.simulate(robot, made.gait, cycles=3)
+    sim = common.simulation(robot, made.gait, 3)
     got = sim.summary
     want = intended_motion(made.design)
     table = pd.DataFrame({
@@ -96,11 +129,18 @@ with right:
     m[2].metric("Steps per cycle", f"{int(got.steps[0])}")
     m[3].metric("Grid foot error", f"{made.max_foot_error_mm:.1f} mm",
                 help=f"largest distance of a snapped foot from its designed place (mean {made.mean_foot_error_mm:.1f} mm)")
-    tr = sim.trajectory
-    st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+    walk_viewer(common.walk(robot, made.gait, 3), height_px=VIEW_PX, key="design_walk")
     st.dataframe(table, key="design_table")
+    pushing, on_ground = int(pushing_transitions(design.pattern, design.duty_factor).sum()), stance_transitions(
+        design.duty_factor)
+    st.caption(f"Asked distance: a foot pushes the body by the stride over its {on_ground} transitions on the "
+               f"ground, {design.stride_mm:g} / {on_ground} = {design.stride_mm / on_ground:.1f} mm a transition, and "
+               f"some foot pushes in {pushing} of the 9 transitions: about {pushing} × "
+               f"{design.stride_mm / on_ground:.1f} = {want['rho_mm']:.0f} mm per cycle (less when it turns).")
     row = st.columns(2)
-    row[0].button("Open in the Gait page", key="design_open", on_click=open_in_gait_page)
+    if row[0].button("Open in the Gait page", key="design_open"):
+        common.set_gait(made.gait, f"Opened the designed gait '{common.text(made.gait.name)}'.")
+        st.switch_page("views/gait.py")
     row[1].download_button("Download CSV", key="design_csv", data=gait_to_csv(made.gait),
                            file_name="designed_gait.csv", mime="text/csv", on_click="ignore")
     path = hexlab.extrapolate_path(got, 100)[0]

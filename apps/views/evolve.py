@@ -7,10 +7,11 @@ import streamlit as st
 import hexlab
 from hexlab import extras
 from hexlab.evolution import stop_text
-from hexlab.fitness import get_strategy, strategy_names
-from hexlab.viz import fitness_figure, path_figure, trajectory_html
+from hexlab.fitness import strategy_names
+from hexlab.viz import fitness_figure, path_figure
 
 import common
+from viewer_component import walk_viewer
 
 ss = st.session_state
 robot = common.robot()
@@ -65,7 +66,7 @@ st.caption("The paper's genetic algorithm (§3.2): a population of random look-u
 
 c = st.columns([1.4, 1, 1, 1])
 c[0].selectbox("Fitness strategy", names, index=names.index("paper") if "paper" in names else 0, key="evo_strategy",
-               help="; ".join(f"{n}: {get_strategy(n).description}" for n in names), disabled=running)
+               help="; ".join(f"{n}: {common.strategy_text(n)}" for n in names), disabled=running)
 c[1].number_input("Seed", min_value=0, value=1, step=1, key="evo_seed", disabled=running)
 c[2].number_input("Population", min_value=common.MIN_POPULATION, max_value=400, value=100, step=10,
                   key="evo_population", disabled=running)
@@ -96,7 +97,7 @@ b[0].button("Start", key="evo_start", type="primary", on_click=start, disabled=r
             width="stretch")
 b[1].button("Stop", key="evo_stop", on_click=stop, disabled=not running, width="stretch")
 if st.session_state.get("evo_strategy") and not running:
-    b[2].caption(get_strategy(ss["evo_strategy"]).description)
+    b[2].caption(common.strategy_text(ss["evo_strategy"]))
 
 if "evo_error" in ss:
     st.error(ss.pop("evo_error"))
@@ -174,6 +175,5 @@ with right:
         st.switch_page("views/gait.py")
     st.download_button("Download the run record (.zip)", key="evo_zip", data=common.zip_folder(job.folder),
                        file_name=f"{job.folder.name}.zip", mime="application/zip", on_click="ignore")
-walk = hexlab.simulate(robot, best, cycles=WALK_CYCLES).trajectory
 st.markdown(f"**The best gait walking** ({WALK_CYCLES} cycles, looping; supporting feet magenta)")
-st.iframe(trajectory_html(walk, fps=20, height_px=WALK_PX), height=WALK_PX + 10)
+walk_viewer(common.walk(robot, best, WALK_CYCLES), height_px=WALK_PX, key="evolve_walk")

@@ -9,15 +9,16 @@ import streamlit as st
 
 import hexlab
 from hexlab import extras
-from hexlab.fitness import component_label, explain_score, get_strategy
+from hexlab.fitness import component_label, explain_score
 from hexlab.runs import score_report
 from hexlab.gait import SERVO_NAMES, gait_to_csv, gait_to_json
 from hexlab.physics import compare_physics
 from hexlab.runs import best_gait
 from hexlab.ssc32 import commands_text, export_ssc32
-from hexlab.viz import lut_figure, motion_figure, path_figure, physics_figure, support_figure, trajectory_html, walk_html
+from hexlab.viz import lut_figure, motion_figure, path_figure, physics_figure, support_figure, walk_html
 
 import common
+from viewer_component import walk_viewer
 
 ss = st.session_state
 robot = common.robot()
@@ -33,21 +34,21 @@ SSC32_MODES = {"static position": "position", "increment": "increment"}
 
 def load_preset() -> None:
     name = ss["gait_preset"]
-    common.set_gait(hexlab.load_preset(name), f"Loaded preset gait '{name}'.")
+    common.set_gait(hexlab.load_preset(name), f"Loaded preset gait '{name}'.", where="load")
 
 
 def load_run_best() -> None:
     label = ss.get("gait_run")
     runs = common.saved_runs()
     if label not in runs:
-        common.notify("error", "That run record is no longer there.")
+        common.notify("error", "That run record is no longer there.", where="load")
         return
     try:
         gait = best_gait(runs[label])
     except hexlab.HexlabError as err:
-        common.notify("error", f"Not loaded: {common.user_error(err)}. The current gait is unchanged.")
+        common.notify("error", f"Not loaded: {common.user_error(err)}. The current gait is unchanged.", where="load")
         return
-    common.set_gait(gait, f"Loaded the best gait of run {common.text(runs[label].name)}.")
+    common.set_gait(gait, f"Loaded the best gait of run {common.text(runs[label].name)}.", where="load")
 
 
 def on_upload(key: str) -> None:
@@ -61,9 +62,9 @@ def on_upload(key: str) -> None:
     try:
         gait = hexlab.parse_gait(upload.getvalue(), fmt=fmt, name=Path(upload.name).stem, source=upload.name)
     except hexlab.GaitFileError as err:
-        common.notify("error", f"Not loaded: {common.user_error(err)}. The current gait is unchanged.")
+        common.notify("error", f"Not loaded: {common.user_error(err)}. The current gait is unchanged.", where="load")
         return
-    common.set_gait(gait, f"Loaded {common.text(upload.name)}.")
+    common.set_gait(gait, f"Loaded {common.text(upload.name)}.", where="load")
 
 
 def set_entry() -> None:
@@ -127,20 +128,20 @@ def on_grid_edit(key: str) -> None:
 
 def undo() -> None:
     if not common.undo_gait():
-        ss["grid_notice"] = ("info", "Nothing to undo.")
+        common.notify("info", "Nothing to undo.", where="edit")
 
 
 def mirror() -> None:
     try:
-        common.set_gait(common.current_gait().mirrored(), "Mirrored left and right.")
+        common.set_gait(common.current_gait().mirrored(), "Mirrored left and right.", where="edit")
     except hexlab.HexlabError as err:
-        common.notify("error", common.user_error(err))
+        common.notify("error", common.user_error(err), where="edit")
 
 
 def random_gait() -> None:
     seed = int(ss["random_seed"])
     common.set_gait(hexlab.Gait.random(np.random.default_rng(seed), name=f"random s{seed}"),
-                    f"Drew a random gait with seed {seed}.")
+                    f"Drew a random gait with seed {seed}.", where="edit")
 
 
 def _number(value: float, unit: str) -> str:
@@ -173,68 +174,88 @@ def physics_table(result: dict) -> pd.DataFrame:
 
 # ------------------------------------------------------------------ page
 
+
+def drawn_key(gait: hexlab.Gait) -> tuple:
+    """What the page below the editor is drawn from: the gait's states and name."""
+    return common.gait_bytes(gait), gait.name
+
+
+@st.fragment
+def edit_panel() -> None:
+    """Loading and editing. Their widgets rerun only this panel (choosing a servo or a state, a seed);
+    when an action changes the gait, the whole page runs again, so the walk and scores below follow."""
+    gait = common.current_gait()
+    if drawn_key(gait) != ss.get("gait_drawn"):  # a callback of this panel changed it: the whole page, at once
+        st.rerun()  # (before anything is drawn here: its notice is shown by that run, next to its button)
+    load = st.columns([1, 1.3, 1.4], gap="medium")
+    with load[0]:
+        st.selectbox("Preset gait", hexlab.preset_names(), key="gait_preset",
+                     index=hexlab.preset_names().index("tripod") if "tripod" in hexlab.preset_names() else 0)
+        st.button("Load preset", key="gait_load_preset", on_click=load_preset)
+    with load[1]:
+        runs = common.saved_runs()
+        common.skipped_runs_notice()
+        st.selectbox("Best gait of a saved run", list(runs), key="gait_run", placeholder="no saved runs yet",
+                     index=0 if runs else None)
+        st.button("Load from run", key="gait_load_run", on_click=load_run_best, disabled=not runs)
+    with load[2]:
+        upload_key = f"gait_upload_{ss.get('upload_version', 0)}"
+        st.file_uploader("Upload a gait (.csv or .json)", type=["csv", "json"], key=upload_key, on_change=on_upload,
+                         args=(upload_key,))
+    common.show_notice("load")  # right under the controls that caused it
+
+    st.subheader(f"Look-up table — {common.text(gait.name) if gait.name else 'unnamed'}")
+    edit_col, side_col = st.columns([1.6, 1], gap="medium")
+    with edit_col:
+        notice = ss.pop("grid_notice", None)
+        if notice:
+            getattr(st, notice[0])(notice[1])
+        # The editor's data stays the same object while the gait's version holds: its edits are kept as
+        # edited_rows relative to that data, and applied to the gait by on_grid_edit (never rebuilt from the gait).
+        key = editor_key()  # 44 px columns headed 1..9 (with the edit icon): the grid fits at 1280 px
+        st.data_editor(lut_base(gait), key=key, on_change=on_grid_edit, args=(key,), height=35 * 19 + 3,
+                       width="content", column_config={c: st.column_config.TextColumn(c[1:], width=44,
+                                                                                      alignment="right",
+                                                                                      help=f"position {c[1:]}")
+                                                       for c in COLUMNS})
+        st.caption(f"Columns: the positions 1…9 of a cycle. "
+                   f"Double-click a cell and type a state 0…{robot.states - 1} (10 = 0°, each step "
+                   f"{robot.step_deg:g}°); Enter applies it. Anything else is refused with a message.")
+    with side_col:
+        with st.container(border=True):
+            st.markdown("**Set one entry**")
+            st.selectbox("Servo", SERVO_NAMES, key="entry_servo")
+            st.number_input("Position", min_value=1, max_value=9, step=1, key="entry_position")
+            st.slider("State", 0, robot.states - 1, robot.zero_state, key="entry_state")
+            st.button("Set entry", key="entry_set", on_click=set_entry)
+        row = st.columns(2)  # two per row: no label cut off at 1280 px
+        row[0].button("Undo", key="gait_undo_button", on_click=undo, disabled=not ss.get("gait_undo"),
+                      help="Back to the gait before the last change (edit, preset, upload, mirror, random)")
+        row[1].button("Mirror L/R", key="gait_mirror", on_click=mirror)
+        st.number_input("Random seed", min_value=0, value=0, step=1, key="random_seed")
+        st.button("Random gait", key="gait_random", on_click=random_gait)
+        common.show_notice("edit")  # right under the buttons that caused it
+        stem = (gait.name or "gait").replace(" ", "_").replace("/", "_")
+        dl = st.columns(2)
+        dl[0].download_button("Download CSV", key="gait_csv", data=gait_to_csv(gait), file_name=f"{stem}.csv",
+                              mime="text/csv", on_click="ignore")
+        dl[1].download_button("Download JSON", key="gait_json", data=gait_to_json(gait), file_name=f"{stem}.json",
+                              mime="application/json", on_click="ignore")
+
+
 gait = common.current_gait()
 st.title("Gait")
 st.caption("A gait is a look-up table: 18 servos (rows) × 9 static positions (columns) of servo states; "
            f"state s is {robot.step_deg:g}° × (s − {robot.zero_state}). One cycle runs positions 1…9 and back to 1; "
            "between positions every servo moves one state per increment (paper §2.2, §3.1).")
-common.show_notice()
-
-load = st.columns([1, 1.3, 1.4], gap="medium")
-with load[0]:
-    st.selectbox("Preset gait", hexlab.preset_names(), key="gait_preset",
-                 index=hexlab.preset_names().index("tripod") if "tripod" in hexlab.preset_names() else 0)
-    st.button("Load preset", key="gait_load_preset", on_click=load_preset)
-with load[1]:
-    runs = common.saved_runs()
-    common.skipped_runs_notice()
-    st.selectbox("Best gait of a saved run", list(runs), key="gait_run", placeholder="no saved runs yet",
-                 index=0 if runs else None)
-    st.button("Load from run", key="gait_load_run", on_click=load_run_best, disabled=not runs)
-with load[2]:
-    upload_key = f"gait_upload_{ss.get('upload_version', 0)}"
-    st.file_uploader("Upload a gait (.csv or .json)", type=["csv", "json"], key=upload_key, on_change=on_upload,
-                     args=(upload_key,))
-
-st.subheader(f"Look-up table — {common.text(gait.name) if gait.name else 'unnamed'}")
-edit_col, side_col = st.columns([1.6, 1], gap="medium")
-with edit_col:
-    notice = ss.pop("grid_notice", None)
-    if notice:
-        getattr(st, notice[0])(notice[1])
-    # The editor's data stays the same object while the gait's version holds: its edits are kept as
-    # edited_rows relative to that data, and applied to the gait by on_grid_edit (never rebuilt from the gait).
-    key = editor_key()  # 44 px columns headed 1..9 (with the edit icon): the grid fits at 1280 px
-    st.data_editor(lut_base(gait), key=key, on_change=on_grid_edit, args=(key,), height=35 * 19 + 3,
-                   width="content", column_config={c: st.column_config.TextColumn(c[1:], width=44, alignment="right",
-                                                                              help=f"position {c[1:]}")
-                                                   for c in COLUMNS})
-    st.caption(f"Columns: the positions 1…9 of a cycle. "
-               f"Double-click a cell and type a state 0…{robot.states - 1} (10 = 0°, each step "
-               f"{robot.step_deg:g}°); Enter applies it. Anything else is refused with a message.")
-with side_col:
-    with st.container(border=True):
-        st.markdown("**Set one entry**")
-        st.selectbox("Servo", SERVO_NAMES, key="entry_servo")
-        st.number_input("Position", min_value=1, max_value=9, step=1, key="entry_position")
-        st.slider("State", 0, robot.states - 1, robot.zero_state, key="entry_state")
-        st.button("Set entry", key="entry_set", on_click=set_entry)
-    row = st.columns(2)  # two per row: no label cut off at 1280 px
-    row[0].button("Undo", key="gait_undo_button", on_click=undo, disabled=not ss.get("gait_undo"),
-                  help="Back to the gait before the last change (edit, preset, upload, mirror, random)")
-    row[1].button("Mirror L/R", key="gait_mirror", on_click=mirror)
-    st.number_input("Random seed", min_value=0, value=0, step=1, key="random_seed")
-    st.button("Random gait", key="gait_random", on_click=random_gait)
-    stem = (gait.name or "gait").replace(" ", "_").replace("/", "_")
-    dl = st.columns(2)
-    dl[0].download_button("Download CSV", key="gait_csv", data=gait_to_csv(gait), file_name=f"{stem}.csv", mime="text/csv",
-                          on_click="ignore")
-    dl[1].download_button("Download JSON", key="gait_json", data=gait_to_json(gait), file_name=f"{stem}.json",
-                          mime="application/json", on_click="ignore")
+common.show_notice("top")
+ss["gait_drawn"] = drawn_key(gait)
+edit_panel()
+stem = (gait.name or "gait").replace(" ", "_").replace("/", "_")
 
 st.subheader("Simulate")
 cycles = st.number_input("Cycles to animate and plot", key="sim_cycles", min_value=1, max_value=20, value=3, step=1)
-sim = hexlab.simulate(robot, gait, cycles=int(cycles))
+sim = common.simulation(robot, gait, int(cycles))  # walked once per gait, robot and cycles (not at every rerun)
 tr, summary = sim.trajectory, sim.summary
 
 # Two rows, so that no label or value is cut at 1280 px (the e2e tests check).
@@ -257,7 +278,7 @@ walk_col, path_col = st.columns([1, 1], gap="medium")
 with walk_col:
     st.markdown(f"**Walking {len(tr)} increments** (lead-in + {int(cycles)} cycles; loops; "
                 "Open Controls › Animations to pause or scrub)")
-    st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+    walk_viewer(common.walk(robot, gait, int(cycles)), height_px=VIEW_PX, key="gait_walk")
 with path_col:
     path = hexlab.extrapolate_path(summary, PATH_CYCLES)[0]
     st.plotly_chart(path_figure({gait.name or "gait": path}, boundary_mm=BOUNDARY_MM, target_mm=(0.0, TARGET_MM),
@@ -273,7 +294,7 @@ st.dataframe(score_table(scores), width="stretch", key="scores",
              height=35 * (len(score_table(scores)) + 1) + 3)
 for name, item in scores.items():
     why = explain_score(item["total"], item["components"], item["params"])
-    line = f"**{name}** ({item['total']:.1f} %): {get_strategy(name).description}"
+    line = f"**{name}** ({item['total']:.1f} %): {common.strategy_text(name)}"
     st.markdown(line + (f"  \n*Why below zero:* {why}" if why else ""))
 
 with st.expander("LUT heatmap and gait diagram"):

@@ -5,10 +5,12 @@ import streamlit as st
 
 import hexlab
 from hexlab import extras
-from hexlab.illumination import DESCRIPTORS, Illumination, IlluminationConfig, quality_names
-from hexlab.viz import map_figure, trajectory_html
+from hexlab.illumination import (DESCRIPTORS, Illumination, IlluminationConfig, quality_names, quality_title,
+                                 quality_unit)
+from hexlab.viz import map_figure
 
 import common
+from viewer_component import walk_viewer
 
 ss = st.session_state
 robot = common.robot()
@@ -55,19 +57,27 @@ if not ill.done():
 
 stats = ill.stats()
 elites = ill.elites()
+quality, unit = ill.config.quality, quality_unit(ill.config.quality)
 m = st.columns(4)
 m[0].metric("Evaluations", f"{stats.evaluations:,}")
 m[1].metric("Cells filled", f"{stats.filled} of {ill.cells}")
-m[2].metric("QD-score", f"{stats.qd_score:,.0f}")
-m[3].metric("Best quality", f"{stats.best:.2f}")
-st.caption(f"{ill.elapsed_s:.1f} s, {stats.evaluations / max(ill.elapsed_s, 1e-9):,.0f} evaluations/s in the app. "
+m[2].metric("QD-score", f"{stats.qd_score:,.0f}", help="How much good the map holds: the sum of every filled "
+            f"cell's quality above zero ({unit})")
+m[3].metric("Best quality", f"{stats.best:.2f} {unit}", help=quality_title(quality))
+st.caption(f"Quality: {quality_title(quality)}. {ill.elapsed_s:.1f} s, "
+           f"{stats.evaluations / max(ill.elapsed_s, 1e-9):,.0f} evaluations/s in the app. "
            "QD-score: the sum over filled cells of max(quality, 0).")
 
+# Gaits are picked by their rank in the map (1 = the best), not by pyribs' internal row or cell number.
+order = np.argsort(-elites.objective, kind="stable")  # rows, best first
+rank_of = np.empty(len(order), dtype=int)
+rank_of[order] = np.arange(1, len(order) + 1)
 row = int(ss.get("ill_row", elites.best()))
 row = row if 0 <= row < len(elites) else elites.best()
 desc = ill.descriptor
 fig = map_figure(elites.measures, elites.objective, desc.labels, desc.ranges, desc.cells, selected=row,
-                 quality=ill.config.quality, title=f"The map ({desc.name}): click a cell to see its gait")
+                 quality=quality_title(quality), titles=desc.titles,
+                 title=f"The map ({desc.name}): click a cell to see its gait")
 event = st.plotly_chart(fig, key="ill_figure", on_select="rerun", selection_mode="points")
 points = (event or {}).get("selection", {}).get("points", []) if event else []
 picked = [p.get("customdata") for p in points if p.get("curve_number", p.get("curveNumber", 0)) == 0]
@@ -76,16 +86,20 @@ if picked and picked[0] is not None and int(picked[0]) != row:
     st.rerun()
 
 left, right = st.columns([1, 1])
+rank = int(rank_of[row])
 with left:
-    values = ", ".join(f"{k} {v:.3g}" for k, v in zip(desc.labels, elites.measures[row]))
-    st.subheader(f"Cell {int(elites.cell[row])}")
-    st.write(f"quality **{elites.objective[row]:.2f}** · {values}")
-    st.number_input("Row in the map (or click the map)", min_value=0, max_value=len(elites) - 1, value=row,
-                    key=f"ill_row_input_{row}", on_change=lambda: ss.update(ill_row=int(ss[f"ill_row_input_{row}"])))
+    st.subheader(f"Gait ranked {rank} of {len(elites)}")
+    st.markdown(f"Quality **{elites.objective[row]:.2f} {unit}** ({quality_title(quality)})")
+    st.markdown("\n".join(f"* {t}: {v:.3g}" for t, v in zip(desc.titles or desc.labels, elites.measures[row])))
+
+    def pick_rank() -> None:
+        ss["ill_row"] = int(order[int(ss[f"ill_rank_{row}"]) - 1])
+
+    st.number_input("Gait by rank (1 = the map's best), or click the map", min_value=1, max_value=len(elites),
+                    value=rank, key=f"ill_rank_{row}", on_change=pick_rank)
     if st.button("Open in the Gait page", key="ill_open"):
-        common.set_gait(hexlab.Gait(elites.states[row], name=f"map cell {int(elites.cell[row])}"),
-                        f"Opened the gait of map cell {int(elites.cell[row])}.")
+        name = f"map gait ranked {rank} of {len(elites)}"
+        common.set_gait(hexlab.Gait(elites.states[row], name=name), f"Opened the {name}.")
         st.switch_page("views/gait.py")
 with right:
-    tr = hexlab.simulate(robot, hexlab.Gait(elites.states[row]), cycles=2).trajectory
-    st.iframe(trajectory_html(tr, fps=20, height_px=VIEW_PX), height=VIEW_PX + 10)
+    walk_viewer(common.walk(robot, elites.states[row], 2), height_px=VIEW_PX, key="ill_walk")

@@ -49,10 +49,18 @@ def set_pose(angles) -> None:
 
 def on_slide(leg: int, joint: int) -> None:
     ss["pose_deg"][leg][joint] = float(ss[slider_key(leg, joint)])
+    ss["pose_preset"] = None  # no longer that preset
+
+
+def reset() -> None:
+    set_pose(np.zeros((6, 3)))
+    ss["pose_preset"] = None
 
 
 def apply_preset() -> None:
-    set_pose(pose_presets()[ss["pose_preset"]])
+    """Choosing a preset applies it (one click)."""
+    if ss.get("pose_preset") is not None:
+        set_pose(pose_presets()[ss["pose_preset"]])
 
 
 if "pose_deg" not in ss:
@@ -64,21 +72,33 @@ for leg in range(6):  # widget state is dropped while another page is shown: res
 st.title("Pose")
 st.caption("Set the 18 servo angles and see where the robot comes to rest: the static model finds the "
            "support triangle, tilts the body onto it and measures height and stability (paper §2.1, Figure 3). "
-           "Supporting feet are magenta. Drag in the 3-D view to orbit, scroll to zoom.")
-
-top = st.columns([3, 1, 1])
-top[0].selectbox("Preset pose", list(pose_presets()), key="pose_preset")
-top[1].button("Apply preset", key="pose_apply", on_click=apply_preset, width="stretch")
-top[2].button("Reset to neutral", key="pose_reset", on_click=set_pose, args=(np.zeros((6, 3)),), width="stretch")
-
-with st.expander("Body pose by inverse kinematics: height, roll, pitch, yaw, shift, stance"):
-    body_pose_panel(robot, set_pose)
+           "Drag in the 3-D view to orbit, scroll to zoom.")
 
 angles = np.asarray(ss["pose_deg"], dtype=float)
 pose = hexlab.static_pose(robot, angles)
 
 left, right = st.columns([1, 1.35], gap="medium")
+with right:  # the 3-D view first: in sight at 1280 x 800 without scrolling
+    scene = neutral_scene(common.robot_key(robot))  # the browser keeps the viewer loaded and gets only the pose's transforms
+    pose_viewer(scene, pose_update(pose.points, pose.support, scene=scene, triangle=pose.triangle), height_px=VIEW_PX,
+                key="pose_view")
+    feet = [hexlab.LEG_NAMES[i] for i in np.flatnonzero(pose.support)]
+    tri = [hexlab.LEG_NAMES[i] for i in np.asarray(pose.triangle)]
+    st.caption(f"Feet on the ground (magenta): {', '.join(feet) or 'none'} · support triangle: {', '.join(tri)} · "
+               "each leg's name is on the body beside it · θ is measured from straight ahead, counter-clockwise "
+               "(the raised side).")
+    m = [*st.columns(2), *st.columns(2)]  # 2 x 2: no value cut off at 1280 px
+    m[0].metric("Tilt φ", f"{float(pose.tilt_deg):.1f}°")
+    m[1].metric("Tilt direction θ", f"{float(pose.tilt_direction_deg):.1f}°")
+    m[2].metric("Height", f"{float(pose.height_mm):.1f} mm")
+    m[3].metric("Stable", "yes" if bool(pose.stable) else "no — tips over")
 with left:
+    top = st.columns([2.2, 1], vertical_alignment="bottom")
+    top[0].selectbox("Preset pose (applied when chosen)", list(pose_presets()), key="pose_preset", index=None,
+                     placeholder="neutral, or a position of a preset gait", on_change=apply_preset)
+    top[1].button("Reset to neutral", key="pose_reset", on_click=reset, width="stretch")
+    with st.expander("Body pose by inverse kinematics: height, roll, pitch, yaw, shift, stance"):
+        body_pose_panel(robot, set_pose)
     sides = st.columns(2)
     for side, legs in zip(sides, ((0, 1, 2), (3, 4, 5))):
         with side:
@@ -89,15 +109,3 @@ with left:
                     st.slider(f"{name} {jname}", min_value=float(grid[0]), max_value=float(grid[-1]),
                               step=float(robot.step_deg), format="%.1f°", key=slider_key(leg, joint),
                               on_change=on_slide, args=(leg, joint))
-with right:
-    m = [*st.columns(2), *st.columns(2)]  # 2 x 2: no value cut off at 1280 px
-    m[0].metric("Tilt φ", f"{float(pose.tilt_deg):.1f}°")
-    m[1].metric("Tilt direction θ", f"{float(pose.tilt_direction_deg):.1f}°")
-    m[2].metric("Height", f"{float(pose.height_mm):.1f} mm")
-    m[3].metric("Stable", "yes" if bool(pose.stable) else "no — tips over")
-    scene = neutral_scene(common.robot_key(robot))  # the browser keeps the viewer loaded and gets only the pose's transforms
-    pose_viewer(scene, pose_update(pose.points, pose.support, scene=scene, triangle=pose.triangle), height_px=VIEW_PX, key="pose_view")
-    feet = [hexlab.LEG_NAMES[i] for i in np.flatnonzero(pose.support)]
-    tri = [hexlab.LEG_NAMES[i] for i in np.asarray(pose.triangle)]
-    st.caption(f"Feet on the ground: {', '.join(feet) or 'none'} · support triangle: {', '.join(tri)} · "
-               "θ is measured from straight ahead, counter-clockwise (the raised side).")

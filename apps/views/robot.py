@@ -5,9 +5,10 @@ import streamlit as st
 
 import hexlab
 from hexlab.robot import parse_robot, robot_from_dict, robot_to_toml
-from hexlab.viz import pose_html
+from hexlab.viz import pose_update, viewer_scene
 
 import common
+from viewer_component import pose_viewer
 
 ss = st.session_state
 VIEW_PX = 420
@@ -137,6 +138,8 @@ with view:
                    f"{-feet[:, 2].mean():.1f} mm below the joint plane; joint range "
                    f"{draft.state_angles_deg[0]:g}..{draft.state_angles_deg[-1]:g}°"
                    + ("" if draft.to_dict() == current.to_dict() else " · **not in use yet**"))
-        st.iframe(pose_html(pose.points, pose.support, height_px=VIEW_PX), height=VIEW_PX + 10)
+        scene = viewer_scene(pose.points, pose.support)  # a new geometry rebuilds it; the camera stays
+        pose_viewer(scene, pose_update(pose.points, pose.support, scene=scene, triangle=pose.triangle),
+                    height_px=VIEW_PX, key="robot_view")
         st.download_button("Download robot TOML", key="robot_toml", data=robot_to_toml(draft),
                            file_name=f"{draft.name}.toml", mime="application/toml", on_click="ignore")

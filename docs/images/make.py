@@ -23,17 +23,14 @@ HERE = ROOT / "docs" / "images"
 sys.path.insert(0, str(ROOT / "tests" / "e2e"))
 
 from conftest import VIEWPORT, launch_chromium, serve_app  # noqa: E402
-from test_app_browser import (MESHCAT_IFRAME, VIEWER, metric, open_page, run_comparison,  # noqa: E402
+from test_app_browser import (VIEWER, metric, open_page, run_comparison,  # noqa: E402
                               run_illumination, screenshot, wait_grid, wait_idle)
 
 
 def wait_views(page, timeout_ms=180_000):
-    """Wait until every 3-D view on the page has drawn (meshcat canvases; the Pose viewer's first pose)."""
-    for i in range(page.locator(MESHCAT_IFRAME).count()):
-        frame = page.locator(MESHCAT_IFRAME).nth(i).content_frame
-        frame.locator("canvas").first.wait_for(state="visible", timeout=timeout_ms)
-    if page.locator(VIEWER).count():
-        frame = page.locator(VIEWER).first.element_handle().content_frame()
+    """Wait until every 3-D view on the page has drawn (each viewer's first pose or walk)."""
+    for i in range(page.locator(VIEWER).count()):
+        frame = page.locator(VIEWER).nth(i).element_handle().content_frame()
         frame.wait_for_function("() => window.hexlabViewer && window.hexlabViewer.applied > 0", timeout=timeout_ms)
     page.wait_for_function("() => Array.from(document.querySelectorAll('.js-plotly-plot')).every("
                            "el => el.querySelector('.main-svg'))", timeout=timeout_ms)

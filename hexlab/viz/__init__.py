@@ -7,7 +7,7 @@ depends on no model module. meshcat is imported only when a scene is built.
 from hexlab.viz.figures import fitness_figure, lut_figure, motion_figure, path_figure, physics_figure, support_figure
 from hexlab.viz.maps import map_figure
 from hexlab.viz.scene import display_html, iframe_html, pose_html, trajectory_html, walk_html
-from hexlab.viz.viewer import pose_update, pose_updates, viewer_bundle_path, viewer_scene
+from hexlab.viz.viewer import pose_update, pose_updates, trajectory_scene, viewer_bundle_path, viewer_scene, walk_scene
 
 __all__ = [
     "display_html",
@@ -23,7 +23,9 @@ __all__ = [
     "pose_updates",
     "support_figure",
     "trajectory_html",
+    "trajectory_scene",
     "viewer_bundle_path",
     "viewer_scene",
     "walk_html",
+    "walk_scene",
 ]

@@ -105,7 +105,8 @@ def fitness_figure(curves, *, title=None) -> go.Figure:
         title: figure title.
 
     Returns:
-        A figure: per run a solid best line, a dashed mean line and a band, one colour per run.
+        A figure: per run a solid best line, a dashed mean line and a band of the mean +- 1 std (each in
+        the legend), one colour per run.
         The y axis spans the best curves: the means of early generations, far below for random
         gaits (e.g. -400 %), run off the bottom (double-click the plot to see everything).
     """
@@ -122,7 +123,7 @@ def fitness_figure(curves, *, title=None) -> go.Figure:
         if "mean" in col and "std" in col:
             band = np.r_[col["mean"] + col["std"], (col["mean"] - col["std"])[::-1]]
             fig.add_trace(go.Scatter(x=np.r_[gen, gen[::-1]], y=band, fill="toself", fillcolor=colour, opacity=0.15,
-                                     line=dict(width=0), hoverinfo="skip", showlegend=False, name=f"{name} std"))
+                                     line=dict(width=0), hoverinfo="skip", name=f"{name} mean ± 1 std"))
         fig.add_trace(go.Scatter(x=gen, y=col["best"], name=f"{name} best", mode="lines", line=dict(color=colour)))
         if "mean" in col:
             fig.add_trace(go.Scatter(x=gen, y=col["mean"], name=f"{name} mean", mode="lines",

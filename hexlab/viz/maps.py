@@ -30,26 +30,35 @@ def map_xy(measures, ranges, dims=None) -> np.ndarray:
 
 
 def map_figure(measures, objective, labels, ranges, dims=None, *, selected: int | None = None,
-               marks: dict | None = None, title: str = "The map: best quality per cell", quality: str = "quality"):
+               marks: dict | None = None, title: str = "The map: best quality per cell", quality: str = "quality",
+               titles=None):
     """The archive as a heatmap.
 
     Args:
         measures: ``(N, D)`` elite descriptors; objective: ``(N,)`` their quality.
         labels, ranges: the descriptor's ``D`` names and ranges; dims: grid cells per dimension (2-D only).
         selected: row to ring; marks: ``{name: (M, D) measures}`` extra points (e.g. GA bests) drawn as crosses.
+        quality: the colour bar's title (e.g. ``hexlab.illumination.quality_title``).
+        titles: the ``D`` axis titles in plain words (``Descriptor.titles``); default ``labels``.
+
+    Colours span the qualities above zero (0 to the best): the gaits that score below zero, often
+    hundreds of points below, share the darkest colour instead of squeezing the good ones into one.
     """
     import plotly.graph_objects as go
 
     xy = map_xy(measures, ranges, dims)
     objective = np.asarray(objective, dtype=np.float64)
     size = 9 if dims is None else max(4, int(520 / max(dims)))
+    best = float(objective.max()) if len(objective) else 0.0
+    span = dict(cmin=0.0, cmax=best) if best > 0 else {}
+    names = list(titles) if titles else list(labels)
+    axes = names if len(names) == 2 else ["mean duty factor, tripod FR RR ML", "mean duty factor, tripod FL RL MR"]
     fig = go.Figure(go.Scatter(
         x=xy[:, 0], y=xy[:, 1], mode="markers", customdata=np.arange(len(objective)),
-        marker=dict(symbol="square", size=size, color=objective, colorscale="Viridis",
-                    # colours span the gaits that score above zero; worse ones share the darkest colour
-                    cmin=0.0 if len(objective) and objective.max() > 0 else None,
-                    colorbar=dict(title=quality), line=dict(width=0)),
-        hovertemplate="x %{x:.2f}, y %{y:.2f}<br>" + quality + " %{marker.color:.2f}<extra>row %{customdata}</extra>",
+        marker=dict(symbol="square", size=size, color=objective, colorscale="Viridis", **span,
+                    colorbar=dict(title=dict(text=quality, side="right")), line=dict(width=0)),
+        hovertemplate=(f"{axes[0]} %{{x:.2f}}<br>{axes[1]} %{{y:.2f}}<br>{quality} %{{marker.color:.2f}}"
+                       "<extra></extra>"),
         name="elites"))
     if selected is not None and 0 <= selected < len(objective):
         fig.add_trace(go.Scatter(x=[xy[selected, 0]], y=[xy[selected, 1]], mode="markers", name="selected",
@@ -59,12 +68,11 @@ def map_figure(measures, objective, labels, ranges, dims=None, *, selected: int 
         p = map_xy(np.asarray(points, dtype=np.float64), ranges, None)
         fig.add_trace(go.Scatter(x=p[:, 0], y=p[:, 1], mode="markers", name=name,
                                  marker=dict(symbol="x", size=10, line=dict(width=1))))
+    xlabel, ylabel = axes
     if xy.shape[1] == 2 and len(labels) == 2:
-        xlabel, ylabel = labels
         fig.update_xaxes(range=list(ranges[0]))
         fig.update_yaxes(range=list(ranges[1]))
     else:
-        xlabel, ylabel = "mean duty factor, tripod FR RR ML", "mean duty factor, tripod FL RL MR"
         fig.update_xaxes(range=[-0.02, 1.02])
         fig.update_yaxes(range=[-0.02, 1.02])
     fig.update_layout(title=title, xaxis_title=xlabel, yaxis_title=ylabel, height=520, clickmode="event+select",

@@ -15,6 +15,7 @@ Scene layout (world frame: ``x`` right, ``y`` ahead, ``z`` up, ground ``z = 0``)
       origin                      x/y/z triad at the world origin (red/green/blue)
       body                        rigid body frame: centre of the pelvis points
         disc, nose                the body disc and a marker at its front
+        labels/<FR|...|RL>        each leg's name on the disc, beside its pelvis (black strokes)
       legs/<FR|MR|RR|FL|ML|RL>/
         pelvis, femur, tibia      one cylinder per link, each a rigid object
                                   (green, red, blue as in the paper's Figure 2)
@@ -26,7 +27,11 @@ Scene layout (world frame: ``x`` right, ``y`` ahead, ``z`` up, ground ``z = 0``)
                                   and the plumb line from the body centre down to it
     body/arrow                    a forward arrow on the body (its +y, "ahead")
 
-A legend in the page's corner names the colours.
+A legend in a strip below the view names the colours (it covers none of the view).
+
+The commands name meshcat's objects by uuids, fresh random ones each time; :func:`pack`
+renames them in order of appearance, so the same scene gives the same bytes (a browser
+or Streamlit's message cache can then tell that it has it already).
 
 The scene is drawn in metres (meshcat's camera clips at 10 mm .. 100 m and its
 controls are sized for metres); inputs are millimetres.
@@ -43,6 +48,7 @@ import base64
 import functools
 import html as _html
 import os
+import re
 
 import numpy as np
 
@@ -67,6 +73,7 @@ GRID_MARGIN_MM = 150.0
 #: walk_html keeps at most this many frames by default (every k-th increment).
 MAX_FRAMES = 1000
 
+LABEL_COLOR = 0x111111
 _M = 1e-3  # metres per millimetre
 _ALLOWED_URLS = ("http://www.w3.org/1999/xhtml",)  # a DOM namespace in three.js, never fetched
 
@@ -144,7 +151,8 @@ def rigid_frames(points_t):
         body frame: x right, y towards the front legs, z the disc's upward normal),
         ``body_radius`` (float, frame 0), ``link_pos (T, 6, 3, 3)`` link midpoints,
         ``link_quat (T, 6, 3, 4)`` (+y along the link), ``link_len (T, 6, 3)``,
-        ``foot_pos (T, 6, 3)``.
+        ``foot_pos (T, 6, 3)``, ``mount_xy (6, 2)`` (frame 0: each pelvis's unit direction
+        from the centre in the body frame's x, y).
     """
     p = points_t * _M
     pelvis = p[:, :, 0]
@@ -162,9 +170,11 @@ def rigid_frames(points_t):
     vec = end - start
     length = np.linalg.norm(vec, axis=-1)
     unit = np.where(length[..., None] > 1e-12, vec / np.maximum(length, 1e-12)[..., None], (0.0, 1.0, 0.0))
+    local = rim[0] @ body_rot[0]  # (6, 3): the pelvis points in the body frame of frame 0
+    mount = local[:, :2] / np.maximum(np.linalg.norm(local[:, :2], axis=1, keepdims=True), 1e-12)
     return {
         "body_pos": centre, "body_quat": _quat_from_matrix(body_rot),
-        "body_radius": float(np.linalg.norm(rim[0], axis=1).mean()),
+        "body_radius": float(np.linalg.norm(rim[0], axis=1).mean()), "mount_xy": mount,
         "link_pos": (start + end) / 2, "link_quat": _quat_y_to(unit), "link_len": length,
         "foot_pos": p[:, :, 3],
     }
@@ -274,6 +284,11 @@ def _build(vis, frames, support, animated, overlay=None):
     body["arrow"]["head"].set_object(g.Cylinder(0.25 * radius, radiusTop=0.0, radiusBottom=0.014),
                                      g.MeshLambertMaterial(color=ARROW_COLOR))
     body["arrow"]["head"].set_transform(_matrix([0.0, 0.725 * radius, BODY_THICKNESS_MM * _M]))
+    for i, leg in enumerate(LEG_NAMES):  # the leg's name on the disc, beside its pelvis, read from behind
+        vertices, faces = label_mesh(leg, 0.2 * radius)
+        centre_xy = 0.68 * radius * frames["mount_xy"][i]
+        vertices = vertices + [centre_xy[0], centre_xy[1], BODY_THICKNESS_MM * _M / 2 + 0.001]
+        body["labels"][leg].set_object(g.TriangularMeshGeometry(vertices, faces), g.MeshBasicMaterial(color=LABEL_COLOR))
     body.set_transform(_matrix(frames["body_pos"][0], frames["body_quat"][0]))
 
     if overlay is not None:
@@ -306,6 +321,62 @@ def _build(vis, frames, support, animated, overlay=None):
     return root
 
 
+#: Strokes of the letters in the legs' names, in a unit box (x right, y up): a plain stroke font.
+_STROKES = {
+    "F": [((0, 0), (0, 1)), ((0, 1), (0.7, 1)), ((0, 0.52), (0.55, 0.52))],
+    "M": [((0, 0), (0, 1)), ((0, 1), (0.45, 0.4)), ((0.45, 0.4), (0.9, 1)), ((0.9, 1), (0.9, 0))],
+    "R": [((0, 0), (0, 1)), ((0, 1), (0.55, 1)), ((0.55, 1), (0.72, 0.87)), ((0.72, 0.87), (0.72, 0.64)),
+          ((0.72, 0.64), (0.55, 0.52)), ((0.55, 0.52), (0, 0.52)), ((0.3, 0.52), (0.75, 0))],
+    "L": [((0, 1), (0, 0)), ((0, 0), (0.65, 0))],
+}
+
+
+def label_mesh(text, height):
+    """``text`` (letters of :data:`_STROKES`) as flat strokes: ``(vertices (N, 3), faces (M, 3))``, centred on
+    the origin in the x-y plane, ``height`` tall (metres), reading along +x."""
+    width, gap, thick = height, 0.25 * height, 0.14 * height
+    vertices, faces, x = [], [], 0.0
+    for ch in text:
+        strokes = _STROKES[ch]
+        for (x0, y0), (x1, y1) in strokes:
+            a, b = np.array([x + x0 * width, y0 * height]), np.array([x + x1 * width, y1 * height])
+            d = (b - a) / max(np.linalg.norm(b - a), 1e-12)
+            n = np.array([-d[1], d[0]]) * thick / 2
+            a, b = a - d * thick / 2, b + d * thick / 2  # square ends that meet at the corners
+            k = len(vertices)
+            vertices += [a + n, b + n, b - n, a - n]
+            faces += [(k, k + 1, k + 2), (k, k + 2, k + 3)]
+        x += max(p[0] for s in strokes for p in s) * width + gap
+    v = np.array(vertices)
+    v -= (v.min(axis=0) + v.max(axis=0)) / 2
+    return np.c_[v, np.zeros(len(v))], np.array(faces)
+
+
+_UUID = re.compile(r"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
+
+
+def pack(commands):
+    """meshcat commands as msgpack + base64 strings, their random uuids renamed in order of appearance.
+
+    The same scene gives the same strings (meshcat's uuids only link an object to its geometry and
+    material within a command), so a page or a viewer message can be recognised as unchanged.
+    """
+    import umsgpack
+
+    names = {}
+
+    def renamed(value):
+        if isinstance(value, str) and _UUID.fullmatch(value):
+            return names.setdefault(value, f"{len(names):08x}-0000-4000-8000-000000000000")
+        if isinstance(value, dict):
+            return {k: renamed(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [renamed(v) for v in value]
+        return value
+
+    return [base64.b64encode(umsgpack.packb(renamed(c))).decode("ascii") for c in commands]
+
+
 def _com_matrix(pos):
     """The centre-of-mass disc (a cylinder along y) laid flat on the ground at ``pos``."""
     m = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
@@ -324,13 +395,12 @@ def _set_camera(vis, frames):
 
 
 def _page(commands, height_px):
-    import umsgpack
-
-    payload = ",\n".join('"' + base64.b64encode(umsgpack.packb(c)).decode("ascii") + '"' for c in commands)
+    payload = ",\n".join(f'"{c}"' for c in pack(commands))
     return f"""<!DOCTYPE html>
 <html>
 <head><meta charset="utf-8"><title>hexlab scene</title>
-<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100%; height: {int(height_px)}px; overflow: hidden; }}
+<style>html, body {{ margin: 0; height: {int(height_px)}px; display: flex; flex-direction: column; overflow: hidden; }}
+#meshcat-pane {{ width: 100%; flex: 1 1 auto; min-height: 0; position: relative; overflow: hidden; }}
 {LEGEND_CSS}</style>
 </head>
 <body>
@@ -360,8 +430,9 @@ hexlabCommands.forEach(function (b64) {{
 LEGEND_ITEMS = (("#22aa22", "pelvis link"), ("#dd2222", "femur"), ("#2255dd", "tibia"),
                 ("#ff00ff", "supporting foot"), ("#555555", "lifted foot"), ("#cc00cc", "support triangle"),
                 ("#111111", "centre of mass, on the ground"), ("#ff8800", "ahead (body front)"))
-LEGEND_CSS = ("#hexlab-legend { position: absolute; left: 6px; bottom: 6px; background: rgba(255,255,255,0.85); "
-              "columns: 2; column-gap: 12px; font: 11px sans-serif; padding: 4px 8px; border-radius: 4px; pointer-events: none; } "
+#: A strip below the view (never over it): the items in a row, wrapped where the page is narrow.
+LEGEND_CSS = ("#hexlab-legend { flex: 0 0 auto; display: flex; flex-wrap: wrap; gap: 1px 12px; background: #fff; "
+              "font: 11px sans-serif; color: #222; padding: 3px 6px; } "
               "#hexlab-legend span { display: inline-block; width: 10px; height: 10px; margin-right: 4px; "
               "border-radius: 5px; vertical-align: middle; }")
 LEGEND_HTML = '<div id="hexlab-legend">' + "".join(
@@ -419,16 +490,8 @@ def walk_html(points_t, support_t, *, triangles_t=None, fps=30, height_px=480, m
     Returns:
         A complete HTML document; meshcat's Animations panel has play/pause and a scrubber.
     """
-    points_t = _points("points_t", points_t, batched=True)
-    support_t = _support("support_t", support_t, (points_t.shape[0], 6))
-    if points_t.shape[0] < 1:
-        raise InvalidInputError("points_t: expected at least one frame, got T = 0")
-    if not (np.isfinite(fps) and fps > 0):
-        raise InvalidInputError(f"fps: expected a positive number, got {fps!r}")
-    triangles_t = triangles_from_support(support_t, triangles_t)
-    step = -(-points_t.shape[0] // max(int(max_frames), 2))
-    keep = np.unique(np.r_[np.arange(0, points_t.shape[0], step), points_t.shape[0] - 1])
-    return _scene_html(points_t[keep], support_t[keep], (keep, float(fps)), height_px, triangles_t[keep])
+    points, support, triangles, timing = walk_frames(points_t, support_t, triangles_t, fps, max_frames)
+    return _scene_html(points, support, timing, height_px, triangles)
 
 
 def trajectory_html(trajectory, **options) -> str:
@@ -440,6 +503,16 @@ def trajectory_html(trajectory, **options) -> str:
 
 
 def _scene_html(points_t, support_t, timing, height_px, triangles):
+    objects, camera, animation = scene_commands(points_t, support_t, timing, triangles)
+    return _page(objects + camera + animation, height_px)
+
+
+def scene_commands(points_t, support_t, timing, triangles):
+    """The meshcat commands of a scene: ``(objects, camera, animation)`` lists of command dicts.
+
+    ``timing``: ``(keys, fps)`` for an animation (its ``set_animation`` command is ``animation``),
+    or ``None`` for a still scene (``animation`` is empty).
+    """
     import meshcat
 
     recorder = _Recorder()
@@ -447,11 +520,29 @@ def _scene_html(points_t, support_t, timing, height_px, triangles):
     frames = rigid_frames(points_t)
     overlay = overlay_frames(frames, triangles)
     root = _build(vis, frames, support_t, animated=timing is not None, overlay=overlay)
+    n_objects = len(recorder.commands)
     _set_camera(vis, frames)
+    n_camera = len(recorder.commands)
     if timing is not None:
         vis.set_animation(_animation(root, frames, support_t, *timing, overlay=overlay), play=True,
                           repetitions=float("inf"))
-    return _page(recorder.commands, height_px)
+    commands = recorder.commands
+    return commands[:n_objects], commands[n_objects:n_camera], commands[n_camera:]
+
+
+def walk_frames(points_t, support_t, triangles_t=None, fps=30, max_frames=MAX_FRAMES):
+    """:func:`walk_html`'s inputs checked and kept to at most ``max_frames`` keys:
+    ``(points, support, triangles, (keys, fps))`` for :func:`scene_commands`."""
+    points_t = _points("points_t", points_t, batched=True)
+    support_t = _support("support_t", support_t, (points_t.shape[0], 6))
+    if points_t.shape[0] < 1:
+        raise InvalidInputError("points_t: expected at least one frame, got T = 0")
+    if not (np.isfinite(fps) and fps > 0):
+        raise InvalidInputError(f"fps: expected a positive number, got {fps!r}")
+    triangles_t = triangles_from_support(support_t, triangles_t)
+    step = -(-points_t.shape[0] // max(int(max_frames), 2))
+    keep = np.unique(np.r_[np.arange(0, points_t.shape[0], step), points_t.shape[0] - 1])
+    return points_t[keep], support_t[keep], triangles_t[keep], (keep, float(fps))
 
 
 def _animation(root, frames, support_t, keys, fps, overlay):

@@ -50,15 +50,15 @@ update ``overlay`` (5, 16) m           their column-major 4x4 (an edge of length
 
 from __future__ import annotations
 
-import base64
 import hashlib
 import os
 
 import numpy as np
 
 from hexlab.errors import InvalidInputError
-from hexlab.viz.scene import (LEG_NAMES, LEGEND_CSS, LEGEND_HTML, LINK_NAMES, _build, _com_matrix, _matrix_from_quat, _points, _Recorder,
-                              _scaled, _set_camera, _support, overlay_frames, rigid_frames, triangles_from_support)
+from hexlab.viz.scene import (LEG_NAMES, LEGEND_CSS, LEGEND_HTML, LINK_NAMES, MAX_FRAMES, _build, _com_matrix,
+                              _matrix_from_quat, _points, _Recorder, _scaled, _set_camera, _support, overlay_frames, pack,
+                              rigid_frames, scene_commands, triangles_from_support, walk_frames)
 
 #: meshcat path of the scene's root node (``/meshcat`` + the ``hexlab`` node of the scene).
 SCENE_ROOT = "/meshcat/hexlab"
@@ -69,7 +69,7 @@ OBJECT_PATHS = ("body", *(f"legs/{leg}/{link}" for leg in LEG_NAMES for link in 
 OVERLAY_PATHS = ("overlay/edge0", "overlay/edge1", "overlay/edge2", "overlay/com", "overlay/drop")
 FOOT_SPHERES = tuple((f"legs/{leg}/foot/support", f"legs/{leg}/foot/free") for leg in LEG_NAMES)
 _DECIMALS = 6  # metres: 1 micrometre
-_SCENE_VERSION = b"hexlab-viewer-2"  # bump when the scene's drawing changes
+_SCENE_VERSION = b"hexlab-viewer-3"  # bump when the scene's drawing changes (3: leg labels)
 
 
 def viewer_scene(points, support) -> dict:
@@ -85,7 +85,6 @@ def viewer_scene(points, support) -> dict:
         (see the module's table). JSON-able.
     """
     import meshcat
-    import umsgpack
 
     points = _points("points", points, batched=False)
     support = _support("support", support, (6,))
@@ -96,14 +95,41 @@ def viewer_scene(points, support) -> dict:
     _build(vis, frames, support[None], animated=True, overlay=overlay)  # both foot spheres, switched by visibility
     n_objects = len(recorder.commands)
     _set_camera(vis, frames)
-    packed = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in recorder.commands]
+    packed = pack(recorder.commands)
     commands, camera = packed[:n_objects], packed[n_objects:]
-    # Named by its input (the commands hold fresh meshcat uuids): the same reference, the same id.
+    # Named by its input: the same reference, the same id.
     key = np.round(points, 3).astype("<f8").tobytes() + support.astype("u1").tobytes() + _SCENE_VERSION
     digest = hashlib.sha1(key).hexdigest()[:16]
     return {"id": digest, "root": SCENE_ROOT, "commands": commands, "camera": camera, "paths": list(OBJECT_PATHS),
             "feet": [list(f) for f in FOOT_SPHERES], "overlay": list(OVERLAY_PATHS),
             "legend": {"html": LEGEND_HTML, "css": LEGEND_CSS}, "link_len": frames["link_len"][0].round(_DECIMALS).tolist()}
+
+
+def walk_scene(points_t, support_t, *, triangles_t=None, fps=30, max_frames=MAX_FRAMES) -> dict:
+    """A walk for a persistent viewer: :func:`~hexlab.viz.scene.walk_html`'s scene and animation, without the page.
+
+    The viewer loads meshcat's bundle once; a new walk then costs only its commands (about a
+    sixth of a page for a few cycles), and the same walk gives the same dict (so it is not sent again).
+
+    Args:
+        points_t, support_t, triangles_t, fps, max_frames: as :func:`~hexlab.viz.scene.walk_html`'s.
+
+    Returns:
+        ``{"id", "root", "commands", "camera", "legend"}``: ``commands`` build the scene and start its
+        animation (send them after deleting ``root``); ``camera`` places the camera (first build only);
+        ``id`` is a hash of the commands. JSON-able.
+    """
+    points, support, triangles, timing = walk_frames(points_t, support_t, triangles_t, fps, max_frames)
+    objects, camera, animation = scene_commands(points, support, timing, triangles)
+    commands, camera = pack(objects + animation), pack(camera)
+    digest = hashlib.sha1("".join(commands).encode("ascii") + _SCENE_VERSION).hexdigest()[:16]
+    return {"id": digest, "root": SCENE_ROOT, "commands": commands, "camera": camera,
+            "legend": {"html": LEGEND_HTML, "css": LEGEND_CSS}}
+
+
+def trajectory_scene(trajectory, **options) -> dict:
+    """:func:`walk_scene` of a :class:`hexlab.Trajectory` (its points, support and chosen triangles)."""
+    return walk_scene(trajectory.points, trajectory.support, triangles_t=trajectory.triangle, **options)
 
 
 def viewer_bundle_path() -> str:

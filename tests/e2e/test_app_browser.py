@@ -24,8 +24,7 @@ from hexlab.gait import gait_to_csv
 pytestmark = pytest.mark.browser
 
 IDLE = '[data-testid="stApp"][data-test-script-state="notRunning"]'
-MESHCAT_IFRAME = '[data-testid="stIFrame"]'  # a pose_html / walk_html page in st.iframe
-VIEWER = '[data-testid="stCustomComponentV1"]'  # the Pose page's persistent viewer (apps/viewer_component.py)
+VIEWER = '[data-testid="stCustomComponentV1"]'  # the pages' persistent 3-D viewers (apps/viewer_component.py)
 VIEWER_FRAMES = (VIEWER, "iframe#viewer")  # its meshcat canvas is in a nested iframe (viewer.html)
 SCREENSHOT_LIMIT_BYTES = 300_000
 
@@ -54,8 +53,8 @@ def assert_offline(page):
     assert not external, f"the page reached outside the app's server: {external[:5]}"
 
 
-def canvas_stats(page, index=0, frames=(MESHCAT_IFRAME,)):
-    """Pixel statistics of the WebGL canvas inside the ``index``-th meshcat iframe (``frames``: nested iframes)."""
+def canvas_stats(page, index=0, frames=VIEWER_FRAMES):
+    """Pixel statistics of the WebGL canvas inside the ``index``-th 3-D viewer (``frames``: nested iframes)."""
     frame = page.locator(frames[0]).nth(index).content_frame
     for inner in frames[1:]:
         frame = frame.locator(inner).first.content_frame
@@ -69,7 +68,7 @@ def canvas_stats(page, index=0, frames=(MESHCAT_IFRAME,)):
     return {"shape": img.shape, "magenta_px": magenta, "colours": colours, "std": float(img.std())}
 
 
-def assert_canvas_rendered(page, index=0, feet=True, frames=(MESHCAT_IFRAME,)):
+def assert_canvas_rendered(page, index=0, feet=True, frames=VIEWER_FRAMES):
     stats = canvas_stats(page, index, frames)
     assert stats["shape"][0] > 200 and stats["shape"][1] > 200, stats
     assert stats["std"] > 10 and stats["colours"] > 30, f"meshcat canvas looks blank: {stats}"

@@ -8,7 +8,7 @@ import pytest
 import hexlab
 from hexlab.designer import design_gait
 from hexlab.ik import body_pose_feet, nearest_grid_pose
-from test_app_browser import (MESHCAT_IFRAME, SCREENSHOT_LIMIT_BYTES, VIEWER, VIEWER_FRAMES, assert_canvas_rendered,
+from test_app_browser import (SCREENSHOT_LIMIT_BYTES, VIEWER, VIEWER_FRAMES, assert_canvas_rendered,
                               assert_offline, metric, open_page, plotly_traces, screenshot, set_number, wait_idle)
 
 pytestmark = pytest.mark.browser
@@ -20,9 +20,9 @@ def slider(page, label):
 
 
 def wait_walk(page, timeout_ms=120_000):
-    """Wait for the walk view's canvas (a ~1 MB self-contained page; slow on a loaded machine)."""
-    frame = page.locator(MESHCAT_IFRAME).first.content_frame
-    frame.locator("canvas").first.wait_for(state="visible", timeout=timeout_ms)
+    """Wait for the 3-D viewer to have drawn (a walk or a pose)."""
+    frame = page.locator(VIEWER).first.element_handle(timeout=timeout_ms).content_frame()
+    frame.wait_for_function("() => window.hexlabViewer && window.hexlabViewer.applied > 0", timeout=timeout_ms)
 
 
 def press(page, thumb, key, times):
@@ -60,7 +60,7 @@ def test_pose_page_body_pose_by_ik(page):
 def test_design_page_walks_what_it_designs_and_opens_it(page, images_dir):
     open_page(page, "design")
     wait_walk(page)
-    assert_canvas_rendered(page, frames=(MESHCAT_IFRAME,))
+    assert_canvas_rendered(page)
     press(page, slider(page, "Direction of travel"), "ArrowRight", 6)  # 5 deg each: 30 deg
     press(page, slider(page, "Turn per cycle"), "ArrowLeft", 10)  # 1 deg each: -10 deg
     made = design_gait(ROBOT, direction_deg=30.0, turn_deg=-10.0)
@@ -69,7 +69,7 @@ def test_design_page_walks_what_it_designs_and_opens_it(page, images_dir):
     assert metric(page, "Turn per cycle, model") == f"{float(got.heading_change_deg[0]):+.1f}°"
     assert metric(page, "Grid foot error") == f"{made.max_foot_error_mm:.1f} mm"
     wait_walk(page)
-    assert_canvas_rendered(page, frames=(MESHCAT_IFRAME,))
+    assert_canvas_rendered(page)
     assert plotly_traces(page) and all(n > 0 for n in plotly_traces(page))
     size = screenshot(page, images_dir / "app_design.png", height=1200)
     assert size <= SCREENSHOT_LIMIT_BYTES
@@ -92,7 +92,7 @@ def test_design_page_walks_what_it_designs_and_opens_it(page, images_dir):
 def test_robot_page_edits_validates_and_is_used_everywhere(page, images_dir):
     open_page(page, "robot")
     wait_walk(page)
-    assert_canvas_rendered(page, frames=(MESHCAT_IFRAME,))
+    assert_canvas_rendered(page)
     set_number(page, "Tibia", 0)
     page.get_by_text("Not a valid robot: the Robot page: tibia_mm must be > 0").wait_for(timeout=10_000)
     set_number(page, "Tibia", 141)

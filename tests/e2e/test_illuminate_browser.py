@@ -43,7 +43,8 @@ def test_illuminate_click_a_cell_and_adapt(page, images_dir):
     page.get_by_role("button", name="Run the trials").click()
     page.locator('[data-testid="stMetric"]', has_text="Recovered").wait_for(timeout=180_000)
     wait_idle(page, timeout_ms=180_000)
-    assert float(metric(page, "Recovered")) >= float(metric(page, "Intact best, on the damaged robot"))
+    assert float(metric(page, "Recovered").split()[0]) >= float(
+        metric(page, "Intact best, on the damaged robot").split()[0])
     assert_canvas_rendered(page, index=0, feet=True)
     assert_canvas_rendered(page, index=1, feet=True)
     assert screenshot(page, images_dir / "app_adapt.png", height=1500) <= SCREENSHOT_LIMIT_BYTES
