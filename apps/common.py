@@ -65,6 +65,54 @@ UPDATE_EVERY_S = 0.25
 # ------------------------------------------------------------------ start-up
 
 
+# ------------------------------------------------------------------ a class server's door
+
+#: Set by ``hexlab app --class N`` (apps/serve.py): the join token the teacher hands out, and the session cap.
+TOKEN_ENV, CLASS_SIZE_ENV = "HEXLAB_CLASS_TOKEN", "HEXLAB_CLASS_SIZE"
+_ADMITTED: set[str] = set()  # the sessions let in (their ids), server-wide
+_ADMITTED_LOCK = threading.Lock()
+
+
+def _live_sessions() -> set[str] | None:
+    """Ids of the sessions connected now (None if the runtime cannot say: then every admitted one counts)."""
+    try:
+        from streamlit.runtime import Runtime
+
+        return {info.session.id for info in Runtime.instance()._session_mgr.list_active_sessions()}
+    except Exception:  # noqa: BLE001 -- Streamlit's session manager is not public API; counting all is safe
+        return None
+
+
+def admit() -> None:
+    """On a class server: no join token in the page's address (``?join=...``), no page; at most the
+    class's size of sessions at once (a closed tab frees its place). Elsewhere nothing happens."""
+    import hmac
+
+    token = os.environ.get(TOKEN_ENV)
+    ss = st.session_state
+    if not token or ss.get("admitted"):
+        return
+    if not hmac.compare_digest(str(st.query_params.get("join", "")).encode(), token.encode()):
+        st.title("hexlab")
+        st.info("This is a class's server: open the join link your teacher gives you (it ends in ?join=...).")
+        st.stop()
+    from streamlit.runtime.scriptrunner import get_script_run_ctx
+
+    me = get_script_run_ctx().session_id
+    size = int(os.environ.get(CLASS_SIZE_ENV) or 0)
+    with _ADMITTED_LOCK:
+        live = _live_sessions()
+        if live is not None:
+            _ADMITTED.intersection_update(live)  # closed tabs give their places back
+        if size and len(_ADMITTED) >= size and me not in _ADMITTED:
+            st.title("hexlab")
+            st.warning(f"The class is full: {size} sessions are open. Close a tab you no longer use, or ask "
+                       "your teacher.")
+            st.stop()
+        _ADMITTED.add(me)
+    ss["admitted"] = True
+
+
 def _console(line: str) -> None:
     print(f"hexlab app: {line}", file=sys.stderr, flush=True)
 
@@ -173,6 +221,84 @@ def current_gait() -> hexlab.Gait:
         ss["gait"] = hexlab.load_preset("tripod")
         ss["gait_version"] = 0
     return ss["gait"]
+
+
+# ------------------------------------------------------------------ the page's address keeps the gait and robot
+# A reload (or a bookmark) starts a new session: the session's gait and robot are written into the address
+# (?gait=...&robot=...) on every run and read back, checked, when a session starts. They are data: the gait
+# is 162 characters, one state each; the robot its file's fields, checked by hexlab's robot loader.
+
+_STATE_CHARS = "0123456789abcdefghijklmnopqrstuvwxyz"  # a state per character (0..35)
+_URL_NAME_CHARS = 60
+_URL_ROBOT_BYTES = 4096
+
+
+def gait_to_url(gait: hexlab.Gait) -> str | None:
+    states = np.asarray(gait.states).ravel()
+    if states.min() < 0 or states.max() >= len(_STATE_CHARS):
+        return None
+    return "".join(_STATE_CHARS[int(s)] for s in states)
+
+
+def gait_from_url(text: str, name: str = "") -> hexlab.Gait:
+    """A gait from the address; HexlabError saying what is wrong (the gait is checked as any gait file is)."""
+    if len(text) != 18 * 9 or any(c not in _STATE_CHARS for c in text):
+        raise hexlab.InvalidInputError(f"the address's gait must be {18 * 9} characters 0-9, a-z, got {len(text)}")
+    states = np.array([_STATE_CHARS.index(c) for c in text]).reshape(18, 9)
+    return hexlab.Gait(states, name=printable(name, _URL_NAME_CHARS))
+
+
+def robot_to_url(r: hexlab.Robot) -> str:
+    import base64
+
+    doc = json.dumps(r.to_dict(), separators=(",", ":"), sort_keys=True).encode()
+    return base64.urlsafe_b64encode(doc).decode().rstrip("=")
+
+
+def robot_from_url(text: str) -> hexlab.Robot:
+    import base64
+    import binascii
+
+    from hexlab.robot import robot_from_dict
+
+    if len(text) > _URL_ROBOT_BYTES:
+        raise hexlab.InvalidInputError(f"the address's robot is over {_URL_ROBOT_BYTES} characters")
+    try:
+        doc = json.loads(base64.urlsafe_b64decode(text + "=" * (-len(text) % 4)))
+    except (binascii.Error, ValueError) as err:
+        raise hexlab.InvalidInputError(f"the address's robot is not readable ({type(err).__name__})") from None
+    if not isinstance(doc, dict):
+        raise hexlab.InvalidInputError("the address's robot is not a robot file's table")
+    return robot_from_dict(doc, source="the page's address")
+
+
+def url_state() -> None:
+    """Read the gait and robot from the address when a session starts; write them into it on every run."""
+    ss, params = st.session_state, st.query_params
+    if "url_read" not in ss:
+        ss["url_read"] = True
+        if "robot" in params:
+            try:
+                set_robot(robot_from_url(params["robot"]))
+            except hexlab.HexlabError as err:
+                st.warning(f"The robot in the page's address was not used: {user_error(err)}")
+        if "gait" in params:
+            try:
+                set_gait(gait_from_url(params["gait"], params.get("gait_name", "")), undoable=False)
+            except hexlab.HexlabError as err:
+                st.warning(f"The gait in the page's address was not used: {user_error(err)}")
+    want = {}
+    if "gait" in ss and (text := gait_to_url(ss["gait"])) is not None:
+        want["gait"] = text
+        if ss["gait"].name:
+            want["gait_name"] = printable(ss["gait"].name, _URL_NAME_CHARS)
+    if ss.get("robot") is not None:
+        want["robot"] = robot_to_url(ss["robot"])
+    for key in ("gait", "gait_name", "robot"):
+        if key in want and params.get(key) != want[key]:
+            params[key] = want[key]
+        elif key not in want and key in params:
+            del params[key]
 
 
 #: Gaits kept for Undo (each change pushes the gait it replaces).
@@ -568,7 +694,124 @@ class _Worker:
             pass  # started again on first use
 
 
-_WORKER = _Worker()
+class FairLock:
+    """A lock that lets its waiters in in the order they came (``threading.Lock`` promises no order): the
+    sessions whose evolutions share a worker take their slices in turn, and none waits behind the others twice."""
+
+    def __init__(self) -> None:
+        self._turns = threading.Condition()
+        self._next = self._serving = 0
+
+    def __enter__(self) -> None:
+        with self._turns:
+            ticket, self._next = self._next, self._next + 1
+            while ticket != self._serving:
+                self._turns.wait()
+
+    def __exit__(self, *exc) -> None:
+        with self._turns:
+            self._serving += 1
+            self._turns.notify_all()
+
+
+#: Environment of a class server (set by ``hexlab app --class``; apps/serve.py): evolution worker processes,
+#: or the Dask scheduler whose workers run the evolutions instead.
+WORKERS_ENV, SCHEDULER_ENV = "HEXLAB_APP_WORKERS", "HEXLAB_APP_SCHEDULER"
+
+
+class _DaskWorker:
+    """One evolution worker on a Dask cluster: a :class:`ga_worker.Worker` held by a Dask actor (the runs live
+    in the Dask worker's process; the runs folder must be one it can write, e.g. the same machine's)."""
+
+    def __init__(self, actor) -> None:
+        self.actor, self.lock = actor, FairLock()
+
+    def request(self, **req) -> dict:
+        with self.lock:
+            try:
+                answer = getattr(self.actor, req["op"])(req).result()
+            except (hexlab.HexlabError, OSError, KeyError) as err:
+                try:
+                    self.actor.fail(req).result()
+                except Exception:  # noqa: BLE001 -- the error reported is the first one
+                    pass
+                raise hexlab.HexlabError(str(err) if not isinstance(err, KeyError) else f"no job {err}") from None
+        return {"ok": True, **(answer or {})}
+
+    def warm(self) -> None:
+        try:
+            self.request(op="warm")
+        except hexlab.HexlabError:
+            pass
+
+
+class _Workers:
+    """Where the evolutions run: one worker process (the default), ``HEXLAB_APP_WORKERS`` of them (a class
+    server: one per core), or actors on the Dask cluster ``HEXLAB_APP_SCHEDULER`` names (one per worker thread).
+
+    A job stays on the worker it started on (its run lives there); a new job goes to the worker with the
+    fewest jobs; each worker serves its jobs' slices first come, first served (:class:`FairLock`).
+    """
+
+    def __init__(self) -> None:
+        self.workers: list | None = None
+        self.jobs: dict[int, object] = {}  # job id -> its worker
+        self.lock = threading.Lock()
+
+    def _ready(self) -> list:
+        with self.lock:
+            if self.workers is None:
+                self.workers = self._dask() if os.environ.get(SCHEDULER_ENV) else self._processes()
+            return self.workers
+
+    @staticmethod
+    def _processes() -> list:
+        workers = [_Worker() for _ in range(max(1, int(os.environ.get(WORKERS_ENV) or 1)))]
+        for worker in workers:
+            worker.lock = FairLock()
+        return workers
+
+    @staticmethod
+    def _dask() -> list:
+        from hexlab.extras import require
+
+        require("studies", "evolutions on a Dask cluster")
+        from distributed import Client
+
+        import ga_worker
+
+        client = Client(os.environ[SCHEDULER_ENV], timeout=10)
+        client.upload_file(ga_worker.__file__)  # the cluster needs hexlab installed, and this one file
+        slots = [addr for addr, threads in client.nthreads().items() for _ in range(threads)]
+        if not slots:
+            raise hexlab.HexlabError(f"the Dask cluster at {os.environ[SCHEDULER_ENV]} has no workers")
+        return [_DaskWorker(client.submit(ga_worker.Worker, actor=True, workers=[addr], pure=False).result())
+                for addr in slots]
+
+    def request(self, **req) -> dict:
+        workers = self._ready()
+        if req["op"] == "start":
+            with self.lock:
+                load = [sum(1 for w in self.jobs.values() if w is worker) for worker in workers]
+                worker = workers[load.index(min(load))]
+                self.jobs[req["id"]] = worker
+        else:
+            worker = self.jobs.get(req.get("id"), workers[0])
+        try:
+            answer = worker.request(**req)
+        except hexlab.HexlabError:
+            self.jobs.pop(req.get("id"), None)  # the worker forgot it (a failed request closes its run)
+            raise
+        if req["op"] == "stop" or answer.get("done"):
+            self.jobs.pop(req.get("id"), None)
+        return answer
+
+    def warm(self) -> None:
+        for worker in self._ready():
+            worker.warm()
+
+
+_WORKER = _Workers()
 _JOB_IDS = itertools.count(1)
 #: Jobs whose session is gone (the EvolutionJob was collected): the worker saves and closes their runs.
 _DROPPED: queue.SimpleQueue = queue.SimpleQueue()

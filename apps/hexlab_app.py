@@ -12,7 +12,10 @@ import streamlit as st
 st.set_page_config(page_title="hexlab", layout="wide")
 import common  # noqa: E402  (after set_page_config)
 
+common.admit()  # a class server (hexlab app --class): the join token and the session cap, before anything else
+
 common.warm_up()  # once per server (a progress bar meanwhile): the model is ready before the first slider or Start
+common.url_state()  # a reload keeps the gait and the robot (they are in the page's address)
 
 pages = [
     st.Page("views/pose.py", title="Pose", default=True),

@@ -80,19 +80,20 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-def _check_port_free(port: int) -> None:
-    """HexlabError if ``127.0.0.1:port`` cannot be listened on (taken, or not allowed).
+def _check_port_free(port: int, host: str = "127.0.0.1") -> None:
+    """HexlabError if ``host:port`` cannot be listened on (taken, not allowed, or not this machine's address).
 
     Checked as the server binds (``SO_REUSEADDR``, as Tornado does): the connections of a server
     stopped a moment ago wait in TIME_WAIT for about a minute, and they do not keep a new server out.
     """
-    with socket.socket() as sock:
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family) as sock:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
-            sock.bind(("127.0.0.1", port))
+            sock.bind((host, port))
         except OSError as err:
             taken = "already in use" if err.errno in (98, 48) else err.strerror
-            raise HexlabError(f"port {port} on 127.0.0.1: {taken}; choose another with --port N") from None
+            raise HexlabError(f"port {port} on {host}: {taken}; choose another with --port N") from None
 
 
 def cmd_app(args) -> int:
@@ -108,13 +109,70 @@ def cmd_app(args) -> int:
     if not entry.is_file():
         raise HexlabError(f"the app is not installed here (no {entry}); run from a clone of the hexlab repository")
     require("app", "hexlab app")
-    _check_port_free(args.port)
-    print(f"hexlab app: http://127.0.0.1:{args.port}  (Ctrl-C stops it)", file=sys.stderr, flush=True)
+    host = _class_settings(args)
+    _check_port_free(args.port, host)
+    if args.class_size:
+        print(f"hexlab app: serving a class of {args.class_size} on http://{host}:{args.port}  (Ctrl-C stops it)",
+              file=sys.stderr)
+        for address in _addresses(host):
+            print(f"hexlab app: students join with http://{address}:{args.port}/?join={os.environ['HEXLAB_CLASS_TOKEN']}",
+                  file=sys.stderr)
+        evolutions = (f"on the Dask cluster at {args.scheduler}" if args.scheduler else
+                      f"in {os.environ['HEXLAB_APP_WORKERS']} worker processes (one per core), in turns")
+        print(f"hexlab app: evolutions run {evolutions}", file=sys.stderr, flush=True)
+    else:
+        print(f"hexlab app: http://127.0.0.1:{args.port}  (Ctrl-C stops it)", file=sys.stderr, flush=True)
     os.chdir(root)  # Streamlit reads .streamlit/config.toml from the working folder
     sys.path.insert(0, str(entry.parent))  # the page scripts' folder (Streamlit puts it there too): one `prepare`
     import importlib
 
-    return importlib.import_module("serve").serve(str(entry), port=args.port)
+    return importlib.import_module("serve").serve(str(entry), port=args.port, address=host)
+
+
+_TOKEN = re.compile(r"[A-Za-z0-9_-]{6,64}")
+
+
+def _class_settings(args) -> str:
+    """Check ``--class``'s companions; put the class's settings where the app reads them; the host to serve on.
+
+    Without ``--class`` the app serves this machine only (127.0.0.1) and takes none of them.
+    """
+    import secrets
+
+    if not args.class_size:
+        given = [flag for flag, value in (("--host", args.host), ("--token", args.token), ("--workers", args.workers),
+                                          ("--scheduler", args.scheduler)) if value is not None]
+        if given:
+            raise InvalidInputError(f"{given[0]} is for a class server: add --class N (the most students at once)")
+        return "127.0.0.1"
+    if args.host is None:
+        raise InvalidInputError("--class needs --host: the address students reach this machine at (this machine's "
+                                "network address, or 0.0.0.0 for all of them; 127.0.0.1 serves this machine only)")
+    if args.workers is not None and args.scheduler is not None:
+        raise InvalidInputError("--workers and --scheduler exclude each other: evolutions run here or on the cluster")
+    if args.scheduler is not None and not re.fullmatch(r"(tcp|tls|inproc|ws|wss)://\S+", args.scheduler):
+        raise InvalidInputError(f"--scheduler: expected a Dask scheduler address such as tcp://10.0.0.5:8786, "
+                                f"got {args.scheduler!r}")
+    token = args.token if args.token is not None else secrets.token_urlsafe(9)
+    if not _TOKEN.fullmatch(token):
+        raise InvalidInputError("--token: expected 6 to 64 letters, digits, '-' or '_' (it goes into the join link)")
+    os.environ.update({"HEXLAB_CLASS_TOKEN": token, "HEXLAB_CLASS_SIZE": str(args.class_size)})
+    if args.scheduler is not None:
+        os.environ["HEXLAB_APP_SCHEDULER"] = args.scheduler
+    else:
+        os.environ["HEXLAB_APP_WORKERS"] = str(args.workers or os.cpu_count() or 1)
+    return args.host
+
+
+def _addresses(host: str) -> list[str]:
+    """The addresses to put in the join link: ``host``, or for a wildcard this machine's network addresses."""
+    if host not in ("0.0.0.0", "::"):
+        return [host]
+    try:
+        found = {info[4][0] for info in socket.getaddrinfo(socket.gethostname(), None, socket.AF_INET)}
+    except OSError:
+        found = set()
+    return sorted(a for a in found if not a.startswith("127.")) or ["THIS-MACHINE'S-ADDRESS"]
 
 
 def _int_at_least(minimum: int, what: str, digits: int = 18):
@@ -244,8 +302,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("app", help="launch the Streamlit app on http://127.0.0.1 (local only)")
+    p = sub.add_parser("app", help="launch the Streamlit app on http://127.0.0.1 (local only), or serve a class")
     p.add_argument("--port", type=_port, default=8501, help="port 1..65535 (default 8501)")
+    p.add_argument("--class", dest="class_size", type=_int_at_least(1, "positive"), metavar="N",
+                   help="serve a class: at most N sessions at once, each let in by a join link (docs/teaching.md)")
+    p.add_argument("--host", help="with --class: the address to serve on (this machine's network address, or 0.0.0.0)")
+    p.add_argument("--token", help="with --class: the join token (default: a new random one, printed)")
+    p.add_argument("--workers", type=_int_at_least(1, "positive"), metavar="K",
+                   help="with --class: evolution worker processes (default: one per core)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="with --class: run the evolutions on this Dask cluster instead (tcp://host:port)")
     p.set_defaults(func=cmd_app)
     _add_evolution_commands(sub)
     _add_robot_commands(sub)

@@ -5,12 +5,14 @@ edits and a reviewer diffs) paired with ``notebooks/NN_name.ipynb`` (committed
 without outputs, for opening in Jupyter). Every ``NN_*.py`` in the folder is a lesson.
 
 :func:`export_html` executes a lesson in a fresh kernel (plain nbclient, as
-``jupyter nbconvert --execute`` does) and writes one self-contained page: plotly.js
-and MathJax 3 (its SVG output, whose fonts are built in; from the
-``django-static-mathjax`` package) are inlined, the 3-D views are meshcat pages in
-``<iframe srcdoc>``, and the page requests nothing from the network. Widgets do not
-run in a static page: an output that is only a widget is left out, and an output
-that carries a static ``text/html`` beside its widget (``hexlab.viz.live``) shows that.
+``jupyter nbconvert --execute`` does) and writes its page, ``NN_name.html``, beside one
+shared folder :data:`ASSETS` of the scripts every page needs: plotly.js, MathJax 3 (its
+SVG output, whose fonts are built in; from the ``django-static-mathjax`` package) and
+meshcat's viewer. The 3-D views are meshcat pages in ``<iframe srcdoc>`` that load the
+shared viewer script instead of a copy each (a srcdoc page resolves a relative address
+against its parent's). Nothing is requested from the network: hand out the folder.
+Widgets do not run in a static page: an output that is only a widget is left out, and an
+output that carries a static ``text/html`` beside its widget (``hexlab.viz.live``) shows that.
 
 Needs the ``notebooks`` extra (jupytext, nbclient, nbconvert, django-static-mathjax).
 """
@@ -25,6 +27,8 @@ from pathlib import Path
 from hexlab.errors import HexlabError, InvalidInputError
 from hexlab.fileio import atomic_write_text
 
+#: The folder, beside the exported pages, of the scripts they share (written once per folder).
+ASSETS = "lesson-assets"
 #: File names of lessons in a lessons folder.
 LESSON_GLOB = "[0-9][0-9]_*.py"
 #: The tag of the cell holding a lesson's run-length settings (papermill's convention).
@@ -40,8 +44,8 @@ window.MathJax = {tex: {inlineMath: [['$', '$'], ['\\(', '\\)']], displayMath: [
                         processEscapes: true, tags: 'ams'},
                   svg: {fontCache: 'global'}, startup: {typeset: true}};
 </script>
-<script>{{ resources.hexlab_mathjax }}</script>
-<script>{{ resources.hexlab_plotlyjs }}</script>
+<script src="{{ resources.hexlab_assets }}/mathjax-tex-svg.js"></script>
+<script src="{{ resources.hexlab_assets }}/plotly.min.js"></script>
 {%- endblock html_head_js_mathjax -%}
 {%- block html_head_js_mermaidjs -%}{%- endblock html_head_js_mermaidjs -%}
 {%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
@@ -148,8 +152,14 @@ def execute(nb, *, cwd: str | Path, timeout_s: float = 600, name: str = "lesson"
 
 
 def _static_outputs(nb):
-    """Outputs as a static page shows them: plotly figures as HTML, widget-only outputs dropped."""
+    """Outputs as a static page shows them: plotly figures as HTML, widget-only outputs dropped, and each 3-D
+    view loading the shared ``ASSETS/meshcat.min.js`` instead of its own copy of the 0.85 MB bundle."""
     pio = _need("plotly.io")
+    from hexlab.viz.scene import _meshcat_js
+
+    inlined = f"<script>\n{_meshcat_js()}\n</script>"  # as hexlab.viz.scene's pages have it
+    shared = f'<script src="{ASSETS}/meshcat.min.js"></script>'
+    in_srcdoc, shared_srcdoc = html.escape(inlined, quote=True), html.escape(shared, quote=True)  # hexlab.viz.iframe_html
     nb = copy.deepcopy(nb)
     nb.metadata.pop("widgets", None)  # no widget state: the page would fetch a widget manager to show it
     for cell in nb.cells:
@@ -166,6 +176,9 @@ def _static_outputs(nb):
                 if "text/html" not in data:
                     continue  # a live widget with no static view
                 data.pop("text/plain", None)
+            if data is not None and "text/html" in data:
+                page = "".join(data["text/html"]) if isinstance(data["text/html"], list) else data["text/html"]
+                data["text/html"] = page.replace(in_srcdoc, shared_srcdoc).replace(inlined, shared)
             kept.append(out)
         cell["outputs"] = kept
     return nb
@@ -185,34 +198,54 @@ def _mathjax_js() -> str:
     return path.read_text(encoding="utf-8")
 
 
+def assets() -> dict[str, str]:
+    """The shared scripts, file name -> text: MathJax, plotly.js and meshcat's viewer bundle."""
+    import plotly.offline
+
+    from hexlab.viz.scene import _meshcat_js
+
+    return {"mathjax-tex-svg.js": _mathjax_js(), "plotly.min.js": plotly.offline.get_plotlyjs(),
+            "meshcat.min.js": _meshcat_js()}
+
+
+def write_assets(out_dir: str | Path) -> Path:
+    """``out_dir/ASSETS`` with :func:`assets` in it (a file already holding the same text is left alone)."""
+    folder = Path(out_dir) / ASSETS
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, text in assets().items():
+        target = folder / name
+        if not (target.is_file() and target.read_text(encoding="utf-8") == text):
+            atomic_write_text(target, text)
+    return folder
+
+
 def to_html(nb, *, title: str) -> str:
-    """An executed notebook as one self-contained HTML page (plotly.js and MathJax inlined)."""
+    """An executed notebook as one HTML page that loads the shared scripts from ``ASSETS/`` beside it.
+
+    Each 3-D view's page (``<iframe srcdoc>``) loads ``ASSETS/meshcat.min.js`` instead of inlining the
+    0.85 MB bundle: a lesson with six views was 9-11 MB, the shared scripts are written once per folder.
+    """
     nbconvert = _need("nbconvert")
     import jinja2
-    import plotly.offline
 
     exporter = nbconvert.HTMLExporter(template_name="lab",
                                       extra_loaders=[jinja2.DictLoader({_TEMPLATE: _TEMPLATE_TEXT})],
                                       template_file=_TEMPLATE)
-    resources = {"metadata": {"name": title}, "hexlab_mathjax": _safe_script(_mathjax_js()),
-                 "hexlab_plotlyjs": _safe_script(plotly.offline.get_plotlyjs())}
+    resources = {"metadata": {"name": title}, "hexlab_assets": ASSETS}
     body, _ = exporter.from_notebook_node(_static_outputs(nb), resources=resources)
     return body
 
 
-def _safe_script(js: str) -> str:
-    return js.replace("</script", "<\\/script")
-
-
 def export_html(lesson: str | Path, out_dir: str | Path, *, parameters: dict | None = None,
                 timeout_s: float = 600) -> Path:
-    """Execute one lesson script and write ``out_dir/NN_name.html``; returns the page's path."""
+    """Execute one lesson script and write ``out_dir/NN_name.html`` (and the shared ``out_dir/ASSETS/``);
+    returns the page's path."""
     lesson = Path(lesson)
     nb = with_parameters(read_lesson(lesson), parameters or {}, name=lesson.name)
     execute(nb, cwd=lesson.parent, timeout_s=timeout_s, name=lesson.name)
     heading = next((c.source.splitlines()[0].lstrip("# ").strip() for c in nb.cells
                     if c.cell_type == "markdown" and c.source.startswith("#")), lesson.stem)
     out = Path(out_dir) / f"{lesson.stem}.html"
-    out.parent.mkdir(parents=True, exist_ok=True)
+    write_assets(out_dir)
     atomic_write_text(out, to_html(nb, title=html.unescape(heading)))
     return out

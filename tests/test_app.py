@@ -519,3 +519,39 @@ def test_disk_full_during_an_evolution_is_one_line_and_keeps_the_last_save(app, 
     assert job.done and job.error
     (small_tmpfs / "filler").unlink()
     Run.open(job.folder).close()  # the failed run left its folder unlocked and readable
+
+
+def test_a_reload_keeps_the_gait_and_the_robot(tmp_path, monkeypatch):
+    """The session's gait and robot are in the page's address; a new session (a reload) with it gets them back."""
+    from hexlab.robot import robot_from_dict
+
+    monkeypatch.setenv("HEXLAB_RUNS_DIR", str(tmp_path / "runs"))
+    first = AppTest.from_file(APP, default_timeout=60).run()
+    goto(first, "gait")
+    first.number_input(key="random_seed").set_value(7).run()
+    first.button(key="gait_random").click().run()
+    mine = robot_from_dict({**hexlab.default_robot().to_dict(), "name": "longer", "leg": {
+        **hexlab.default_robot().to_dict()["leg"], "femur_mm": 70.0}})
+    first.session_state["robot"] = mine  # as the Robot page's "Use this robot" sets it
+    first.run()
+    address = {k: first.query_params[k] for k in first.query_params}
+    assert set(address) == {"gait", "gait_name", "robot"} and len(address["gait"]) == 162
+
+    again = AppTest.from_file(APP, default_timeout=60)
+    for key, value in address.items():
+        again.query_params[key] = value
+    again.run()
+    goto(again, "gait")
+    assert not again.warning
+    assert np.array_equal(again.session_state["gait"].states, first.session_state["gait"].states)
+    assert again.session_state["gait"].name == "random s7"
+    assert again.session_state["robot"].to_dict() == mine.to_dict()
+
+    broken = AppTest.from_file(APP, default_timeout=60)
+    broken.query_params["gait"] = address["gait"][:-1] + "~"  # not a state
+    broken.query_params["robot"] = address["robot"][:40]  # cut short
+    broken.run()
+    warnings = sorted(w.value for w in broken.warning)
+    assert warnings[0].startswith("The gait in the page's address was not used: the address's gait must be 162")
+    assert warnings[1].startswith("The robot in the page's address was not used: ")
+    assert "robot" not in broken.session_state and "gait" not in broken.session_state

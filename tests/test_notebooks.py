@@ -142,3 +142,25 @@ def test_lesson_without_its_optional_extra_says_how_to_add_it():
     assert str(err.value) == ("06_illumination.py: InvalidInputError: Lesson 6 needs the optional 'illumination' "
                               "extra (ribs not installed): run `pip install -e '.[illumination]'` in the hexlab "
                               "repository")
+
+
+def test_exported_pages_share_one_copy_of_the_big_scripts(tmp_path):
+    """A page's 3-D views load lesson-assets/meshcat.min.js (written once per folder) instead of a copy each."""
+    import numpy as np
+
+    import hexlab
+    from hexlab import lessons, viz
+
+    pose = hexlab.static_pose(hexlab.default_robot(), np.zeros((6, 3)))
+    view = viz.iframe_html(viz.pose_html(pose.points, pose.support))
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# A page\n\n$$x^2$$"),
+                                         nbformat.v4.new_code_cell("view")])
+    nb.cells[1].outputs = [nbformat.v4.new_output("display_data", data={"text/html": view})] * 3  # three views
+    page = lessons.to_html(nb, title="A page")
+    assert len(view) > 900_000 and len(page) < 800_000, len(page)  # (three copies inlined: over 2.7 MB)
+    assert page.count("lesson-assets/meshcat.min.js") == 3
+    assert '<script src="lesson-assets/plotly.min.js"></script>' in page
+    assert '<script src="lesson-assets/mathjax-tex-svg.js"></script>' in page
+    folder = lessons.write_assets(tmp_path)
+    assert sorted(p.name for p in folder.iterdir()) == ["mathjax-tex-svg.js", "meshcat.min.js", "plotly.min.js"]
+    assert (folder / "meshcat.min.js").read_text(encoding="utf-8") == viz.scene._meshcat_js()

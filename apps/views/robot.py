@@ -99,9 +99,10 @@ current_states = current.states
 st.caption(f"Every page uses robot **{common.text(current.name)}** ({common.text(current.description)}). "
            "Edit its dimensions and joint zeros, check the neutral pose (every servo at 0°), then use it everywhere "
            "or download its TOML file (`hexlab ... --robot FILE`). Values are checked by hexlab's robot loader.")
-notice = ss.pop("robot_notice", None)
-if notice:
-    getattr(st, notice[0])(notice[1])
+try:
+    draft, problem = robot_from_dict(draft_doc(), source="the Robot page"), None
+except hexlab.HexlabError as err:
+    draft, problem = None, f"Not a valid robot: {common.user_error(err)}"
 
 edit, view = st.columns([1, 1.3], gap="medium")
 with edit:
@@ -116,30 +117,32 @@ with edit:
         for i, leg in enumerate(LEGS):
             cols[i % 3].number_input(f"{leg} mount (°)", key=field_key(f"mount_{leg}"), step=1.0, format="%.1f")
         st.number_input("Servo step per state (°)", key=field_key("step_deg"), step=0.5, format="%.2f")
+    if problem:  # next to the fields, where the student just typed
+        st.error(problem)
     st.button("Use this robot on every page", key="robot_use", on_click=use_draft, type="primary")
     st.button("Back to the default robot", key="robot_reset", on_click=reset_default)
     st.file_uploader("Or load a robot file (.toml)", type=["toml"], key="robot_upload", on_change=on_upload)
+    notice = ss.pop("robot_notice", None)
+    if notice:  # under the buttons that caused it
+        getattr(st, notice[0])(notice[1])
 
 with view:
-    try:
-        draft = robot_from_dict(draft_doc(), source="the Robot page")
-    except hexlab.HexlabError as err:
-        draft = None
-        st.error(f"Not a valid robot: {common.user_error(err)}")
+    shown = draft if draft is not None else current  # an invalid edit keeps the robot in use on view
+    pose = hexlab.static_pose(shown, np.zeros((6, 3)))
+    m = [*st.columns(2), *st.columns(2)]  # 2 x 2: no value cut off at 1280 px
+    m[0].metric("Neutral height", f"{float(pose.height_mm):.1f} mm")
+    m[1].metric("Tilt", f"{float(pose.tilt_deg):.1f}°")
+    m[2].metric("Feet down", f"{int(pose.support.sum())}")
+    m[3].metric("Stable", "yes" if bool(pose.stable) else "no")
+    feet = pose.body_points[:, 3]
+    state = ("the robot in use: the edit on the left is not valid" if draft is None else
+             "" if draft.to_dict() == current.to_dict() else "**not in use yet**")
+    st.caption(f"Neutral feet {np.hypot(feet[:, 0], feet[:, 1]).mean():.1f} mm from the centre and "
+               f"{-feet[:, 2].mean():.1f} mm below the joint plane; joint range "
+               f"{shown.state_angles_deg[0]:g}..{shown.state_angles_deg[-1]:g}°" + (f" · {state}" if state else ""))
+    scene = viewer_scene(pose.points, pose.support)  # a new geometry rebuilds it; the camera stays
+    pose_viewer(scene, pose_update(pose.points, pose.support, scene=scene, triangle=pose.triangle),
+                height_px=VIEW_PX, key="robot_view")
     if draft is not None:
-        pose = hexlab.static_pose(draft, np.zeros((6, 3)))
-        m = [*st.columns(2), *st.columns(2)]  # 2 x 2: no value cut off at 1280 px
-        m[0].metric("Neutral height", f"{float(pose.height_mm):.1f} mm")
-        m[1].metric("Tilt", f"{float(pose.tilt_deg):.1f}°")
-        m[2].metric("Feet down", f"{int(pose.support.sum())}")
-        m[3].metric("Stable", "yes" if bool(pose.stable) else "no")
-        feet = pose.body_points[:, 3]
-        st.caption(f"Neutral feet {np.hypot(feet[:, 0], feet[:, 1]).mean():.1f} mm from the centre and "
-                   f"{-feet[:, 2].mean():.1f} mm below the joint plane; joint range "
-                   f"{draft.state_angles_deg[0]:g}..{draft.state_angles_deg[-1]:g}°"
-                   + ("" if draft.to_dict() == current.to_dict() else " · **not in use yet**"))
-        scene = viewer_scene(pose.points, pose.support)  # a new geometry rebuilds it; the camera stays
-        pose_viewer(scene, pose_update(pose.points, pose.support, scene=scene, triangle=pose.triangle),
-                    height_px=VIEW_PX, key="robot_view")
         st.download_button("Download robot TOML", key="robot_toml", data=robot_to_toml(draft),
                            file_name=f"{draft.name}.toml", mime="application/toml", on_click="ignore")

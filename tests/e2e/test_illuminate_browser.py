@@ -18,7 +18,7 @@ def test_illuminate_click_a_cell_and_adapt(page, images_dir):
     page.locator(".js-plotly-plot .scatterlayer .trace .point").first.wait_for(timeout=60_000)
     traces = plotly_traces(page)
     assert traces and traces[0] >= filled, traces  # one marker per filled cell
-    first = page.locator("h3", has_text="Cell").inner_text()
+    first = page.locator("h3", has_text="Gait ranked").inner_text()
     assert_canvas_rendered(page, feet=True)
 
     # click another cell of the heatmap: its gait is shown and walks
@@ -29,7 +29,7 @@ def test_illuminate_click_a_cell_and_adapt(page, images_dir):
                            f"!Array.from(document.querySelectorAll('h3')).some(h => h.innerText.includes({first!r}))",
                            timeout=120_000)
     wait_idle(page, timeout_ms=120_000)
-    assert page.locator("h3", has_text="Cell").inner_text() != first
+    assert page.locator("h3", has_text="Gait ranked").inner_text() != first
     assert_canvas_rendered(page, feet=True)
     assert screenshot(page, images_dir / "app_illuminate.png", height=1300) <= SCREENSHOT_LIMIT_BYTES
 

@@ -10,14 +10,19 @@ laptop), Evolve, Compare, Illuminate and Adapt after a short run, and checked fo
   than their column, read from the canvases' pixels (cells, and the header drawn on
   its own canvas on top): column edges are the grid's border lines, and text that
   does not fit is clipped at the edge, so it shows up in the cell's padding (the grid's accessible text holds the raw values, not the
-  formatted ones, so measuring that text would be wrong).
+  formatted ones, so measuring that text would be wrong);
+* dropdowns (select boxes, multiselects): a label, or the value or placeholder shown, cut off;
+* legends: a plotly legend over its plot's data area or outside the figure, and a 3-D view's
+  colour key over its canvas;
+* the Pose page's 3-D view: wholly in sight when the page opens (the first thing a student moves
+  a slider for).
 """
 
 from __future__ import annotations
 
 import pytest
 
-from test_app_browser import open_page, run_comparison, run_illumination, set_number, wait_idle
+from test_app_browser import VIEWER, open_page, run_comparison, run_illumination, set_number, wait_idle
 
 pytestmark = pytest.mark.browser
 
@@ -43,6 +48,29 @@ CUT_OFF = r"""() => {
         found.push(`button "${name(button)}" needs ${el.scrollWidth} px, has ${el.clientWidth} px`);
         break;
       }
+    }
+  }
+  for (const box of document.querySelectorAll('[data-testid="stSelectbox"], [data-testid="stMultiSelect"]')) {
+    const label = name(box.querySelector('[data-testid="stWidgetLabel"]') || box);
+    for (const el of box.querySelectorAll('[data-testid="stWidgetLabel"] *, [data-baseweb="select"] *')) {
+      if (el.tagName === 'INPUT' || el.closest('svg') || !(el.innerText || '').trim()) continue;
+      if (el.clientWidth > 0 && el.scrollWidth > el.clientWidth + 1) {
+        found.push(`dropdown "${label}" cuts off "${name(el)}": needs ${el.scrollWidth} px, has ${el.clientWidth} px`);
+        break;
+      }
+    }
+  }
+  const overlap = (a, b) => Math.min(a.right, b.right) - Math.max(a.left, b.left) > 1 &&
+                            Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top) > 1;
+  for (const plot of document.querySelectorAll('.js-plotly-plot')) {
+    const legend = plot.querySelector('g.legend'), area = plot.querySelector('.draglayer .nsewdrag');
+    const svg = plot.querySelector('svg.main-svg');
+    if (!legend || !area || !svg) continue;
+    const l = legend.getBoundingClientRect(), a = area.getBoundingClientRect(), s = svg.getBoundingClientRect();
+    const title = name(plot.querySelector('.gtitle') || plot).slice(0, 40);
+    if (overlap(l, a)) found.push(`legend of "${title}" covers its plot`);
+    if (l.left < s.left - 1 || l.right > s.right + 1 || l.top < s.top - 1 || l.bottom > s.bottom + 1) {
+      found.push(`legend of "${title}" runs outside its figure`);
     }
   }
   const frames = document.querySelectorAll('[data-testid="stDataFrame"]');
@@ -101,12 +129,37 @@ CUT_OFF = r"""() => {
 }"""
 
 
+KEY_OVER_VIEW = """() => {
+  const key = document.getElementById('hexlab-legend'), canvas = document.querySelector('canvas');
+  if (!key || !canvas) return null;
+  const k = key.getBoundingClientRect(), c = canvas.getBoundingClientRect();
+  return Math.min(k.bottom, c.bottom) - Math.max(k.top, c.top) > 1 && Math.min(k.right, c.right) - Math.max(k.left, c.left) > 1;
+}"""
+
+
 def cut_off(page) -> list[str]:
-    """Everything a user reads on the page that does not fit its box (empty when all fits)."""
+    """Everything a user reads on the page that does not fit its box, or is covered (empty when all is fine)."""
     page.wait_for_function("""() => document.fonts.status === 'loaded' && Array.from(
         document.querySelectorAll('[data-testid="stDataFrame"]')).every(
         f => f.querySelector('canvas[data-testid="data-grid-canvas"] td'))""", timeout=60_000)  # fonts; every grid drawn
-    return page.evaluate(CUT_OFF)
+    found = page.evaluate(CUT_OFF)
+    for i in range(page.locator(VIEWER).count()):  # each 3-D view: its colour key below the canvas, not over it
+        frame = page.locator(VIEWER).nth(i).element_handle().content_frame()
+        inner = frame.locator("iframe#viewer").element_handle().content_frame()
+        inner.wait_for_function("() => document.querySelector('canvas') && document.getElementById('hexlab-legend')",
+                                timeout=60_000)
+        if inner.evaluate(KEY_OVER_VIEW):
+            found.append(f"3-D view {i + 1}: its colour key covers the view")
+    return found
+
+
+def view_in_sight(page) -> list[str]:
+    """The page's first 3-D view, wholly inside the window as the page opens (no scrolling)."""
+    box = page.evaluate("""() => { window.scrollTo(0, 0); const r = document.querySelector(
+        '[data-testid="stCustomComponentV1"]').getBoundingClientRect(); return [r.top, r.bottom, innerHeight]; }""")
+    top, bottom, height = box
+    return [] if 0 <= top and bottom <= height else [f"the 3-D view spans y = {top:.0f}..{bottom:.0f} px, "
+                                                     f"the window {height} px: not all in sight"]
 
 
 @pytest.fixture()
@@ -145,7 +198,8 @@ def test_nothing_a_user_reads_is_cut_off_at_1280_px(laptop, path):
         action(laptop)
     laptop.locator(shown).first.wait_for(timeout=120_000)
     wait_idle(laptop, timeout_ms=120_000)
-    found = cut_off(laptop)
+    found = view_in_sight(laptop) if path == "" else []
+    found += cut_off(laptop)
     assert not found, "cut off at 1280 px:\n" + "\n".join(found)
 
 

@@ -1,7 +1,8 @@
 """`hexlab lessons --html` as a teacher runs it, and the page it writes opened offline in headless Chromium.
 
-The page must draw its plotly figures, typeset its equations (MathJax, inlined) and show its
-3-D views (meshcat WebGL canvases in iframes) while requesting nothing but itself.
+The page must draw its plotly figures, typeset its equations (MathJax) and show its 3-D views
+(meshcat WebGL canvases in iframes) while requesting nothing but itself and the scripts it
+shares with the other lessons' pages (one copy each, in lesson-assets/ beside the pages).
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ def lesson_page(tmp_path_factory):
     page = out / "01_static_model.html"
     assert f"wrote {page}" in result.stdout
     assert "without encryption" not in result.stderr, "the kernel's connection is encrypted: no warning per lesson"
+    shared = sorted(p.name for p in (out / "lesson-assets").iterdir())
+    assert shared == ["mathjax-tex-svg.js", "meshcat.min.js", "plotly.min.js"], shared
+    assert page.stat().st_size < 2_000_000, f"{page.stat().st_size} bytes: a shared script inlined again?"
     return page
 
 
@@ -61,4 +65,7 @@ def test_lesson_page_renders_offline(browser, lesson_page):
     assert img.std() > 10 and int(((r > 110) & (b > 110) & (r - g > 70)).sum()) > 20, "3-D view blank or no feet"
     external = [u for u in requests if not u.startswith(("file:", "data:", "blob:", "about:"))]
     assert not external, f"the exported page reached out: {external[:5]}"
+    files = {u.rsplit("/", 2)[-2] + "/" + u.rsplit("/", 1)[-1] for u in requests if u.startswith("file:")}
+    assert files <= {f"{lesson_page.parent.name}/{lesson_page.name}", "lesson-assets/mathjax-tex-svg.js",
+                     "lesson-assets/plotly.min.js", "lesson-assets/meshcat.min.js"}, files
     context.close()
