@@ -31,7 +31,7 @@ class Run:
     """What one script run sent: its elements' texts, the widgets it drew (key -> element), how it ended."""
 
     texts: list[str] = field(default_factory=list)
-    widgets: dict[str, tuple[str, object]] = field(default_factory=dict)  # key -> (element type, proto)
+    widgets: dict[str, tuple[str, object, str]] = field(default_factory=dict)  # key -> (type, proto, fragment id)
     status: int | None = None
     seconds: float = 0.0
     exception: str | None = None
@@ -73,10 +73,11 @@ class Session:
         await self.ws.close()
 
     async def _rerun(self, triggers: dict[str, object] | None = None, page: str | None = None,
-                     timeout_s: float = 300, until=None) -> Run:
+                     timeout_s: float = 300, until=None, fragment: str = "") -> Run:
         msg = BackMsg()
         state = msg.rerun_script
         state.query_string = self.query
+        state.fragment_id = fragment  # a widget inside a fragment reruns only the fragment, as in a browser
         state.page_script_hash = self.pages.get(page, "") if page is not None else self.page_hash
         if page is not None and not state.page_script_hash:
             state.page_name = page
@@ -125,7 +126,7 @@ class Session:
                 widget_id = getattr(proto, "id", "")
                 if isinstance(widget_id, str) and widget_id.startswith("$$ID-"):
                     key = widget_id.rsplit("-", 1)[-1] if widget_id.count("-") >= 2 else widget_id
-                    run.widgets[key] = (etype, proto)
+                    run.widgets[key] = (etype, proto, fwd.delta.fragment_id)
                 if etype == "exception":
                     run.exception = proto.message
                 if until is not None and until(run):
@@ -135,7 +136,10 @@ class Session:
                 status = fwd.script_finished
                 if status in (FINISHED_SUCCESSFULLY, FINISHED_WITH_COMPILE_ERROR, FINISHED_FRAGMENT_RUN):
                     run.status, run.seconds = status, time.perf_counter() - start
-                    self.widgets = run.widgets or self.widgets
+                    if status == FINISHED_FRAGMENT_RUN:
+                        self.widgets.update(run.widgets)  # the fragment's widgets; the others stay
+                    else:
+                        self.widgets = run.widgets or self.widgets
                     self.runs += 1
                     return run
                 # FINISHED_EARLY_FOR_RERUN: the page asked for another run (st.rerun); keep reading
@@ -153,11 +157,11 @@ class Session:
         return await self._rerun(page=path, **options)
 
     async def click(self, key: str, **options) -> Run:
-        return await self._rerun(triggers={self.widget_id(key): True}, **options)
+        return await self._rerun(triggers={self.widget_id(key): True}, fragment=self.widgets[key][2], **options)
 
     async def set(self, key: str, value, **options) -> Run:
         self.values[self.widget_id(key)] = value
-        return await self._rerun(**options)
+        return await self._rerun(fragment=self.widgets[key][2], **options)
 
 
 def has_text(pattern: str):
