@@ -61,12 +61,12 @@ def body_pose_panel(robot, set_pose) -> None:
             ss[f"body_{field}"] = neutral.get(field, 0.0)
         on_change()
 
-    cols = st.columns(4)
+    cols = st.columns(2)  # (in the Pose page's left column: two sliders a row, no label cut off at 1280 px)
     for i, (field, label, (lo, hi), step) in enumerate(CONTROLS):
         base = neutral.get(field, 0.0)
         ss.setdefault(f"body_{field}", base)
-        cols[i % 4].slider(label, base + lo, base + hi, step=step, key=f"body_{field}", on_change=on_change)
-    cols[3].button("Neutral body pose", key="body_reset", on_click=reset)
+        cols[i % 2].slider(label, base + lo, base + hi, step=step, key=f"body_{field}", on_change=on_change)
+    cols[1].button("Neutral body pose", key="body_reset", on_click=reset)
     result = ss.get("body_pose_result")
     if not result:
         st.caption("Move a slider: the feet stay planted and inverse kinematics finds the 18 angles, "

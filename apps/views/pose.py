@@ -93,7 +93,7 @@ with right:  # the 3-D view first: in sight at 1280 x 800 without scrolling
     m[2].metric("Height", f"{float(pose.height_mm):.1f} mm")
     m[3].metric("Stable", "yes" if bool(pose.stable) else "no — tips over")
 with left:
-    top = st.columns([2.2, 1], vertical_alignment="bottom")
+    top = st.columns([1.5, 1], vertical_alignment="bottom")
     top[0].selectbox("Preset pose (applied when chosen)", list(pose_presets()), key="pose_preset", index=None,
                      placeholder="neutral, or a position of a preset gait", on_change=apply_preset)
     top[1].button("Reset to neutral", key="pose_reset", on_click=reset, width="stretch")
