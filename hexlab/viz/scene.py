@@ -410,7 +410,12 @@ def _page(commands, height_px):
 {_meshcat_js()}
 </script>
 <script>
-var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var pane = document.getElementById("meshcat-pane"), viewer = new MeshCat.Viewer(pane);
+// meshcat sizes its canvas to the window's height; the pane is the window less the colour key below it
+var fit = function () {{ viewer.set_3d_pane_size(pane.clientWidth, pane.clientHeight); }};
+fit();
+requestAnimationFrame(fit);
+window.addEventListener("resize", fit);
 var hexlabCommands = [
 {payload}
 ];
