@@ -9,6 +9,7 @@ on 127.0.0.1 in this process and a second server that sends its evolutions there
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import os
 import subprocess
 import sys
@@ -56,7 +57,9 @@ def server(tmp_path_factory):
 
 
 def run(coroutine):
-    return asyncio.run(coroutine)
+    """Run ``coroutine`` in a thread of its own (the browser tests' Playwright keeps an event loop in this one)."""
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+        return pool.submit(asyncio.run, coroutine).result()
 
 
 def test_the_terminal_gives_the_join_link_and_says_where_evolutions_run(server):
