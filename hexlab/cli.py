@@ -475,25 +475,14 @@ def cmd_resume(args) -> int:
     from hexlab.runs import Run
 
     run = Run.open(args.run_dir, generations=args.generations, wall_time_s=args.wall_time, plugins=args.plugin)
-    _note_numerics(args.run_dir, run.manifest)
     return _drive(run, args.quiet)
-
-
-def _note_numerics(run_dir, manifest) -> None:
-    """One line on stderr when the record was started on other floating-point code than this machine's."""
-    from hexlab.numerics import differences, started_on
-
-    changed = differences(started_on(manifest))
-    if changed:
-        print(f"hexlab: note: {run_dir} was started on a machine whose floating-point code differs from this one's "
-              f"({', '.join(changed)}): from here on its numbers may differ from a straight run there in the last "
-              f"digits (docs/reproducibility.md)", file=sys.stderr)
 
 
 def cmd_show(args) -> int:
     """``hexlab show FOLDER``: a GA run or a map, by what its manifest says it is."""
     from hexlab.fitness import load_plugins
     from hexlab.illumination_record import FORMAT as MAP_FORMAT
+    from hexlab.numerics import MODEL_VERSION
     from hexlab.records import record_format
 
     load_plugins(args.plugin)  # only what the user names: the record's plugin list is never imported
@@ -507,10 +496,9 @@ def cmd_show(args) -> int:
     from hexlab.gait import SERVO_NAMES
 
     lines.append(f"  reproduce: {info['reproduce']}")
-    if info["numerics_changed"]:
-        lines.append(f"  numerics: started on a machine that differs from this one in "
-                     f"{', '.join(info['numerics_changed'])}; a rerun here may differ in the last digits "
-                     f"(docs/reproducibility.md)")
+    if info["model_version"] != MODEL_VERSION:
+        lines.append(f"  model version {info['model_version']} (this hexlab computes model version {MODEL_VERSION}): "
+                     f"shown as recorded; it cannot be resumed, and a rerun of its seed here gives other numbers")
     print("\n".join(lines))
     if states is not None:
         print(states[0])
@@ -996,7 +984,6 @@ def cmd_illuminate(args) -> int:
             raise HexlabError(f"illuminate --resume continues the map as it was recorded: {fixed[0]} cannot change "
                               f"it (only --evaluations can); leave it out, or start a new map with --out")
         run = IlluminationRun.open(args.resume, evaluations=args.evaluations)
-        _note_numerics(args.resume, run.manifest)
     else:
         if not args.out:
             raise HexlabError("illuminate: give --out MAP_DIR for a new map, or --resume MAP_DIR")

@@ -54,6 +54,7 @@ import numpy as np
 from hexlab.errors import InvalidInputError
 from hexlab.readings import READINGS
 from hexlab.summary import CycleSummary, extrapolate_path
+from hexlab.trig import hypot_array
 
 __all__ = [
     "FitnessResult",
@@ -302,7 +303,7 @@ def target_fitness(x_mm: np.ndarray, y_mm: np.ndarray, target_mm: float = _R["ta
     Returns:
         ``(B,)`` Target F, percent.
     """
-    dist = np.hypot(x_mm, y_mm - target_mm)
+    dist = hypot_array(x_mm, y_mm - target_mm)
     score = 100.0 * (1.0 - dist / target_mm)
     return np.maximum(score, 0.0) if clamp else score
 
@@ -336,7 +337,7 @@ def _position_components(pos: np.ndarray, stop_cycle: np.ndarray, target_mm: flo
     x, y = pos[:, 0], pos[:, 1]
     return {
         "target_f": target_fitness(x, y, target_mm, clamp),
-        "distance_to_target_mm": np.hypot(x, y - target_mm),
+        "distance_to_target_mm": hypot_array(x, y - target_mm),
         "x_mm": x,
         "y_mm": y,
         "stop_cycle": np.asarray(stop_cycle, dtype=np.int64),
@@ -369,7 +370,7 @@ def distance(
     if heading_weight < 0:
         raise InvalidInputError(f"strategy 'distance' parameter 'heading_weight' must be >= 0, got {heading_weight!r}")
     end = extrapolate_path(summary, cycles)[:, -1]
-    covered = np.hypot(end[:, 0], end[:, 1])
+    covered = hypot_array(end[:, 0], end[:, 1])
     distance_f = 100.0 * (np.minimum(covered / target_mm, 1.0) if distance_cap else covered / target_mm)
     penalty = heading_weight * np.abs(np.asarray(summary.heading_change_deg, dtype=np.float64))
     return FitnessResult(

@@ -67,7 +67,7 @@ from hexlab.errors import HexlabError, InvalidInputError, RunRecordError
 from hexlab.fileio import (atomic_write_bytes, atomic_write_json, atomic_write_text, npz_arrays, read_limited,
                            remove_inside)
 from hexlab.illumination import STREAMS, Elites, Illumination, IlluminationConfig, IterationStats, qd_score
-from hexlab.numerics import differences, started_on
+from hexlab.numerics import check_model_version, model_version
 from hexlab.records import (MANIFEST, STATUSES, Progress, Record, check_signed, content_sha256, header, now, read_json,
                             record_format, session, signals_deferred, signed_json)
 
@@ -615,7 +615,7 @@ class IlluminationRun(Record):
             FolderLockedError: another process is writing the map.
         """
         run_dir = Path(run_dir)
-        _read_manifest(run_dir)  # a clear error before anything is locked or created
+        check_model_version(_read_manifest(run_dir), str(run_dir))  # a clear error before anything is locked
         return cls._reopen(run_dir, lambda lock: cls._open_locked(run_dir, lock, evaluations))
 
     @classmethod
@@ -750,7 +750,7 @@ def summarize_illumination(run_dir: str | Path) -> dict[str, Any]:
                                        "qd_score", "best", "reproduce")}
     out.update(config=record.get("config"), descriptor=record.get("descriptor"), robot=record["robot"]["name"],
                damage=record["robot"].get("damage"), elapsed_s=record["timings"].get("elapsed_s"),
-               numerics_changed=differences(started_on(record)), record_version=manifest["version"],
+               model_version=model_version(manifest), record_version=manifest["version"],
                transfer=None if transfer is None else transfer.used())
     if saved is not None and len(saved.elites):
         elites = saved.elites

@@ -26,6 +26,7 @@ from numba import prange
 
 from hexlab.errors import InvalidInputError
 from hexlab.jit import inline, kernel, njit
+from hexlab.trig import sin_cos
 
 #: Points per leg, in order.
 POINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee", "foot")
@@ -69,8 +70,10 @@ def leg_points_kernel(angles_rad, geom, out):
         a = d + pelvis0 + g
         e1 = hip0 + h
         e2 = e1 + knee0 + k
-        leg_from_trig(geom, leg, femur, tibia, math.cos(a), math.sin(a), math.cos(e1), math.sin(e1),
-                      math.cos(e2), math.sin(e2), out)
+        sa, ca = sin_cos(a)
+        s1, c1 = sin_cos(e1)
+        s2, c2 = sin_cos(e2)
+        leg_from_trig(geom, leg, femur, tibia, ca, sa, c1, s1, c2, s2, out)
 
 
 @inline
@@ -107,18 +110,18 @@ def _leg_tables_kernel(geom, grid_rad, pelvis, femur_t, tibia_t):
         for i in range(n):
             g = _servo_angle(geom, 3 * leg, grid_rad[i])
             a = d + pelvis0 + g
-            ca, sa = math.cos(a), math.sin(a)
+            sa, ca = sin_cos(a)
             pelvis[leg, i, 0], pelvis[leg, i, 1] = px + coxa * ca, py + coxa * sa
             pelvis[leg, i, 2], pelvis[leg, i, 3] = ca, sa
         for i in range(n):
             h = _servo_angle(geom, 3 * leg + 1, grid_rad[i])
             e1 = hip0 + h
-            c1, s1 = math.cos(e1), math.sin(e1)
+            s1, c1 = sin_cos(e1)
             femur_t[leg, i, 0], femur_t[leg, i, 1] = femur * c1, femur * s1
             for j in range(n):
                 k = _servo_angle(geom, 3 * leg + 2, grid_rad[j])
                 e2 = e1 + knee0 + k
-                c2, s2 = math.cos(e2), math.sin(e2)
+                s2, c2 = sin_cos(e2)
                 tibia_t[leg, i, j, 0], tibia_t[leg, i, j, 1] = tibia * c2, tibia * s2
 
 

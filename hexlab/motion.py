@@ -55,8 +55,9 @@ from hexlab.errors import InvalidInputError
 from hexlab.gait import Gait, check_states
 from hexlab.jit import inline, kernel, njit
 from hexlab.kinematics import leg_points_kernel, leg_tables, table_foot
-from hexlab.static import _TRIANGLES, CONTACT_TOL_MM, choose_support, ground_rotation, to_ground
+from hexlab.static import _DEG, _TRIANGLES, CONTACT_TOL_MM, choose_support, ground_rotation, tilt_from_normal, to_ground
 from hexlab.summary import CycleSummary
+from hexlab.trig import atan2, sin_cos, sin_cos_array
 
 #: A supporting foot that moved less than this between increments did not move (mm).
 MOVE_TOL_MM = 1e-6
@@ -124,7 +125,7 @@ def _foot_angles(loc, sup, p, out):
     """Eqs. 13-14: ``out[p, leg] = atan2(y, x)`` of every supporting foot of pose ``p`` about the centre (rad)."""
     for leg in range(6):
         if sup[p, leg]:
-            out[p, leg] = math.atan2(loc[p, leg, 1], loc[p, leg, 0])
+            out[p, leg] = atan2(loc[p, leg, 1], loc[p, leg, 0])
 
 
 @inline
@@ -172,7 +173,7 @@ def walk_kernel(states, start, legs, geom, step_rad, zero_state, base_height, cy
     c0 = lead
     c1 = lead + per_cycle
     x = y = psi = 0.0
-    c_a, s_a = math.cos(psi), math.sin(psi)  # of the heading psi, kept up to date as it turns
+    s_a, c_a = sin_cos(psi)  # of the heading psi, kept up to date as it turns
     x0 = y0 = psi0 = 0.0
     x1 = y1 = psi1 = 0.0
     h_n = 0
@@ -229,7 +230,7 @@ def walk_kernel(states, start, legs, geom, step_rad, zero_state, base_height, cy
                             dpsi += _wrap(ang[a, leg] - ang[b, leg])  # eqs. 13-15
                     dpsi /= n_common  # step 5: the mean
                 psi_b = psi + dpsi
-                c_b, s_b = math.cos(psi_b), math.sin(psi_b)
+                s_b, c_b = sin_cos(psi_b)
                 mx = 0.0
                 my = 0.0
                 for leg in range(6):
@@ -273,7 +274,7 @@ def walk_kernel(states, start, legs, geom, step_rad, zero_state, base_height, cy
         x0, y0, psi0 = 0.0, 0.0, 0.0
     if c1 == 0:
         x1, y1, psi1 = 0.0, 0.0, 0.0
-    c, s_ = math.cos(psi0), math.sin(psi0)
+    s_, c = sin_cos(psi0)
     ex, ey = x1 - x0, y1 - y0
     dx = c * ex + s_ * ey
     dy = -s_ * ex + c * ey
@@ -312,7 +313,7 @@ def _rigid_turn(loc, sup, a, b):
             pbx, pby = loc[b, leg, 0] - bx, loc[b, leg, 1] - by
             cross += pbx * pay - pby * pax
             dot += pbx * pax + pby * pay
-    return math.atan2(cross, dot)
+    return atan2(cross, dot)
 
 
 @inline
@@ -324,7 +325,7 @@ def _slide(loc, sup, a, b, dpsi, moved):
     In the frame of pose a a foot then goes from ``a`` to ``Rot(dpsi) b + t``.
     """
     n, ax, ay, bx, by = _foot_sums(loc, sup, a, b)
-    c, s = (1.0, dpsi) if dpsi == 0.0 else (math.cos(dpsi), math.sin(dpsi))  # cos, sin of +-0 exactly
+    s, c = sin_cos(dpsi)  # sin_cos(+-0) is (+-0, 1) exactly
     tx = ty = 0.0
     if moved:
         tx = (ax - (c * bx - s * by)) / n
@@ -376,7 +377,7 @@ def _evaluate_parallel(states, start, legs, geom, step_rad, zero_state, base_hei
 @kernel
 def _record(k, cur, loc, sup, x, y, psi, height, nx, ny, nz, ok, col, tri,
             rec_states, rec_points, rec_support, rec_scalars, rec_target, rec_triangle):
-    c, s = math.cos(psi), math.sin(psi)
+    s, c = sin_cos(psi)
     for i in range(18):
         rec_states[k, i] = cur[i]
     for leg in range(6):
@@ -413,10 +414,19 @@ def motion_rule_code(motion_rule: str) -> int:
     return MOTION_RULES[motion_rule]
 
 
+@njit(cache=True, error_model="numpy")
+def _rho_direction(out_f, rho, direction):
+    """The paper's Rho (mm) and the direction of travel (deg from straight ahead, 0 when Rho is 0) of each gait."""
+    for b in range(out_f.shape[0]):
+        dx, dy = out_f[b, 0], out_f[b, 1]
+        rho[b] = math.sqrt(dx * dx + dy * dy)
+        direction[b] = atan2(-dx, dy) * _DEG if rho[b] > 0.0 else 0.0
+
+
 def _summary(out_f: np.ndarray, out_i: np.ndarray) -> CycleSummary:
     dx, dy = out_f[:, 0], out_f[:, 1]
-    rho = np.hypot(dx, dy)
-    direction = np.where(rho > 0.0, np.rad2deg(np.arctan2(-dx, dy)), 0.0)
+    rho, direction = np.empty(out_f.shape[0]), np.empty(out_f.shape[0])
+    _rho_direction(out_f, rho, direction)
     inc = out_i[:, 1]
     poses = np.maximum(inc, 1)
     return CycleSummary(
@@ -526,9 +536,9 @@ class Trajectory:
         body's position at LUT position 1, ``+y`` along its heading there.
         """
         c0, ends = self.cycle_start, self.cycle_ends()
-        h = np.deg2rad(self.heading_deg[c0])
+        s, c = (float(v) for v in sin_cos_array(np.deg2rad(self.heading_deg[c0])))
         ex, ey = self.x_mm[ends] - self.x_mm[c0], self.y_mm[ends] - self.y_mm[c0]
-        return np.stack([np.cos(h) * ex + np.sin(h) * ey, -np.sin(h) * ex + np.cos(h) * ey], axis=-1)
+        return np.stack([c * ex + s * ey, -s * ex + c * ey], axis=-1)
 
 
 @dataclass(frozen=True)
@@ -575,8 +585,7 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
     out_f = np.array([result[:6]], dtype=np.float64)
     out_i = np.array([result[6:]], dtype=np.int64)
     triangle = np.where(rec_triangle[:, None] >= 0, _TRIANGLES[rec_triangle], -1)  # the walk's own choice
-    normal = rec_scalars[:, 4:7]
-    tilt = np.rad2deg(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
+    tilt, direction = tilt_from_normal(rec_scalars[:, 4:7])
     trajectory = Trajectory(
         states=rec_states,
         points=rec_points,
@@ -587,7 +596,7 @@ def simulate(robot, gait: Gait, cycles: int = 1, motion_rule: str = "paper") -> 
         heading_deg=np.rad2deg(rec_scalars[:, 2]),
         height_mm=rec_scalars[:, 3].copy(),
         tilt_deg=tilt,
-        tilt_direction_deg=np.where(tilt > 0.0, np.rad2deg(np.arctan2(-normal[:, 0], normal[:, 1])), 0.0),
+        tilt_direction_deg=direction,
         stable=rec_scalars[:, 7] > 0.5,
         target_position=rec_target,
         cycle_start=int(lead),

@@ -1,18 +1,17 @@
-"""What a run's numbers depend on besides its seed: this machine's floating-point code paths.
+"""Which numbers a record holds: the model version, and the machine's floating-point code it ran on.
 
-The same seed gives the same run byte for byte on one machine. Across machines
-three layers below hexlab may round differently (measured in
-``docs/reproducibility.md``):
+``MODEL_VERSION`` names the arithmetic of the model and fitness. Since version 2
+hexlab computes its own sine, cosine and arctangent (:mod:`hexlab.trig`) and uses
+no C-library or dispatch-dependent numpy function in the model, the fitness or
+the GA, so the same seed gives the same numbers bit for bit on every x86-64 CPU
+(docs/reproducibility.md measures it). Version 1 called the C library's
+``sin``/``cos``/``atan2`` and numpy's loops, whose last digits depend on the CPU.
+A record stores the version it was made by (``model_version``; absent in
+version-1 records); a record of another version can be shown, but not
+continued: its numbers would part from a straight run under this model.
 
-- the C library's ``sin``, ``cos`` and ``atan2``, which numba's kernels call
-  (glibc picks an FMA build on CPUs with FMA, and other systems have other libraries);
-- numpy's SIMD loops, dispatched by CPU feature level;
-- numba's machine code, compiled for the host CPU.
-
-:func:`numerics` names them, so that a run record says where its bytes can be
-reproduced: two machines with the same entry use the same builds of these
-libraries at the same feature level, and an entry that differs names what may
-make the last digits differ.
+:func:`numerics` still names the layers below (the C library, numpy's SIMD
+level, the CPU numba compiles for) in each session of a record, as provenance.
 """
 
 from __future__ import annotations
@@ -21,6 +20,7 @@ import hashlib
 import math
 import os
 import platform
+import shlex
 import struct
 from functools import lru_cache
 from importlib.metadata import version
@@ -30,13 +30,50 @@ import numpy as np
 
 _PROBE_SIZE = 8192
 
+#: The version of the model's numbers (module docstring); bumped whenever a seed's results change.
+MODEL_VERSION = 2
+
+
+def model_version(manifest: Mapping[str, Any]) -> int:
+    """The model version a record was made by (1 for records from before versions were recorded)."""
+    value = manifest.get("model_version", 1)
+    return value if isinstance(value, int) and not isinstance(value, bool) else -1
+
+
+def check_model_version(manifest: Mapping[str, Any], where: str) -> None:
+    """Refuse to continue a record of another model version, in one line naming both and the command that re-runs it.
+
+    The command is the record's own ``reproduce`` line with ``--out`` moved to a new
+    folder beside it (``WHERE-modelN``), so nothing of the old record is touched.
+
+    Raises:
+        RunRecordError: ``manifest`` was made by another model version.
+    """
+    from hexlab.errors import RunRecordError
+
+    made_by = model_version(manifest)
+    if made_by == MODEL_VERSION:
+        return
+    rerun = manifest.get("reproduce")
+    try:
+        args = shlex.split(rerun) if isinstance(rerun, str) else []
+    except ValueError:
+        args = []
+    if "--out" in args[:-1]:
+        args[args.index("--out") + 1] = f"{where}-model{MODEL_VERSION}"
+        how = f"re-run it from its seed with: {shlex.join(args)}"
+    else:
+        how = "re-run it from its seed (its manifest's reproduce line) into a new folder"
+    raise RunRecordError(f"{where} was made by hexlab model version {made_by} and this hexlab computes model version "
+                         f"{MODEL_VERSION}: its numbers cannot be continued here (it can still be shown); {how}")
+
 
 @lru_cache(maxsize=1)
 def libm_probe() -> str:
     """SHA-256 (first 16 hex digits) of the C library's ``sin``, ``cos`` and ``atan2`` on fixed arguments.
 
-    Python's :mod:`math` calls the same C functions as the compiled kernels. Of
-    these arguments, glibc 2.36's FMA and non-FMA builds round 5 sines, 5
+    Python's :mod:`math` calls these C functions (the kernels do not, since model
+    version 2). Of these arguments, glibc 2.36's FMA and non-FMA builds round 5 sines, 5
     cosines and 2 arctangents differently (by 1 unit in the last place), so the
     probe tells them apart (``tests/test_numerics.py``); about 3 ms.
     """
@@ -77,23 +114,3 @@ def numerics() -> dict[str, object]:
         "libc": f"{libc} {libc_version}".strip() or platform.system(),
         "libm_probe": libm_probe(),
     }
-
-
-def differences(recorded: object) -> list[str]:
-    """The entries of a recorded :func:`numerics` in which this process differs (``[]``: none, or none recorded).
-
-    Where any differ, the numbers of a run carried on here may differ from a
-    straight run on the recording machine in their last digits; how much is in
-    ``docs/reproducibility.md``.
-    """
-    if not isinstance(recorded, dict):
-        return []
-    here = numerics()
-    return [k for k, v in here.items() if k in recorded and recorded[k] != v]
-
-
-def started_on(manifest: Mapping[str, Any]) -> Any:
-    """The numerics a record's first session ran on (its ``sessions[0]["numerics"]``); ``None`` in older records."""
-    sessions = manifest.get("sessions")
-    return sessions[0].get("numerics") if isinstance(sessions, list) and sessions and isinstance(sessions[0], dict) \
-        else None

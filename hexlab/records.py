@@ -136,8 +136,11 @@ def check_signed(doc: dict[str, Any], path: str | Path) -> dict[str, Any]:
 
 
 def header(format: str, version: int, **versions: str) -> dict[str, Any]:
-    """The manifest's first keys: its format and version, and the software that wrote it."""
-    return {"format": format, "version": version, "hexlab_version": hexlab.__version__,
+    """The manifest's first keys: its format and version, the model version of its numbers
+    (:data:`hexlab.numerics.MODEL_VERSION`), and the software that wrote it."""
+    from hexlab.numerics import MODEL_VERSION
+
+    return {"format": format, "version": version, "model_version": MODEL_VERSION, "hexlab_version": hexlab.__version__,
             "python_version": platform.python_version(), "numpy_version": np.__version__, **versions,
             "platform": platform.platform()}
 

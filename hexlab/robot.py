@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from hexlab.errors import RobotFileError
+from hexlab.trig import sin_cos_array
 
 LEG_NAMES: tuple[str, ...] = ("FR", "MR", "RR", "FL", "ML", "RL")
 JOINT_NAMES: tuple[str, ...] = ("pelvis", "hip", "knee")
@@ -239,8 +240,8 @@ def _kernel_params(geometry: bytes) -> np.ndarray:
     g = np.frombuffer(geometry, dtype=np.float64)
     radius = float(g[0])
     delta = _polar_rad(g[7:13])
-    pelvis_x = [radius * math.cos(d) for d in delta]
-    pelvis_y = [radius * math.sin(d) for d in delta]
+    sin_d, cos_d = sin_cos_array(delta)  # hexlab's own, the same bits on every machine
+    pelvis_x, pelvis_y = radius * cos_d, radius * sin_d
     return np.concatenate([g[:4], np.deg2rad(g[4:7]), delta, pelvis_x, pelvis_y]).astype(np.float64)
 
 

@@ -64,7 +64,7 @@ from hexlab.evolution import MAX_SEED, STOP_REASONS, STREAMS, GAConfig, GAState,
 from hexlab.fileio import (atomic_write_bytes, atomic_write_json, atomic_write_text, decode_text,
                            files_inside, fsync_folder, open_append, read_limited, read_prefix, remove_inside)
 from hexlab.fitness import get_strategy
-from hexlab.numerics import differences, started_on
+from hexlab.numerics import check_model_version, model_version
 from hexlab.records import (MANIFEST, STATUSES, SYNC_EVERY_S, Progress, Record, check_signed, content_sha256, header,
                             now, read_json, session, signals_deferred, signed_json)
 from hexlab.readings import READINGS, from_manifest, reading_names, split_readings
@@ -922,7 +922,8 @@ class Run(Record):
         from hexlab.fitness import load_plugins
 
         run_dir = Path(run_dir)
-        read_manifest(run_dir)  # a clear error before anything is locked or created
+        # a clear error before anything is locked or created
+        check_model_version(read_manifest(run_dir), str(run_dir))
         return cls._reopen(run_dir, lambda lock: cls._open_locked(run_dir, lock, generations, wall_time_s, summarize,
                                                                    robot, plugins, load_plugins))
 
@@ -1139,7 +1140,7 @@ def summarize_run(run_dir: str | Path) -> dict[str, Any]:
         evaluations=record.get("timings", {}).get("evaluations"),
         reproduce=record.get("reproduce"),
         record_version=record["version"],
-        numerics_changed=differences(started_on(record)),
+        model_version=model_version(record),
     )
     return out
 

@@ -29,6 +29,7 @@ import numpy as np
 from hexlab import verdicts as V
 from hexlab.errors import InvalidInputError
 from hexlab.readings import READINGS, from_manifest
+from hexlab.trig import atan2_array
 from hexlab.verdicts import PAPER_BEST, PAPER_GENERATIONS
 
 __all__ = [
@@ -406,8 +407,8 @@ def physics_replay(runs, robot=None, cycles: int = PHYSICS_CYCLES, setting: Mapp
         start = traj.cycle_start
         model = _path_summary(traj.x_mm, traj.y_mm, traj.heading_deg, traj.height_mm, start)
         physics = _path_summary(walk.x_mm, walk.y_mm, walk.heading_deg, walk.height_mm, start)
-        a = np.arctan2(model["dx_mm"], model["dy_mm"])
-        b = np.arctan2(physics["dx_mm"], physics["dy_mm"])
+        a = atan2_array(model["dx_mm"], model["dy_mm"])
+        b = atan2_array(physics["dx_mm"], physics["dy_mm"])
         error = abs((np.degrees(b - a) + 180.0) % 360.0 - 180.0)
         rows.append({"arm": r["arm"], "run_id": r["run_id"], "strategy": r["strategy"], "fell": bool(walk.fell),
                      "model_mm": model["distance_mm"], "physics_mm": physics["distance_mm"],

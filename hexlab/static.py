@@ -37,7 +37,7 @@ four per vector instruction (the static model, where nothing hints).
 
 Tilt ``phi`` is the angle between ``n`` and the body's ``z`` axis, tilt
 direction ``theta`` the azimuth of ``n`` in the body frame (eqs. 4-6's spherical
-coordinates). The pose is turned by the smallest rotation taking ``n`` to
+coordinates; :func:`tilt_from_normal`). The pose is turned by the smallest rotation taking ``n`` to
 ``+z`` (Rodrigues; equivalent to eqs. 7-11's change of axes) and lifted by the
 centre's height ``h = -n . foot`` above the plane. Height (eq. 12) is
 ``BaseHeight + h``.
@@ -53,6 +53,7 @@ from numba import prange
 
 from hexlab.jit import inline, kernel, njit
 from hexlab.kinematics import as_angle_batch, leg_points_kernel
+from hexlab.trig import atan2
 
 #: A foot within this distance of the support plane is on the ground (mm).
 CONTACT_TOL_MM = 1e-6
@@ -415,6 +416,7 @@ def _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scala
     scalars[b, 1] = nx
     scalars[b, 2] = ny
     scalars[b, 3] = nz
+    scalars[b, 4], scalars[b, 5] = tilt_of(nx, ny, nz)
     stable[b] = ok
 
 
@@ -435,6 +437,35 @@ def _static_parallel(angles_rad, geom, triangles, body, local, support, tri, sca
         work = np.empty((_WORK_ROWS, 20))
         for b in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
             _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable, work)
+
+
+_DEG = 180.0 / math.pi  # np.rad2deg's factor, the same double
+
+
+@inline
+def tilt_of(nx, ny, nz):
+    """Tilt ``phi`` and its direction ``theta`` (deg) of the unit support normal ``n`` (body frame).
+
+    ``phi = atan2(hypot(nx, ny), nz)``, the angle between ``n`` and the body's ``z``
+    axis (``arccos nz``, better conditioned near level); ``theta = atan2(-nx, ny)``,
+    from straight ahead, counter-clockwise, 0 when level. With :mod:`hexlab.trig`:
+    the same bits on every machine.
+    """
+    tilt = atan2(math.sqrt(nx * nx + ny * ny), nz) * _DEG
+    return tilt, (atan2(-nx, ny) * _DEG if tilt > 0.0 else 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _tilts(normal, out):
+    for b in range(normal.shape[0]):
+        out[b, 0], out[b, 1] = tilt_of(normal[b, 0], normal[b, 1], normal[b, 2])
+
+
+def tilt_from_normal(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`tilt_of` for unit normals ``(B, 3)``: ``(tilt_deg, tilt_direction_deg)``, ``(B,)`` each."""
+    out = np.empty((normal.shape[0], 2))
+    _tilts(np.ascontiguousarray(normal, dtype=np.float64), out)
+    return out[:, 0], out[:, 1]
 
 
 @dataclass(frozen=True)
@@ -491,13 +522,12 @@ def static_pose(robot, angles) -> StaticPose:
     local = np.empty((n, 6, 4, 3))
     support = np.empty((n, 6), dtype=np.bool_)
     tri = np.empty((n, 3), dtype=np.int64)
-    scalars = np.empty((n, 4))
+    scalars = np.empty((n, 6))  # h, normal, tilt, tilt direction
     stable = np.empty(n, dtype=np.bool_)
     batch_kernel = _static_serial if n < SERIAL_BELOW_POSES else _static_parallel
     batch_kernel(rad, robot.kernel_params, _TRIANGLES, body, local, support, tri, scalars, stable)
     normal = scalars[:, 1:4]
-    tilt = np.rad2deg(np.arccos(np.clip(normal[:, 2], -1.0, 1.0)))
-    direction = np.where(tilt > 0.0, np.rad2deg(np.arctan2(-normal[:, 0], normal[:, 1])), 0.0)
+    tilt, direction = scalars[:, 4], scalars[:, 5]
     return StaticPose(
         body_points=body.reshape(*batch, 6, 4, 3),
         points=local.reshape(*batch, 6, 4, 3),

@@ -49,6 +49,7 @@ from hexlab.errors import InvalidInputError, RunRecordError
 from hexlab.evolution import GAConfig, GenerationStats
 from hexlab.fileio import (argument_value, atomic_write_bytes, atomic_write_json, check_parents, decode_text,
                            folder_lock, printable, read_limited, strict_json)
+from hexlab.trig import hypot_array
 
 __all__ = [
     "RunSpec",
@@ -842,7 +843,7 @@ def behaviour_metrics(summary, cycles: int = BEHAVIOUR_CYCLES) -> dict[str, np.n
         "end_x_mm": end[:, 0],
         "end_y_mm": end[:, 1],
         "lateral_drift_mm": end[:, 0],
-        "distance_to_target_mm": np.hypot(end[:, 0], end[:, 1] - 1000.0),
+        "distance_to_target_mm": hypot_array(end[:, 0], end[:, 1] - 1000.0),
         "unstable_fraction": np.asarray(summary.unstable_fraction, dtype=np.float64),
     }
 

@@ -23,9 +23,11 @@ import numpy as np
 
 from hexlab.errors import InvalidInputError
 from hexlab.jit import njit
+from hexlab.trig import sin_cos
 
-#: Heading changes smaller than this (radians) use the straight-line limit of eq. 16.
-STRAIGHT_LIMIT_RAD = 1e-9
+#: Heading changes smaller than this (radians) use the straight-line limit of eq. 16: only to keep
+#: ``sin(theta2 / 2)`` clear of underflow; the closed form is exact to rounding down to it.
+STRAIGHT_LIMIT_RAD = 1e-200
 
 
 @dataclass(frozen=True)
@@ -96,8 +98,12 @@ def extrapolate_path(summary: CycleSummary, cycles: int) -> np.ndarray:
         x + iy = Rho e^{i theta1} (1 - e^{i (n+1) theta2}) / (1 - e^{i theta2})
 
     with ``theta1`` the direction of travel and ``theta2`` the heading change.
-    When ``theta2`` is 0 the series is ``(n + 1) Rho e^{i theta1}``, used below
-    ``STRAIGHT_LIMIT_RAD`` to avoid dividing 0 by 0.
+    hexlab evaluates the same sum in its closed form without cancellation: with
+    ``m = n + 1`` and ``h = theta2 / 2``, ``(1 - e^{i m theta2}) / (1 - e^{i
+    theta2}) = e^{i (m - 1) h} sin(m h) / sin(h)``, which tends to ``m`` as
+    ``theta2`` goes to 0 (the straight line), used below ``STRAIGHT_LIMIT_RAD``.
+    The sines come from :mod:`hexlab.trig`, so the path has the same bits on
+    every machine (docs/reproducibility.md).
 
     Args:
         summary: per-cycle motion of ``B`` gaits.
@@ -109,108 +115,31 @@ def extrapolate_path(summary: CycleSummary, cycles: int) -> np.ndarray:
     """
     if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or cycles < 1:
         raise InvalidInputError(f"cycles must be an integer >= 1, got {cycles!r}")
-    step = summary.dx_mm + 1j * summary.dy_mm  # = Rho e^{i theta1}, (B,)
-    theta2 = np.deg2rad(summary.heading_change_deg)  # (B,)
-    rot = np.exp(1j * theta2)  # (B,)
-    straight = np.abs(theta2) < STRAIGHT_LIMIT_RAD
-    safe = np.where(straight, 1.0 + 0j, 1.0 - rot)
-    # with n1 = arange(1, N + 1): np.where(straight[:, None], n1, (1 - rot[:, None] ** n1) / safe[:, None]),
-    # bit for bit, without numpy's temporaries
-    series = _integer_powers(rot, cycles)  # (B, N)
-    _series(series, safe, straight)  # in place (a compiled call that returns nothing converts nothing back)
-    z = step[:, None] * series  # (B, N)
-    return np.stack([z.real, z.imag], axis=-1)
-
-
-#: numpy raises a complex number to an integer power below this by multiplications, from it on with cpow.
-_NUMPY_CPOW_FROM = 100
-
-
-def _integer_powers(z: np.ndarray, cycles: int) -> np.ndarray:
-    """``z[:, None] ** arange(1, cycles + 1)`` for a ``(B,)`` complex array, bit for bit numpy's, faster.
-
-    numpy raises a complex ``z`` to an integer power ``n`` with ``0 < n < 100`` by
-    binary exponentiation (``z``, ``z*z`` and ``z*(z*z)`` for ``n`` = 1, 2, 3; else
-    ``1`` times ``z^(2^k)`` for each set bit ``k`` of ``n``, lowest first, the squares
-    ``z^(2^k)`` made by repeated squaring), each product ``(ar br - ai bi, ar bi +
-    ai br)`` rounded as written; from 100 on it calls the C library's ``cpow``.
-    :func:`_small_powers` makes the same products in the same order, but shares them
-    between exponents: the product over the bits of ``n`` below its highest bit ``k``
-    is the one made for ``n - 2^k``, so each power below 100 costs one product
-    instead of up to 13. Powers from 100 on are left to numpy. ``tests/test_summary.py``
-    checks the equality bit for bit.
-    """
-    z = np.ascontiguousarray(z, dtype=np.complex128)
-    out = np.empty((z.shape[0], cycles), dtype=np.complex128)
-    _small_powers(z, out)
-    if cycles >= _NUMPY_CPOW_FROM:
-        out[:, _NUMPY_CPOW_FROM - 1:] = z[:, None] ** np.arange(_NUMPY_CPOW_FROM, cycles + 1)[None, :]
+    dx = np.ascontiguousarray(summary.dx_mm, dtype=np.float64)
+    dy = np.ascontiguousarray(summary.dy_mm, dtype=np.float64)
+    theta2 = np.ascontiguousarray(np.deg2rad(np.asarray(summary.heading_change_deg, dtype=np.float64)))
+    out = np.empty((dx.shape[0], int(cycles), 2))
+    _eq16_path(dx, dy, theta2, out)
     return out
 
 
-@njit(cache=True)
-def _small_powers(z, out):
-    """``out[b, n - 1] = z[b] ** n`` for ``n < 100`` and ``n <= out.shape[1]``, as numpy rounds it."""
-    count = min(out.shape[1], _NUMPY_CPOW_FROM - 1)
-    squares = np.empty((7, 2))  # z^(2^k), k = 0..6 (2^6 = 64 is the highest bit below 100)
-    loop = np.empty((count + 1, 2))  # numpy's binary-exponentiation result for n, from 1 * ...
-    for b in range(z.shape[0]):
-        ar, ai = z[b].real, z[b].imag
-        if ar == 0.0 and ai == 0.0:  # numpy: 0 ** n = 0 for n > 0
-            for n in range(count):
-                out[b, n] = 0.0
+@njit(cache=True, error_model="numpy")  # IEEE division (sin h is not 0 above the straight limit)
+def _eq16_path(dx, dy, theta2, out):
+    """``out (B, N, 2)`` mm: eq. 16's positions, ``(dx + i dy) e^{i (m - 1) h} sin(m h) / sin(h)``, ``h = theta2 / 2``."""
+    for b in range(dx.shape[0]):
+        sx, sy = dx[b], dy[b]
+        if abs(theta2[b]) < STRAIGHT_LIMIT_RAD:
+            for n in range(out.shape[1]):
+                m = n + 1.0
+                out[b, n, 0] = sx * m
+                out[b, n, 1] = sy * m
             continue
-        squares[0, 0], squares[0, 1] = ar, ai
-        k = 1
-        while k < 7 and (1 << k) <= count:
-            pr, pi = squares[k - 1, 0], squares[k - 1, 1]
-            squares[k, 0] = pr * pr - pi * pi
-            squares[k, 1] = pr * pi + pi * pr
-            k += 1
-        loop[0, 0], loop[0, 1] = 1.0, 0.0
-        top = 0
-        for n in range(1, count + 1):
-            if n >= (2 << top):
-                top += 1
-            lr, li = loop[n - (1 << top), 0], loop[n - (1 << top), 1]
-            sr, si = squares[top, 0], squares[top, 1]
-            loop[n, 0] = lr * sr - li * si
-            loop[n, 1] = lr * si + li * sr
-        for n in range(4, count + 1):
-            out[b, n - 1] = complex(loop[n, 0], loop[n, 1])
-        if count >= 1:
-            out[b, 0] = complex(ar, ai)
-        if count >= 2:
-            out[b, 1] = complex(squares[1, 0], squares[1, 1])
-        if count >= 3:
-            sr, si = squares[1, 0], squares[1, 1]
-            out[b, 2] = complex(ar * sr - ai * si, ar * si + ai * sr)
-
-
-@njit(cache=True, error_model="numpy")  # IEEE division: x / 0 is inf or nan, as in numpy
-def _series(powers, safe, straight):
-    """Eq. 16's series in place of ``powers`` (``(B, N)``, ``z^n``): ``n`` where ``straight``, else
-    ``(1 - z^n) / safe``, each rounded as numpy's complex subtraction and division round it (Smith's method)."""
-    for b in range(powers.shape[0]):
-        if straight[b]:
-            for n in range(powers.shape[1]):
-                powers[b, n] = complex(n + 1, 0.0)
-            continue
-        sr, si = safe[b].real, safe[b].imag
-        big_real = abs(sr) >= abs(si)
-        if sr == 0.0 and si == 0.0:  # numpy: (ar / |sr|, ai / |sr|)
-            for n in range(powers.shape[1]):
-                powers[b, n] = complex((1.0 - powers[b, n].real) / abs(sr), (0.0 - powers[b, n].imag) / abs(sr))
-            continue
-        if big_real:
-            rat = si / sr
-            scl = 1.0 / (sr + si * rat)
-        else:
-            rat = sr / si
-            scl = 1.0 / (si + sr * rat)
-        for n in range(powers.shape[1]):
-            ar, ai = 1.0 - powers[b, n].real, 0.0 - powers[b, n].imag
-            if big_real:
-                powers[b, n] = complex((ar + ai * rat) * scl, (ai - ar * rat) * scl)
-            else:
-                powers[b, n] = complex((ar * rat + ai) * scl, (ai * rat - ar) * scl)
+        h = 0.5 * theta2[b]
+        sh, ch = sin_cos(h)
+        for n in range(out.shape[1]):
+            sm, cm = sin_cos((n + 1.0) * h)
+            ratio = sm / sh
+            re = (cm * ch + sm * sh) * ratio  # cos((m - 1) h) sin(m h) / sin(h)
+            im = (sm * ch - cm * sh) * ratio  # sin((m - 1) h) sin(m h) / sin(h)
+            out[b, n, 0] = sx * re - sy * im
+            out[b, n, 1] = sx * im + sy * re

@@ -1,14 +1,18 @@
-"""The model's numbers, bit for bit: a fingerprint of the kernels' outputs that speed work must keep.
+"""The model's numbers, bit for bit: a fingerprint of the kernels' outputs, for this model version, on any machine.
 
-The speed work (issue 12) rewrites the walk and support kernels for speed, and
-every committed run, study and map is reproduced byte for byte from them. These
-digests were taken from the kernels before that rewrite; a change in any bit of
-any output -- a summary, a trajectory, a static pose, a GA run -- fails here and
-names which. A deliberate change of the model has to update them (and
-regenerate the committed records).
+Every committed run, study and map is reproduced byte for byte from these
+kernels, so a change in any bit of any output -- a summary, a trajectory, a
+static pose, a GA run -- fails here and names which. Since model version 2 the
+numbers do not depend on the CPU (hexlab.trig, docs/reproducibility.md): the
+digests are the same on every x86-64 machine, which the slow test checks by
+computing them again under each floating-point variant of
+docs/reproducibility/measure.py. A deliberate change of the model bumps
+``hexlab.numerics.MODEL_VERSION``, adds its digests here and regenerates the
+committed records.
 """
 
 import hashlib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,6 +20,7 @@ import pytest
 import hexlab
 from hexlab.damage import COMPARED_DAMAGES, damaged
 from hexlab.evolution import GAConfig, GeneticAlgorithm
+from hexlab.numerics import MODEL_VERSION
 from hexlab.runs import make_evaluator
 
 ROBOT = hexlab.default_robot()
@@ -50,15 +55,18 @@ def near_presets(seed: int, n: int) -> np.ndarray:
     return np.clip(luts + mask * rng.integers(-2, 3, luts.shape), 0, 19)
 
 
+#: model version -> output -> digest (the first 24 hex digits of a SHA-256 of the arrays' bytes).
 EXPECTED = {
-    "summary_random_paper": "234fad962246a4904401c830",
-    "summary_random_rigid": "9dcc13f34066886125ceb6e7",
-    "summary_near_presets_paper": "e24b97d7b8500ded1fa04d4d",
-    "summary_damaged": "0dc146cef8c95ac8b8d1a3ed",
-    "support_counts": "bf5c12439f9a2babe43ced49ad338305",
-    "trajectories": "f7e1e45b740c62f14eaadcd7",
-    "static_poses": "87c569a484057aba5106e862",
-    "ga_paper_30": "fd95c9a68da1f8f79dc731fe",
+    2: {
+        "summary_random_paper": "9f3e0772aabe9214c36c51e1",
+        "summary_random_rigid": "6010be9a0ef26c2df4c74f5c",
+        "summary_near_presets_paper": "888a3dcfaa8efce202eef998",
+        "summary_damaged": "05c48a464b14a8061f8db382",
+        "support_counts": "bf5c12439f9a2babe43ced4915f04228",
+        "trajectories": "074e37f2020add893e8920f9",
+        "static_poses": "f7abb0a2a81226839c6ba1af",
+        "ga_paper_30": "8fa012b0762207fcdda47f01",
+    },
 }
 
 
@@ -97,11 +105,36 @@ def compute(name: str) -> str:
     raise KeyError(name)
 
 
-@pytest.mark.parametrize("name", list(EXPECTED))
+@pytest.mark.parametrize("name", list(EXPECTED[MODEL_VERSION]))
 def test_kernel_outputs_are_bit_for_bit_the_reference(name):
-    assert compute(name) == EXPECTED[name], f"{name}: the kernels' output changed"
+    assert compute(name) == EXPECTED[MODEL_VERSION][name], f"{name}: the kernels' output changed"
 
 
-if __name__ == "__main__":  # print the digests (to update EXPECTED after a deliberate model change)
-    for name in EXPECTED:
-        print(f'    "{name}": "{compute(name)}",')
+VARIANTS = {  # docs/reproducibility/measure.py's, as this test runs them
+    "libm_no_fma": {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"},
+    "numpy_baseline": {"NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR"},
+    "numba_generic": {"NUMBA_CPU_NAME": "generic"},
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", list(VARIANTS))
+def test_the_digests_are_the_same_under_every_floating_point_variant(variant, tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, **VARIANTS[variant]}
+    if variant == "numba_generic":
+        env["NUMBA_CACHE_DIR"] = str(tmp_path)  # compiled afresh for the generic CPU
+    names = ["summary_random_paper", "static_poses", "ga_paper_30"]
+    code = ("import sys; sys.path.insert(0, 'tests'); import test_kernel_fingerprint as f; "
+            f"print(' '.join(f.compute(n) for n in {names!r}))")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True,
+                         timeout=900, cwd=Path(__file__).resolve().parents[1]).stdout.split()
+    assert out == [EXPECTED[MODEL_VERSION][n] for n in names]
+
+
+if __name__ == "__main__":  # print the digests (to add a model version's entry to EXPECTED)
+    for name in EXPECTED[MODEL_VERSION]:
+        print(f'        "{name}": "{compute(name)}",')

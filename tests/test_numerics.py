@@ -1,4 +1,5 @@
-"""What a record says about the machine's floating-point code, and the note when a run moves machines."""
+"""What a record says about its numbers: the model version (refused on resume when it differs) and the machine's
+floating-point code (provenance only: since model version 2 a run resumed on other code continues exactly)."""
 
 from __future__ import annotations
 
@@ -11,10 +12,11 @@ import sys
 import numpy as np
 import pytest
 
-from hexlab.numerics import differences, libm_probe, numerics, probe_values, started_on
+from hexlab.numerics import MODEL_VERSION, libm_probe, model_version, numerics, probe_values
 
 NO_FMA_LIBM = {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}
-NUMPY_BASELINE = {"NPY_DISABLE_CPU_FEATURES": "X86_V3"}
+NUMPY_BASELINE = {"NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR"}
+OTHER_MACHINE = {**NO_FMA_LIBM, **NUMPY_BASELINE}
 glibc_fma = pytest.mark.skipif(
     platform.machine() != "x86_64" or platform.libc_ver()[0] != "glibc"
     or "fma" not in open("/proc/cpuinfo").read().split(), reason="needs glibc on an x86-64 CPU with FMA")
@@ -32,11 +34,8 @@ def test_numerics_is_json_and_this_process_matches_itself():
     here = numerics()
     assert json.loads(json.dumps(here)) == here
     assert set(here) == {"machine", "numba", "llvmlite", "numba_cpu", "numpy", "numpy_simd", "libc", "libm_probe"}
-    assert differences(here) == []
-    assert differences({**here, "numba_cpu": "other"}) == ["numba_cpu"]
-    assert differences(None) == [] and differences("x") == []  # older records hold none: nothing to say
-    assert started_on({"sessions": [{"numerics": here}, {}]}) == here
-    assert started_on({}) is None and started_on({"sessions": []}) is None and started_on({"sessions": [1]}) is None
+    assert model_version({}) == 1 and model_version({"model_version": MODEL_VERSION}) == MODEL_VERSION
+    assert model_version({"model_version": "2"}) == -1 and model_version({"model_version": True}) == -1
 
 
 @glibc_fma
@@ -63,30 +62,56 @@ def hexlab(*args, env=None, check=True):
     return proc
 
 
+def deterministic(path) -> list:
+    """The log rows of a run without their wall-clock fields."""
+    rows = [json.loads(line) for line in (path / "generations.jsonl").read_text().splitlines()]
+    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
+
+
 @numpy_v3
-def test_a_run_resumed_on_other_numerics_says_so_and_one_resumed_here_does_not(tmp_path):
-    run = tmp_path / "run"
-    hexlab("evolve", "--generations", "2", "--population", "12", "--seed", "3", "--quiet", "--out", run)
+@glibc_fma
+def test_a_run_resumed_on_other_floating_point_code_continues_exactly(tmp_path):
+    run, straight = tmp_path / "run", tmp_path / "straight"
+    hexlab("evolve", "--generations", "30", "--population", "20", "--seed", "3", "--quiet", "--out", straight)
+    hexlab("evolve", "--generations", "12", "--population", "20", "--seed", "3", "--quiet", "--out", run)
     manifest = json.loads((run / "manifest.json").read_text())
-    assert manifest["sessions"][0]["numerics"] == numerics()
-    same = hexlab("resume", run, "--generations", "3", "--quiet")
-    assert "note" not in same.stderr and "numerics" not in hexlab("show", run).stdout
-    moved = hexlab("resume", run, "--generations", "4", "--quiet", env=NUMPY_BASELINE)
-    note = moved.stderr.strip().splitlines()
-    assert len(note) == 1 and note[0].startswith("hexlab: note: ") and "(numpy_simd)" in note[0]
-    assert "docs/reproducibility.md" in note[0] and "Traceback" not in moved.stderr
+    assert manifest["sessions"][0]["numerics"] == numerics() and manifest["model_version"] == MODEL_VERSION
+    moved = hexlab("resume", run, "--generations", "30", "--quiet", env=OTHER_MACHINE)
+    assert moved.stderr == ""  # nothing to warn about
     sessions = json.loads((run / "manifest.json").read_text())["sessions"]
-    here = numerics()["numpy_simd"]
-    assert [s["numerics"]["numpy_simd"] == here for s in sessions] == [True, True, False]
-    shown = hexlab("show", run, env=NUMPY_BASELINE).stdout
-    assert "numerics: started on a machine that differs from this one in numpy_simd" in shown
+    assert sessions[1]["numerics"]["libm_probe"] != sessions[0]["numerics"]["libm_probe"]
+    assert deterministic(run) == deterministic(straight)
+    state = [{k: v for k, v in json.loads((folder / "checkpoint.json").read_text())["state"].items() if k != "elapsed_s"}
+             for folder in (run, straight)]
+    assert state[0] == state[1]  # population, fitness and the RNG streams, bit for bit (as JSON's exact floats)
 
 
 @numpy_v3
-def test_a_map_resumed_on_other_numerics_says_so(tmp_path):
-    out = tmp_path / "map"
+@glibc_fma
+def test_a_map_resumed_on_other_floating_point_code_continues_exactly(tmp_path):
+    out, straight = tmp_path / "map", tmp_path / "straight"
+    hexlab("illuminate", "--evaluations", "80", "--batch-size", "20", "--seed", "1", "--quiet", "--out", straight)
     hexlab("illuminate", "--evaluations", "40", "--batch-size", "20", "--seed", "1", "--quiet", "--out", out)
-    moved = hexlab("illuminate", "--resume", out, "--evaluations", "60", "--quiet", env=NUMPY_BASELINE)
-    assert moved.stderr.startswith("hexlab: note: ") and "(numpy_simd)" in moved.stderr
-    sessions = json.loads((out / "manifest.json").read_text())["sessions"]
-    assert [s["numerics"]["numpy_simd"] == numerics()["numpy_simd"] for s in sessions] == [True, False]
+    moved = hexlab("illuminate", "--resume", out, "--evaluations", "80", "--quiet", env=OTHER_MACHINE)
+    assert moved.stderr == ""
+    assert (out / "archive.npz").read_bytes() == (straight / "archive.npz").read_bytes()
+
+
+#: ``hexlab`` as a model-version-1 hexlab would run it: every record it writes says model version 1.
+AS_MODEL_1 = "import sys, hexlab.numerics as n; n.MODEL_VERSION = 1; sys.argv[0] = 'hexlab'; from hexlab.cli import run; run()"
+
+
+@pytest.mark.parametrize("kind", ["run", "map"])
+def test_a_record_of_another_model_version_is_refused_on_resume_in_one_line(tmp_path, kind):
+    out = tmp_path / kind
+    make = ["evolve", "--generations", "2", "--population", "8", "--seed", "3"] if kind == "run" else \
+        ["illuminate", "--evaluations", "40", "--batch-size", "20", "--seed", "1"]
+    subprocess.run([sys.executable, "-c", AS_MODEL_1, *make, "--quiet", "--out", str(out)], check=True, timeout=120)
+    assert json.loads((out / "manifest.json").read_text())["model_version"] == 1
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    proc = hexlab(*(["resume", out] if kind == "run" else ["illuminate", "--resume", out]), check=False)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+    assert f"model version 1 and this hexlab computes model version {MODEL_VERSION}" in proc.stderr
+    assert f"--out {out}-model{MODEL_VERSION}" in proc.stderr
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    assert "model version 1 (this hexlab computes model version" in hexlab("show", out).stdout

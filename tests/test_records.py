@@ -376,18 +376,21 @@ def test_run_killed_before_its_first_checkpoint_resumes_from_its_seed(tmp_path):
 # ------------------------------------------------------------------ version-1 records
 
 
-def test_version_1_record_is_read_and_migrated_on_resume(tmp_path):
+def test_a_record_of_model_version_1_is_shown_but_not_resumed(tmp_path):
     record = read_record(V1_RUN)
     assert record["version"] == 1 and record["generation"] == 4 and len(record["history"]) == 5
-    assert summarize_run(V1_RUN)["best_states"] is not None
+    info = summarize_run(V1_RUN)
+    assert info["best_states"] is not None and info["model_version"] == 1
     out = tmp_path / "v1"
     shutil.copytree(V1_RUN, out)
-    done = Run.open(out, generations=6).execute()
-    assert json.loads((out / MANIFEST).read_text())["version"] == 2
-    assert not (out / "generations.csv").exists() and not (out / "population.json").exists()
-    straight = make(tmp_path / "straight", generations=6, seed=5)
-    assert deterministic_log(out) == deterministic_log(straight)
-    np.testing.assert_array_equal(done.population, read_state(straight).population)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    with pytest.raises(RunRecordError, match="model version 1 and this hexlab computes model version 2"):
+        Run.open(out, generations=6)
+    message = one_line(hexlab_cli("resume", out))
+    assert f"re-run it from its seed with: hexlab evolve" in message and f"--out {out}-model2" in message
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before  # nothing written
+    shown = hexlab_cli("show", out)
+    assert shown.returncode == 0 and "model version 1 (this hexlab computes model version 2)" in shown.stdout
 
 
 def test_committed_study_records_stay_readable():
