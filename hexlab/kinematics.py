@@ -91,10 +91,66 @@ def leg_from_trig(geom, leg, femur, tibia, ca, sa, c1, s1, c2, s2, out):
     out[leg, 3, 2] = kz + tibia * s2
 
 
-@njit(cache=True, parallel=True)
-def _leg_points_batch(angles_rad, geom, out):
-    for b in prange(angles_rad.shape[0]):
-        leg_points_kernel(angles_rad[b], geom, out[b])
+DEG_TO_RAD = math.pi / 180.0  # np.deg2rad's factor, the same double: x * DEG_TO_RAD is np.deg2rad(x) bit for bit
+
+
+@inline
+def leg_angles(angles_deg, geom, out, at):
+    """``out[at:at + 18]`` rad: the angles ``a, e1, e2`` of each leg (leg-major) whose sines and cosines
+    eqs. 1-2 take, for servo angles ``angles_deg (18,)`` deg; :func:`leg_points_kernel`'s sums, in its order.
+
+    Returns the number of inputs that are not finite (an input check that costs nothing).
+    """
+    pelvis0, hip0, knee0 = geom[4], geom[5], geom[6]
+    bad = 0
+    for leg in range(6):
+        g = _servo_angle(geom, 3 * leg, angles_deg[3 * leg] * DEG_TO_RAD)
+        h = _servo_angle(geom, 3 * leg + 1, angles_deg[3 * leg + 1] * DEG_TO_RAD)
+        k = _servo_angle(geom, 3 * leg + 2, angles_deg[3 * leg + 2] * DEG_TO_RAD)
+        e1 = hip0 + h
+        out[at + 3 * leg] = geom[7 + leg] + pelvis0 + g
+        out[at + 3 * leg + 1] = e1
+        out[at + 3 * leg + 2] = e1 + knee0 + k
+    for s in range(18):
+        v = angles_deg[s]
+        bad += not (v - v == 0.0)  # NaN for NaN and infinities
+    return bad
+
+
+@kernel
+def sin_cos_all(angles, count, sines, cosines):
+    """``sines[i], cosines[i]`` of ``angles[i]`` for ``i < count``: one loop the compiler vectorises."""
+    for i in range(count):
+        sines[i], cosines[i] = sin_cos(angles[i])
+
+
+@inline
+def points_from_trig(geom, sines, cosines, at, out):
+    """``out (6, 4, 3)`` mm: eqs. 1-2's points from the sines and cosines of :func:`leg_angles` at ``at``."""
+    for leg in range(6):
+        femur, tibia = _leg_lengths(geom, leg)
+        i = at + 3 * leg
+        leg_from_trig(geom, leg, femur, tibia, cosines[i], sines[i], cosines[i + 1], sines[i + 1],
+                      cosines[i + 2], sines[i + 2], out)
+
+
+#: Poses per task of the batched kernels: their trigonometry is worked out together (18 angles each).
+CHUNK = 64
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _leg_points_batch(angles_deg, geom, out):
+    n = angles_deg.shape[0]
+    bad = 0
+    for chunk in prange((n + CHUNK - 1) // CHUNK):
+        ang, sines, cosines = np.empty(CHUNK * 18), np.empty(CHUNK * 18), np.empty(CHUNK * 18)
+        lo, hi = chunk * CHUNK, min(n, (chunk + 1) * CHUNK)
+        for b in range(lo, hi):
+            bad += leg_angles(angles_deg[b], geom, ang, 18 * (b - lo))
+        sin_cos_all(ang, 18 * (hi - lo), sines, cosines)
+        for b in range(lo, hi):
+            points_from_trig(geom, sines, cosines, 18 * (b - lo), out[b])
+    return bad
 
 
 @njit(cache=True)
@@ -176,9 +232,11 @@ def leg_tables(robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def as_angle_batch(angles, name: str = "angles") -> tuple[np.ndarray, tuple[int, ...]]:
-    """Validate servo angles; return ``(B, 18)`` radians and the caller's batch shape.
+    """Check the shape of servo angles; return them as ``(B, 18)`` float64 degrees and the caller's batch shape.
 
-    Accepts ``(..., 6, 3)`` or ``(..., 18)`` degrees, finite.
+    Accepts ``(..., 6, 3)`` or ``(..., 18)`` degrees. Finiteness is checked by the
+    kernels, which count the inputs that are not finite as they read them
+    (:func:`check_finite`).
     """
     arr = np.asarray(angles, dtype=np.float64)
     if arr.ndim >= 2 and arr.shape[-2:] == (6, 3):
@@ -187,9 +245,13 @@ def as_angle_batch(angles, name: str = "angles") -> tuple[np.ndarray, tuple[int,
         batch = arr.shape[:-1]
     else:
         raise InvalidInputError(f"{name} must have shape (..., 6, 3) or (..., 18) in degrees, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    return np.ascontiguousarray(arr.reshape(-1, 18)), batch
+
+
+def check_finite(bad: int, name: str = "angles") -> None:
+    """The error for a batch in which a kernel counted ``bad`` inputs that are not finite."""
+    if bad:
         raise InvalidInputError(f"{name} must be finite, got NaN or infinity")
-    return np.ascontiguousarray(np.deg2rad(arr).reshape(-1, 18)), batch
 
 
 def leg_points(robot, angles) -> np.ndarray:
@@ -207,7 +269,7 @@ def leg_points(robot, angles) -> np.ndarray:
     >>> round(float(p[1, 3, 0]), 1), round(float(p[1, 3, 2]), 1)   # MR foot: x, z
     (307.0, -59.4)
     """
-    rad, batch = as_angle_batch(angles)
-    out = np.empty((rad.shape[0], 6, 4, 3))
-    _leg_points_batch(rad, robot.kernel_params, out)
+    deg, batch = as_angle_batch(angles)
+    out = np.empty((deg.shape[0], 6, 4, 3))
+    check_finite(_leg_points_batch(deg, robot.kernel_params, out))
     return out.reshape(*batch, 6, 4, 3)

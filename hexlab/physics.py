@@ -279,11 +279,12 @@ def mujoco_leg_points(robot, angles, options: PhysicsOptions | None = None) -> n
         ``(..., 6, 4, 3)`` mm, the layout of :func:`hexlab.leg_points`; a stuck
         servo is at its stuck angle, a removed leg's points are NaN.
     """
-    from hexlab.kinematics import as_angle_batch
+    from hexlab.kinematics import as_angle_batch, check_finite
 
     mujoco = _mujoco()
-    rad, batch = as_angle_batch(angles)
-    rad = np.deg2rad(commanded_angles(robot, np.rad2deg(rad)))
+    deg, batch = as_angle_batch(angles)
+    check_finite(int((~np.isfinite(deg)).sum()))
+    rad = np.deg2rad(commanded_angles(robot, deg))
     model = build_model(robot, options)
     data = mujoco.MjData(model)
     sites = _site_ids(mujoco, model)

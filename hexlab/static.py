@@ -46,13 +46,15 @@ centre's height ``h = -n . foot`` above the plane. Height (eq. 12) is
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numba import prange
 
 from hexlab.jit import inline, kernel, njit
-from hexlab.kinematics import as_angle_batch, leg_points_kernel
+from hexlab.kinematics import CHUNK, as_angle_batch, check_finite, leg_angles, leg_points, points_from_trig, sin_cos_all
 from hexlab.trig import atan2
 
 #: A foot within this distance of the support plane is on the ground (mm).
@@ -408,37 +410,6 @@ def solve_support_kernel(body, triangles, out_local, support, tri, work):
     return h, bnx, bny, bnz, stable
 
 
-@kernel
-def _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable, work):
-    leg_points_kernel(angles_rad[b], geom, body[b])
-    h, nx, ny, nz, ok = solve_support_kernel(body[b], triangles, local[b], support[b], tri[b], work)
-    scalars[b, 0] = h
-    scalars[b, 1] = nx
-    scalars[b, 2] = ny
-    scalars[b, 3] = nz
-    scalars[b, 4], scalars[b, 5] = tilt_of(nx, ny, nz)
-    stable[b] = ok
-
-
-@njit(cache=True)
-def _static_serial(angles_rad, geom, triangles, body, local, support, tri, scalars, stable):
-    work = np.empty((_WORK_ROWS, 20))
-    for b in range(angles_rad.shape[0]):
-        _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable, work)
-
-
-_CHUNK = 64  # poses per task of the parallel loop, which share one scratch array
-
-
-@njit(cache=True, parallel=True)
-def _static_parallel(angles_rad, geom, triangles, body, local, support, tri, scalars, stable):
-    n = angles_rad.shape[0]
-    for chunk in prange((n + _CHUNK - 1) // _CHUNK):
-        work = np.empty((_WORK_ROWS, 20))
-        for b in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
-            _static_one(b, angles_rad, geom, triangles, body, local, support, tri, scalars, stable, work)
-
-
 _DEG = 180.0 / math.pi  # np.rad2deg's factor, the same double
 
 
@@ -468,6 +439,60 @@ def tilt_from_normal(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return out[:, 0], out[:, 1]
 
 
+@kernel
+def _static_chunk(lo, hi, angles_deg, geom, triangles, local, support, tri, scalars, stable, work, ang, sines,
+                  cosines, body):
+    """Static model of poses ``lo:hi``: their trigonometry together (vectorised), then each pose's support.
+
+    ``work`` is a :func:`support_work` array, ``ang``, ``sines`` and ``cosines``
+    hold ``18 CHUNK`` values, ``body (6, 4, 3)`` one pose's body-frame points.
+    Returns the number of angles that are not finite.
+    """
+    bad = 0
+    for b in range(lo, hi):
+        bad += leg_angles(angles_deg[b], geom, ang, 18 * (b - lo))
+    sin_cos_all(ang, 18 * (hi - lo), sines, cosines)
+    for b in range(lo, hi):
+        points_from_trig(geom, sines, cosines, 18 * (b - lo), body)
+        h, nx, ny, nz, ok = solve_support_kernel(body, triangles, local[b], support[b], tri[b], work)
+        scalars[b, 0] = h
+        scalars[b, 1] = nx
+        scalars[b, 2] = ny
+        scalars[b, 3] = nz
+        scalars[b, 4], scalars[b, 5] = tilt_of(nx, ny, nz)
+        stable[b] = ok
+    return bad
+
+
+@njit(cache=True)
+def _chunk_work():
+    return (np.empty((_WORK_ROWS, 20)), np.empty(18 * CHUNK), np.empty(18 * CHUNK), np.empty(18 * CHUNK),
+            np.empty((6, 4, 3)))
+
+
+@njit(cache=True)
+def _static_serial(angles_deg, geom, triangles, local, support, tri, scalars, stable):
+    work, ang, sines, cosines, body = _chunk_work()
+    n = angles_deg.shape[0]
+    bad = 0
+    for lo in range(0, n, CHUNK):
+        bad += _static_chunk(lo, min(n, lo + CHUNK), angles_deg, geom, triangles, local, support, tri, scalars,
+                             stable, work, ang, sines, cosines, body)
+    return bad
+
+
+@njit(cache=True, parallel=True)
+def _static_parallel(angles_deg, geom, triangles, local, support, tri, scalars, stable):
+    n = angles_deg.shape[0]
+    bad = 0
+    for chunk in prange((n + CHUNK - 1) // CHUNK):
+        work, ang, sines, cosines, body = _chunk_work()
+        lo = chunk * CHUNK
+        bad += _static_chunk(lo, min(n, lo + CHUNK), angles_deg, geom, triangles, local, support, tri, scalars,
+                             stable, work, ang, sines, cosines, body)
+    return bad
+
+
 @dataclass(frozen=True)
 class StaticPose:
     """The static model's answer for a batch of poses (leading batch shape ``...``).
@@ -475,7 +500,6 @@ class StaticPose:
     ===================  ================  =========================================
     field                shape / unit      meaning
     ===================  ================  =========================================
-    body_points          (..., 6, 4, 3) mm body frame, before tilting
     points               (..., 6, 4, 3) mm ground frame: support plane z = 0,
                                            centre of mass at (0, 0, height - base)
     support              (..., 6) bool     feet on the ground plane (within tol)
@@ -486,10 +510,14 @@ class StaticPose:
                                            ahead, CCW + (the side that is raised)
     height_mm            (...) mm          eq. 12: BaseHeight + centre height
     stable               (...) bool        the centre projects inside the triangle
+    angles_deg           (..., 18) deg     the servo angles the poses were solved for
+    body_points          (..., 6, 4, 3) mm body frame, before tilting (worked out
+                                           on first use: most callers need only the
+                                           ground frame, and a batch of 200,000
+                                           poses would write 115 MB more)
     ===================  ================  =========================================
     """
 
-    body_points: np.ndarray
     points: np.ndarray
     support: np.ndarray
     triangle: np.ndarray
@@ -498,6 +526,13 @@ class StaticPose:
     tilt_direction_deg: np.ndarray
     height_mm: np.ndarray
     stable: np.ndarray
+    angles_deg: np.ndarray
+    robot: Any = field(repr=False, compare=False)
+
+    @cached_property
+    def body_points(self) -> np.ndarray:
+        """``(..., 6, 4, 3)`` mm: the body-frame points (:func:`hexlab.leg_points` of :attr:`angles_deg`)."""
+        return leg_points(self.robot, self.angles_deg)
 
 
 def static_pose(robot, angles) -> StaticPose:
@@ -511,31 +546,32 @@ def static_pose(robot, angles) -> StaticPose:
     Returns:
         :class:`StaticPose` with the caller's batch shape.
 
+    Raises:
+        InvalidInputError: a shape other than those, or an angle that is not finite.
+
     >>> import hexlab
     >>> pose = static_pose(hexlab.default_robot(), [0.0] * 18)
     >>> round(float(pose.height_mm), 1), float(pose.tilt_deg), int(pose.support.sum())
     (110.4, 0.0, 6)
     """
-    rad, batch = as_angle_batch(angles)
-    n = rad.shape[0]
-    body = np.empty((n, 6, 4, 3))
+    deg, batch = as_angle_batch(angles)
+    n = deg.shape[0]
     local = np.empty((n, 6, 4, 3))
     support = np.empty((n, 6), dtype=np.bool_)
     tri = np.empty((n, 3), dtype=np.int64)
     scalars = np.empty((n, 6))  # h, normal, tilt, tilt direction
     stable = np.empty(n, dtype=np.bool_)
     batch_kernel = _static_serial if n < SERIAL_BELOW_POSES else _static_parallel
-    batch_kernel(rad, robot.kernel_params, _TRIANGLES, body, local, support, tri, scalars, stable)
-    normal = scalars[:, 1:4]
-    tilt, direction = scalars[:, 4], scalars[:, 5]
+    check_finite(batch_kernel(deg, robot.kernel_params, _TRIANGLES, local, support, tri, scalars, stable))
     return StaticPose(
-        body_points=body.reshape(*batch, 6, 4, 3),
         points=local.reshape(*batch, 6, 4, 3),
         support=support.reshape(*batch, 6),
         triangle=tri.reshape(*batch, 3),
-        normal=normal.reshape(*batch, 3),
-        tilt_deg=tilt.reshape(batch),
-        tilt_direction_deg=direction.reshape(batch),
+        normal=scalars[:, 1:4].reshape(*batch, 3),
+        tilt_deg=scalars[:, 4].reshape(batch),
+        tilt_direction_deg=scalars[:, 5].reshape(batch),
         height_mm=(robot.base_height_mm + scalars[:, 0]).reshape(batch),
         stable=stable.reshape(batch),
+        angles_deg=deg.reshape(*batch, 18),
+        robot=robot,
     )

@@ -94,7 +94,8 @@ def compute(name: str) -> str:
     if name == "static_poses":
         angles = np.random.default_rng(7).uniform(-45.0, 45.0, (40000, 18))
         p = hexlab.static_pose(ROBOT, angles)
-        return digest(*(getattr(p, f) for f in p.__dataclass_fields__))
+        return digest(*(getattr(p, f) for f in ("body_points", "points", "support", "triangle", "normal", "tilt_deg",
+                                                "tilt_direction_deg", "height_mm", "stable")))
     if name == "ga_paper_30":
         ga = GeneticAlgorithm(GAConfig(), make_evaluator(ROBOT, "paper"), seed=12)
         state = None

@@ -162,13 +162,18 @@ def test_the_per_leg_tables_give_the_forward_kinematics_feet_bit_for_bit(damage)
     from numba import njit
 
     from hexlab.damage import damaged
-    from hexlab.kinematics import _leg_points_batch, leg_tables, table_foot
+    from hexlab.kinematics import leg_points_kernel, leg_tables, table_foot
 
     @njit
     def looked_up(tables, states, out):
         for b in range(states.shape[0]):
             for leg in range(6):
                 table_foot(tables, states[b], leg, out[b])
+
+    @njit
+    def computed(rad, geom, out):
+        for b in range(rad.shape[0]):
+            leg_points_kernel(rad[b], geom, out[b])
 
     robot = damaged(ROBOT, damage)
     tables = leg_tables(robot)
@@ -178,7 +183,7 @@ def test_the_per_leg_tables_give_the_forward_kinematics_feet_bit_for_bit(damage)
     states = np.ascontiguousarray(np.tile(grid, (1, 6)))  # (8000, 18): each leg at every triple
     rad = math.radians(robot.step_deg) * (states - robot.zero_state)  # the walk's angles
     body = np.empty((states.shape[0], 6, 4, 3))
-    _leg_points_batch(np.ascontiguousarray(rad, dtype=np.float64), robot.kernel_params, body)
+    computed(np.ascontiguousarray(rad, dtype=np.float64), robot.kernel_params, body)
     feet = np.empty((states.shape[0], 6, 3))
     looked_up(tables, states, feet)
     np.testing.assert_array_equal(feet, body[:, :, 3])
