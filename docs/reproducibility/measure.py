@@ -1,17 +1,20 @@
-"""Measure how much hexlab's numbers depend on the machine's floating-point code paths.
+"""Measure that hexlab's numbers do not depend on the machine's floating-point code paths.
 
     python docs/reproducibility/measure.py                 # writes docs/reproducibility/numerics.json
-    python docs/reproducibility/measure.py --numba-generic # also numba code for a generic x86-64 (compiles, ~2 min)
     python docs/reproducibility/measure.py --quick --json F # fewer gaits and generations (what the test runs)
     python docs/reproducibility/measure.py --render        # only re-render docs/reproducibility.md's tables
 
-The same seed gives the same run byte for byte *on one machine*. Three layers of
-code below hexlab pick their floating-point instructions by the CPU they run on:
-the C library's ``sin``/``cos``/``atan2`` (glibc has separate FMA builds), numpy's
-SIMD loops (dispatched by CPU feature level) and numba's machine code (compiled
-for the host CPU). Each can be made to act as on an older CPU through an
-environment variable, so this script runs the same workload in a child process
-per variant and compares every output with this host's, bit by bit.
+Three layers of code below Python pick their floating-point instructions by the
+CPU they run on: the C library's ``sin``/``cos``/``atan2`` (glibc has separate FMA
+builds), numpy's SIMD loops (dispatched by CPU feature level: baseline, AVX2,
+AVX-512) and numba's machine code (compiled for the host CPU). Since model
+version 2 the model, the fitness and the GA use none of the first two and no
+operation whose rounding the third can change (hexlab.trig, hexlab.numerics).
+Each layer can be made to act as on another CPU through an environment
+variable, so this script runs the same workload in a child process per variant
+and compares every output with this host's, bit by bit; ``--versus REV`` also
+compares this model with the kernels of git revision REV on this host (how far
+a model version moved the numbers).
 
 The workload: 20,000 random static poses, the cycle summaries and ``paper``
 fitness of 3,000 random gaits (each motion rule) and of 3,000 gaits near the
@@ -34,22 +37,31 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "numerics.json"
 
-#: name -> (what it stands for, environment it runs in).
+_NUMPY_AVX512 = "X86_V4 AVX512_ICL AVX512_SPR"  # numpy's AVX-512 dispatch targets (numpy 2.x)
+#: name -> (what it stands for, environment it runs in). Each stands for a machine of another kind.
 VARIANTS = {
     "host": ("this machine as it is", {}),
+    "numpy_avx2": ("numpy's SIMD loops for an AVX2 CPU without AVX-512 (x86-64-v3)",
+                   {"NPY_DISABLE_CPU_FEATURES": _NUMPY_AVX512}),
     "numpy_baseline": ("numpy's SIMD loops for an x86-64-v2 CPU (no AVX2, no FMA)",
-                       {"NPY_DISABLE_CPU_FEATURES": "X86_V3"}),
+                       {"NPY_DISABLE_CPU_FEATURES": f"X86_V3 {_NUMPY_AVX512}"}),
     "libm_no_fma": ("the C library's builds for a CPU without AVX2 and FMA",
                     {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"}),
+    "numba_generic": ("numba's machine code for a generic x86-64 CPU", {"NUMBA_CPU_NAME": "generic"}),
+    "numba_znver3": ("numba's machine code for an AMD Zen 3 CPU (AVX2, no AVX-512)", {"NUMBA_CPU_NAME": "znver3"}),
+    "all_at_once": ("an x86-64-v2 machine: the C library without FMA, numpy's baseline loops and generic numba code",
+                    {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA",
+                     "NPY_DISABLE_CPU_FEATURES": f"X86_V3 {_NUMPY_AVX512}", "NUMBA_CPU_NAME": "generic"}),
 }
-GENERIC = ("numba's machine code for a generic x86-64 CPU", {"NUMBA_CPU_NAME": "generic"})
 
 
-def _workload(quick: bool) -> dict[str, np.ndarray]:
-    """Every output the comparison looks at, by name (run in the child)."""
-    import hexlab
-    from hexlab.evolution import GAConfig, GeneticAlgorithm
-    from hexlab.runs import make_evaluator
+def _workload(quick: bool, package: str = "hexlab") -> dict[str, np.ndarray]:
+    """Every output the comparison looks at, by name (run in the child), computed by ``package``."""
+    import importlib
+
+    hexlab = importlib.import_module(package)
+    evolution = importlib.import_module(f"{package}.evolution")
+    make_evaluator = importlib.import_module(f"{package}.runs").make_evaluator
 
     robot = hexlab.default_robot()
     n_gaits, n_poses = (300, 2000) if quick else (3000, 20000)
@@ -73,7 +85,8 @@ def _workload(quick: bool) -> dict[str, np.ndarray]:
             out[f"walk_{name}.{f}"] = getattr(s, f)
         out[f"fitness_{name}"] = make_evaluator(robot, "paper", readings={"motion_rule": rule})(luts)
     for seed in seeds:
-        ga = GeneticAlgorithm(GAConfig(generations=generations), make_evaluator(robot, "paper"), seed=seed)
+        ga = evolution.GeneticAlgorithm(evolution.GAConfig(generations=generations), make_evaluator(robot, "paper"),
+                                        seed=seed)
         history = []
         for state in ga.run():
             history.append(state.population)
@@ -98,39 +111,45 @@ def compare(host: dict[str, np.ndarray], other: dict[str, np.ndarray]) -> dict[s
         row = {"values": int(a.size), "differ": int(a.size - np.count_nonzero(same))}
         if a.dtype.kind == "f":
             row["max_abs"] = float(np.nanmax(np.abs(a - b))) if a.size else 0.0
+            if name.endswith(".best"):
+                row["last_abs"] = float(abs(a[-1] - b[-1]))
         rows[name] = row
     return rows
 
 
-def _run_child(env: dict[str, str], quick: bool, cache: str | None) -> dict[str, np.ndarray]:
+def _run_child(env: dict[str, str], quick: bool, cache: str | None, versus: str | None = None) -> dict[str, np.ndarray]:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "out.npz"
         full = {**os.environ, **env}
         if cache:
             full["NUMBA_CACHE_DIR"] = cache
-        cmd = [sys.executable, __file__, "--child", str(out)] + (["--quick"] if quick else [])
+        cmd = [sys.executable, __file__, "--child", str(out)] + (["--quick"] if quick else []) \
+            + (["--child-versus", versus] if versus else [])
         subprocess.run(cmd, env=full, check=True)
         with np.load(out) as z:
             return {k: z[k] for k in z.files}
 
 
-def measure(quick: bool = False, numba_generic: bool = False) -> dict:
+#: The variants a quick run (the test suite's) measures: none recompiles the kernels.
+QUICK_VARIANTS = ("numpy_avx2", "numpy_baseline", "libm_no_fma")
+
+
+def measure(quick: bool = False, versus: str | None = None) -> dict:
     """Run the workload under every variant; return the comparison with the host (what numerics.json holds)."""
     import hexlab
-    from hexlab.numerics import numerics
+    from hexlab.numerics import MODEL_VERSION, numerics
 
-    variants = dict(VARIANTS)
-    if numba_generic:
-        variants["numba_generic"] = GENERIC
+    names = QUICK_VARIANTS if quick else [n for n in VARIANTS if n != "host"]
     host = _run_child({}, quick, None)
-    result = {"quick": quick, "hexlab_version": hexlab.__version__, "machine": platform.machine(),
-              "host_numerics": numerics(), "variants": {}}
-    with tempfile.TemporaryDirectory() as cache:
-        for name, (what, env) in variants.items():
-            if name == "host":
-                continue
+    result = {"quick": quick, "hexlab_version": hexlab.__version__, "model_version": MODEL_VERSION,
+              "machine": platform.machine(), "host_numerics": numerics(), "variants": {}}
+    for name in names:
+        what, env = VARIANTS[name]
+        with tempfile.TemporaryDirectory() as cache:  # numba variants compile afresh
             other = _run_child(env, quick, cache if "NUMBA_CPU_NAME" in env else None)
-            result["variants"][name] = {"what": what, "env": env, "outputs": compare(host, other)}
+        result["variants"][name] = {"what": what, "env": env, "outputs": compare(host, other)}
+    if versus:
+        result["versus"] = {"revision": versus, "outputs": compare(host, _run_child({}, quick, None, versus))}
     return result
 
 
@@ -203,21 +222,67 @@ def write_doc(result: dict) -> None:
     atomic_write_text(DOC, head + render(result) + tail)
 
 
+def render_versus(result: dict) -> str:
+    """The table of how far this model version moved the numbers from the kernels of ``result["versus"]``."""
+    versus = result["versus"]
+    lines = [VERSUS_BEGIN, "", f"| output | this model against `{versus['revision']}` (model version 1), on this host |",
+             "|---|---|"]
+    outputs = versus["outputs"]
+    for label, keys in _GROUPS.items():
+        rows = {k: r for k, r in outputs.items() if _matches(k, keys) and "values" in r
+                and (keys is _WALK_COUNTS or not _matches(k, _WALK_COUNTS))}
+        total, differ = sum(r["values"] for r in rows.values()), sum(r["differ"] for r in rows.values())
+        worst = max((r.get("max_abs", 0.0) for r in rows.values()), default=0.0)
+        lines.append(f"| {label} | {differ:,} of {total:,} differ" + (
+            f", by at most {worst:.1e}" if differ and any("max_abs" in r for r in rows.values()) else "") + " |")
+    for seed in sorted({k.split(".")[0] for k in outputs if k.startswith("ga_seed")}):
+        pop, best = outputs[f"{seed}.populations"], outputs[f"{seed}.best"]
+        first = pop["first_differing_generation"]
+        lines.append(f"| `paper` GA, seed {int(seed[7:])}, {pop['generations'] - 1} generations | "
+                     + ("same populations" if first is None else f"populations part at generation {first}")
+                     + (f"; best fitness of the last generation moves by {best['last_abs']:.2g}" if "last_abs" in best
+                        else "") + " |")
+    return "\n".join(lines + ["", VERSUS_END])
+
+
+VERSUS_BEGIN = "<!-- versus: generated by docs/reproducibility/measure.py from numerics.json; do not edit -->"
+VERSUS_END = "<!-- /versus -->"
+
+
+def write_doc(result: dict) -> None:
+    """Replace the generated blocks of docs/reproducibility.md."""
+    from hexlab.fileio import atomic_write_text
+
+    text = DOC.read_text()
+    for begin, end, block in ((BEGIN, END, render(result)), (VERSUS_BEGIN, VERSUS_END, render_versus(result))):
+        head, rest = text.split(begin)
+        text = head + block + rest.split(end, 1)[1]
+    atomic_write_text(DOC, text)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="300 gaits, 2,000 poses, one 30-generation GA")
-    parser.add_argument("--numba-generic", action="store_true", help="also numba for a generic CPU (compiles)")
+    parser.add_argument("--quick", action="store_true", help="300 gaits, 2,000 poses, one 30-generation GA; "
+                        f"only the variants {', '.join(QUICK_VARIANTS)}")
+    parser.add_argument("--versus", metavar="REV", help="also compare with the kernels of git revision REV")
     parser.add_argument("--json", type=Path, default=OUT, help=f"where to write (default {OUT.name})")
     parser.add_argument("--render", action="store_true", help=f"only re-render {DOC.name} from {OUT.name}")
     parser.add_argument("--child", type=Path, help=argparse.SUPPRESS)
+    parser.add_argument("--child-versus", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        np.savez(args.child, **_workload(args.quick))
+        package = "hexlab"
+        if args.child_versus:
+            sys.path.insert(0, str(HERE.parents[1] / "benchmarks"))
+            from baseline import load_baseline
+
+            package = load_baseline(args.child_versus).__name__
+        np.savez(args.child, **_workload(args.quick, package))
         return
     from hexlab.fileio import atomic_write_text
 
     if not args.render:
-        atomic_write_text(args.json, json.dumps(measure(args.quick, args.numba_generic), indent=1) + "\n")
+        atomic_write_text(args.json, json.dumps(measure(args.quick, args.versus), indent=1) + "\n")
         print(f"wrote {args.json}")
     if args.json == OUT:
         write_doc(json.loads(OUT.read_text()))
