@@ -34,11 +34,13 @@ def assert_identical(result) -> None:
 
 
 def test_the_tables_are_the_committed_measurement():
+    from hexlab.docblocks import parse_blocks
+
     assert not COMMITTED["quick"] and COMMITTED["model_version"] == MODEL_VERSION
     assert set(COMMITTED["variants"]) == set(measure.VARIANTS) - {"host"}
-    text = (ROOT / "docs" / "reproducibility.md").read_text()
-    assert measure.render(COMMITTED) in text, "docs/reproducibility.md differs: run measure.py --render"
-    assert measure.render_versus(COMMITTED) in text, "docs/reproducibility.md differs: run measure.py --render"
+    funcs = {b.func for b in parse_blocks((ROOT / "docs" / "reproducibility.md").read_text())}
+    assert {"docs/reproducibility/measure.py:variants_table", "docs/reproducibility/measure.py:versus_table"} <= funcs
+    # tests/test_docblocks.py checks that every block holds what its renderer gives from the committed file
 
 
 def test_every_variant_gave_the_same_bits_in_the_committed_measurement():
