@@ -7,7 +7,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results"
 DOC = " ".join((ROOT / "docs" / "benchmarks.md").read_text().split())
-LATEST = DOC[DOC.index("## Latest figures"):DOC.index("## Model")]
+LATEST = DOC[DOC.index("## Model version 1: issue 12, sixth round"):DOC.index("## Model ", DOC.index("## Fifth round"))]
 
 
 def load(name):
