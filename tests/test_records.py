@@ -494,23 +494,23 @@ def test_an_interrupted_map_saves_once_with_its_status(tmp_path):
     assert IlluminationRun.open(out).execute().evaluations == 500
 
 
-def test_a_version_1_map_is_read_and_migrated_on_resume(tmp_path):
-    """A map written before map records were hashed (version 1, 9db7ad3) opens, shows and resumes, and is
-    version 2 from then on (a signed checkpoint, then a hashed manifest without progress); a new map writes
-    the same files, and its record gives every key the old one did."""
-    from hexlab.illumination_record import IlluminationRun, map_sha256, read_elites, read_illumination
+def test_a_version_1_map_is_read_and_shown_but_not_resumed(tmp_path):
+    """A map written before map records were hashed (version 1, by 9db7ad3's model version 1) opens and shows;
+    resuming it is refused (its numbers are model version 1's); a new map writes the same files, and its record
+    gives every key the old one did."""
+    from hexlab.illumination_record import IlluminationRun, read_elites, read_illumination
 
     old = read_illumination(V1_MAP)
     assert len(read_elites(V1_MAP)) > 0 and old["evaluations"] == 200
     proc = subprocess.run([sys.executable, "-m", "hexlab", "show", str(V1_MAP)], capture_output=True, text=True,
                           timeout=300)
     assert proc.returncode == 0 and "best elite: quality" in proc.stdout, proc.stderr
+    assert "model version 1 (this hexlab computes model version 2)" in proc.stdout
     out = tmp_path / "old"
     shutil.copytree(V1_MAP, out)
-    assert IlluminationRun.open(out, evaluations=300).execute().evaluations == 300
-    migrated = json.loads((out / "manifest.json").read_text())
-    assert migrated["version"] == 2 and migrated["map_sha256"] == map_sha256(migrated)
-    assert "evaluations" not in migrated and read_illumination(out)["evaluations"] == 300
+    with pytest.raises(RunRecordError, match="model version 1 and this hexlab computes model version 2"):
+        IlluminationRun.open(out, evaluations=300)
+    assert files(out) == files(V1_MAP)
     small_map(tmp_path / "new").execute()
     assert files(tmp_path / "new") == files(V1_MAP)
     new = read_illumination(tmp_path / "new")
