@@ -85,8 +85,10 @@ def _ga_versus(versions: dict, generations: int) -> dict[str, float]:
                 pass
             times[name].append(CLOCK() - start)
             ends[name].append((state.best_fitness, state.population.tobytes(), [h.best for h in state.history]))
-    if ends["baseline"] != ends["today"]:
-        raise SystemExit("the GA runs of the two versions differ")
+    versions_of = {name: getattr(importlib.import_module(f"{mod.__name__}.numerics"), "MODEL_VERSION", 1)
+                   for name, mod in versions.items()}
+    if versions_of["baseline"] == versions_of["today"] and ends["baseline"] != ends["today"]:
+        raise SystemExit("the GA runs of the two versions differ")  # one model version: the same numbers
     out = {f"{name}_ga{generations}_seconds_median": float(np.median(t)) for name, t in times.items()}
     out[f"ratio_ga{generations}"] = out[f"baseline_ga{generations}_seconds_median"] / out[f"today_ga{generations}_seconds_median"]
     return out

@@ -49,11 +49,12 @@ def goals_table(model: Path, evolve: Path, busy: Path) -> str:
         old, new = figures[key]
         ratio = new / old if higher else old / new
         met = new >= goal if higher else new <= goal
-        lines.append(f"| {label} | {'≥' if higher else '≤'} {_fmt(goal, unit)}{unit} | "
+        lines.append(f"| {label} | {'≥' if higher else '≤'} {_fmt(goal, unit)}{unit if unit == '/s' else ' ' + unit} | "
                      f"{_fmt(old, unit)} | {_fmt(new, unit)} | {ratio:.2f}x | {'yes' if met else 'no'} |")
     loads = (_load(model)["uptime"][0], _load(evolve)["load_average_end"][0], _load(busy)["uptime"][0])
     lines += ["", f"Load averages (1 min) at the end of the three runs: {loads[0]:.2f}, {loads[1]:.2f} and "
-              f"{loads[2]:.2f}; ratio: model version 2 over version 1 (time ratios inverted, so above 1 is faster)."]
+              f"{loads[2]:.2f} (they lag: the runs had the machine to themselves, see above). Ratio: model version 2 "
+              f"over version 1, time ratios inverted, so above 1 is faster."]
     return "\n".join(lines)
 
 
