@@ -42,7 +42,7 @@ def test_the_comparisons_have_their_seeds_and_budgets():
     compute = _compute()
     for csv in ("ga_vs_map_elites.csv", "ga_vs_map_elites_duty.csv"):
         g = pd.read_csv(HERE / csv)
-        assert (g.groupby("method").seed.nunique() >= 5).all() and set(g.method) == {"ga", "map_elites"}
+        assert (g.groupby("method").seed.nunique() >= 5).all() and set(g.method) == {"ga", "map_elites", "random"}
         assert (g.evaluations == compute.BUDGET).all()
     a = pd.read_csv(HERE / "adapt.csv")
     from hexlab.damage import COMPARED_DAMAGES
