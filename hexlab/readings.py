@@ -222,7 +222,7 @@ READINGS: Mapping[str, Reading] = MappingProxyType(_REGISTRY)
 #: a test recomputes it from the committed data).
 PRESETS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
     "hexlab": MappingProxyType({}),
-    "paper-closest": MappingProxyType({"beta_unit": "mm"}),
+    "paper-closest": MappingProxyType({"beta_unit": "mm", "motion_rule": "rigid"}),
 })
 
 

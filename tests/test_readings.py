@@ -239,7 +239,9 @@ def test_cli_sweep_readings_preset_and_motion_rule_axis(tmp_path):
     runs = pd.read_parquet(tmp_path / "st" / "runs.parquet").set_index("run_id")
     assert list(runs.index) == ["paper-motion_rule=paper-seed001", "paper-motion_rule=rigid-seed001"]
     for name, value in PRESETS["paper-closest"].items():
-        assert set(runs[f"reading_{name}"]) == {value}, name
+        if name != "motion_rule":  # the axis sets it in each run, over the preset
+            assert set(runs[f"reading_{name}"]) == {value}, name
     assert runs.loc["paper-motion_rule=rigid-seed001", "reading_motion_rule"] == "rigid"
+    assert runs.loc["paper-motion_rule=paper-seed001", "reading_motion_rule"] == "paper"
     m = read_manifest(tmp_path / "st" / "runs" / "paper-motion_rule=rigid-seed001")
     assert m["readings"] == resolve({**PRESETS["paper-closest"], "motion_rule": "rigid"})
