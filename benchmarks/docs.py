@@ -85,3 +85,9 @@ def speed(model: Path, evolve: Path, busy: Path) -> str:
             f"{figures['static_poses_per_s'][1] / 1e6:.2f} million static poses/s (`benchmarks/results/"
             f"{Path(model).name}` and `{Path(evolve).name}`, each measured beside model version 1 in the same run; "
             f"the goals and the load they ran under are in [docs/benchmarks.md](docs/benchmarks.md)).")
+
+
+def end_to_end(evolve: Path) -> str:
+    """docs/evolution.md's figure: today's ``hexlab evolve --generations 700``, median and best of the runs."""
+    times = _load(evolve)["end_to_end_s"]["today"]
+    return f"{statistics.median(times):.2f} s (best {min(times):.2f} s, {len(times)} runs)"

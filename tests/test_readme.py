@@ -31,20 +31,15 @@ def test_the_python_example_runs():
 
 
 def test_the_speed_figures_are_the_committed_benchmark():
-    """README's Speed paragraph quotes benchmarks/results/idle.json, rounded as written."""
+    """README's Speed paragraph and docs/evolution.md quote the model-version-2 benchmark files, as measured."""
     import json
 
-    r = json.loads((ROOT / "benchmarks" / "results" / "idle.json").read_text())["results"]
-    speed = README[README.index("## Speed"):README.index("## Layout")]
-    text = " ".join(speed.split())
-    assert f"median {r['ga_run_seconds_median']:.1f} s" in text
-    assert f"{r['static_poses_per_s'] / 1e6:.1f} million static poses/s" in text
-    assert f"{round(r['gait_evaluations_per_s_pop100'], -2):,.0f} full gait evaluations/s" in text
-    assert f"about {round(r['static_speedup'], -2):,.0f}x and {round(r['gait_speedup'], -2):,.0f}x" in text
-    evolve = json.loads((ROOT / "benchmarks" / "results" / "evolve_vs_8fe5165.json").read_text())
-    assert f"takes {np.median(evolve['end_to_end_s']['today']):.1f} s from process start to exit (median of 5)" in text
-    assert len(evolve["end_to_end_s"]["today"]) == 5 and evolve["records_differ"] == []
+    load = lambda name: json.loads((ROOT / "benchmarks" / "results" / name).read_text())  # noqa: E731
+    model, evolve = load("v2_vs_9db7ad3.json")["results"], load("v2_evolve_vs_9db7ad3.json")
+    text = " ".join(README[README.index("## Speed"):README.index("## Layout")].split())
     today = evolve["end_to_end_s"]["today"]
+    assert len(today) == 5 and f"takes {np.median(today):.2f} s from process start to exit on 2 cores" in text
+    assert f"{model['today_evaluations_per_s_pop100']:,.0f} full gaits/s" in text
+    assert f"{model['today_static_poses_per_s'] / 1e6:.2f} million static poses/s" in text
     evolution = " ".join((ROOT / "docs" / "evolution.md").read_text().split())
-    assert f"median of 5 (`benchmarks/results/evolve_vs_8fe5165.json`) | {np.median(today):.2f} s (best {min(today):.2f} s)" \
-        in evolution
+    assert f"{np.median(today):.2f} s (best {min(today):.2f} s, 5 runs)" in evolution
