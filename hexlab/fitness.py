@@ -44,6 +44,7 @@ Example:
 from __future__ import annotations
 
 import inspect
+import math
 import numbers
 from dataclasses import dataclass, fields
 from types import MappingProxyType
@@ -103,10 +104,18 @@ def _check_param(strategy: str, name: str, value: Any, default: Any) -> Any:
             raise InvalidInputError(f"{where} must be an integer, got {value!r}")
         return int(value)
     if isinstance(default, numbers.Real):
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not np.isfinite(value):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not _finite(value):
             raise InvalidInputError(f"{where} must be a finite number, got {value!r}")
         return float(value)
     return value
+
+
+def _finite(value: numbers.Real) -> bool:
+    """A finite number (an integer too large for a float is not: numpy's isfinite raised TypeError on it)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 @dataclass(frozen=True)
@@ -280,10 +289,18 @@ def load_plugins(specs: "list[str] | tuple[str, ...]") -> None:
 # --------------------------------------------------------------------- helpers
 
 
+#: Most cycles a strategy extrapolates a path over (eq. 16): a ``(B, cycles)`` array is made, so a
+#: million cycles of a population of 100 would take 1.6 GB (the paper uses 100).
+MAX_CYCLES = 10_000
+
+
 def _positive(strategy: str, **values: float) -> None:
     for key, value in values.items():
         if not value > 0:
             raise InvalidInputError(f"strategy {strategy!r} parameter {key!r} must be > 0, got {value!r}")
+        if key == "cycles" and value > MAX_CYCLES:
+            raise InvalidInputError(f"strategy {strategy!r} parameter 'cycles' must be at most {MAX_CYCLES:,}, "
+                                    f"got {value!r}")
 
 
 _R = {name: r.default for name, r in READINGS.items()}

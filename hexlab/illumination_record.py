@@ -142,11 +142,11 @@ def _read_manifest(run_dir: Path) -> dict[str, Any]:
     version = doc.get("version")
     if version not in (1, VERSION) or isinstance(version, bool):
         raise _bad(path, f"map record version {version!r} is not one this hexlab reads (1, {VERSION})")
+    if not isinstance(doc.get("config"), dict):
+        raise _bad(path, "missing 'config'")
     try:
-        IlluminationConfig.from_dict(doc["config"])
-    except KeyError:
-        raise _bad(path, "missing 'config'") from None
-    except (InvalidInputError, TypeError) as err:
+        config = IlluminationConfig.from_dict(doc["config"])
+    except (InvalidInputError, TypeError, ValueError) as err:
         raise _bad(path, f"config: {err}") from None
     d = doc.get("descriptor")
     if not isinstance(d, dict) or not isinstance(d.get("name"), str) or not isinstance(d.get("labels"), list) \
@@ -155,13 +155,14 @@ def _read_manifest(run_dir: Path) -> dict[str, Any]:
                 isinstance(r, list) and len(r) == 2 and all(_is_number(x) for x in r) and r[0] < r[1]
                 for r in d["ranges"]) or not _is_int(d.get("cells"), 1):
         raise _bad(path, "descriptor must give name, labels, ranges ([low, high] per label) and cells")
-    if d["name"] != doc["config"]["descriptor"]:
-        raise _bad(path, f"descriptor {d['name']!r} is not the config's {doc['config']['descriptor']!r}")
+    if d["name"] != config.descriptor:
+        raise _bad(path, f"descriptor {d['name']!r} is not the config's {config.descriptor!r}")
     robot = doc.get("robot")
-    if not isinstance(robot, dict) or not isinstance(robot.get("geometry"), dict) \
-            or not isinstance(robot.get("file"), (str, type(None))) or not isinstance(robot.get("damage"),
-                                                                                     (str, type(None))):
-        raise _bad(path, "robot must hold 'geometry', 'file' and 'damage'")
+    if not isinstance(robot, dict) or not {"geometry", "file", "damage", "name"} <= set(robot) \
+            or not isinstance(robot["geometry"], dict) or not all(
+                isinstance(robot[k], (str, type(None))) for k in ("file", "damage", "name")):
+        raise _bad(path, "robot must hold 'name', 'geometry', 'file' and 'damage'")
+    _map_robot(doc, path)  # a robot geometry hexlab's loader takes, and its damage
     if not _is_int(doc.get("seed"), 0, MAX_SEED):
         raise _bad(path, f"seed must be an integer in 0..2**128 - 1, got {doc.get('seed')!r}")
     if not _is_int(doc.get("checkpoint_every", 10), 1):
@@ -178,7 +179,7 @@ def _read_manifest(run_dir: Path) -> dict[str, Any]:
     if version == VERSION and doc.get("map_sha256") != map_sha256(doc):
         raise RunRecordError(f"{path} was changed after the map was created (its content hash does not match); "
                              f"start a new map instead of editing a record")
-    return doc
+    return {**doc, "config": config.to_dict()}  # every setting given (a key left out is its default)
 
 
 def _map_robot(manifest: Mapping[str, Any], path: Path):
@@ -309,7 +310,7 @@ def _elites(arrays: Mapping[str, np.ndarray], path: Path, cells: int, dims: int,
     for key in ("objective", "measures"):
         if not np.all(np.isfinite(arrays[key])):
             raise RunRecordError(f"archive {path}: {key} holds non-finite values")
-    n_states = manifest["robot"]["geometry"].get("servo", {}).get("states", 20)
+    n_states = _map_robot(manifest, path).states
     states, cell = arrays["states"], arrays["cell"]
     if states.size and (states.min() < 0 or states.max() >= n_states):
         raise RunRecordError(f"archive {path}: states must be servo states 0..{n_states - 1}")
@@ -373,8 +374,11 @@ def _rescore(elites: Elites, robot, config: IlluminationConfig, path: Path, tran
         return
     from hexlab.illumination import _quality, evaluate_behaviour
 
-    objective, measures = evaluate_behaviour(robot, elites.states, config.descriptor, config.quality,
-                                             config.quality_params)
+    try:
+        objective, measures = evaluate_behaviour(robot, elites.states, config.descriptor, config.quality,
+                                                 config.quality_params)
+    except InvalidInputError as err:  # a setting the scoring refuses (the config's own check let it through)
+        raise _bad(path.with_name(MANIFEST), f"config: {err}") from None
     recorded = elites.objective
     if transfer is not None:
         from hexlab.transfer import Transfer

@@ -371,9 +371,16 @@ def _check_manifest(doc: Mapping[str, Any], path: Path) -> None:
             or not isinstance(strategy.get("params"), dict):
         raise bad("strategy must be {'name': ..., 'params': {...}}")
     robot = doc.get("robot")
-    if not isinstance(robot, dict) or not isinstance(robot.get("geometry"), dict) \
-            or not isinstance(robot.get("file"), (str, type(None))):
-        raise bad("robot must hold 'geometry' and 'file'")
+    if not isinstance(robot, dict) or not {"geometry", "file", "name"} <= set(robot) \
+            or not isinstance(robot["geometry"], dict) or not isinstance(robot["file"], (str, type(None))) \
+            or not isinstance(robot["name"], str):
+        raise bad("robot must hold 'name', 'geometry' and 'file'")
+    if not isinstance(doc.get("readings", {}), dict):
+        raise bad("readings must be an object of reading names and values")
+    try:
+        from_manifest(doc)
+    except InvalidInputError as err:
+        raise bad(f"readings: {err}") from None
     if robot.get("embedded", False) not in (True, False) or (robot.get("embedded") and robot["file"] != ROBOT_COPY):
         raise bad(f"robot: 'embedded' must be true or false, and an embedded robot's file must be {ROBOT_COPY!r}")
     plugins = doc.get("plugins", [])
@@ -970,8 +977,11 @@ class Run(Record):
         if state is not None:
             population = np.asarray(state.population)
             rescore = getattr(ga, "transfer", None)
-            scored = np.asarray(ga.evaluate(population) if rescore is None else rescore.evaluate(population, charge=False),
-                                dtype=np.float64)
+            try:
+                scored = np.asarray(ga.evaluate(population) if rescore is None
+                                    else rescore.evaluate(population, charge=False), dtype=np.float64)
+            except InvalidInputError as err:  # a parameter the strategy refuses only when it scores
+                raise RunRecordError(f"{run_dir / MANIFEST}: {err}") from None
             if not np.allclose(scored, state.fitness, rtol=1e-9, atol=1e-9):
                 raise RunRecordError(f"{run_dir / CHECKPOINT}: the recorded fitness does not match its population "
                                      f"(re-scored now); the checkpoint was edited or made by another model")

@@ -333,8 +333,9 @@ class StudySpec:
         if not spec.strategies or not all(isinstance(n, str) for n in spec.strategies) \
                 or len(set(spec.strategies)) != len(spec.strategies):
             raise bad("strategies must be distinct strategy names")
-        if not spec.seeds or len(spec.seeds) > MAX_SEEDS or len(set(spec.seeds)) != len(spec.seeds) or any(
-                isinstance(x, bool) or not isinstance(x, int) or not 0 <= x <= MAX_SEED for x in spec.seeds):
+        if not spec.seeds or len(spec.seeds) > MAX_SEEDS or any(
+                isinstance(x, bool) or not isinstance(x, int) or not 0 <= x <= MAX_SEED for x in spec.seeds) \
+                or len(set(spec.seeds)) != len(spec.seeds):
             raise bad(f"seeds must be 1..{MAX_SEEDS:,} distinct integers in 0..2**128 - 1")
         if isinstance(spec.checkpoint_every, bool) or not isinstance(spec.checkpoint_every, int) \
                 or spec.checkpoint_every < 1:

@@ -14,6 +14,7 @@ from hexlab.cli import main
 
 sys.path.insert(0, str(Path(__file__).parent / "hostile"))
 import cases as corpus  # noqa: E402  (tests/hostile/cases.py)
+import forgeries  # noqa: E402  (tests/hostile/forgeries.py)
 
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="links, FIFOs and devices")
 
@@ -114,3 +115,46 @@ def test_the_apps_run_list_skips_fifos_devices_and_huge_manifests_at_once(tmp):
     assert listed == [good]
     assert sorted(folder.name for folder, _ in problems) == ["big", "fifo", "log-fifo", "zero"]
     assert all("\n" not in message for _, message in problems)
+
+
+# ------------------------------------------------------------------ fuzz: one value replaced, hashes recomputed
+
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    return corpus._run(tmp_path_factory.mktemp("fuzz"), generations=3)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(which=st.sampled_from(["manifest.json", "checkpoint.json"]), pick=st.integers(0, 10_000),
+       value=st.sampled_from(forgeries.JUNK_VALUES), delete=st.booleans())
+def test_fuzz_run_record_values_with_the_hashes_recomputed(small_run, tmp_path, which, pick, value, delete):
+    """Any one value of a run's manifest or checkpoint replaced (or deleted), every hash recomputed as a careful
+    forger would: show, the app's run list and resume give a record or one RunRecordError line, nothing else."""
+    import json
+    import shutil
+
+    from hexlab.errors import RunRecordError
+    from hexlab.records import signed_json
+    from hexlab.runs import Run, list_runs, read_record, run_sha256
+
+    folder = tmp_path / "runs" / "run"
+    shutil.rmtree(folder, ignore_errors=True)
+    shutil.copytree(small_run, folder)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    checkpoint = json.loads((folder / "checkpoint.json").read_text())
+    checkpoint.pop("sha256")
+    forgeries.forge_value(manifest if which == "manifest.json" else checkpoint, pick, value, delete)
+    if isinstance(manifest, dict):
+        manifest["run_sha256"] = run_sha256(manifest)
+        checkpoint["run_sha256"] = manifest["run_sha256"]
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    (folder / "checkpoint.json").write_text(signed_json(checkpoint))
+    for read in (read_record, lambda f: list_runs(f.parent, []), lambda f: Run.open(f).close()):
+        try:
+            read(folder)
+        except RunRecordError as err:
+            assert "\n" not in str(err)

@@ -151,3 +151,87 @@ def test_cli_show_of_a_forged_map_is_one_line(m, capsys):
 
 def test_hexlab_errors_stay_one_family():
     assert issubclass(RunRecordError, HexlabError)
+
+
+# ------------------------------------------------------------------ fuzz: arbitrary edits never crash a reader
+
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+def _apply(data: bytes, edits) -> bytes:
+    for at, insert, cut in edits:
+        at = at % (len(data) + 1)
+        data = data[:at] + insert + data[at + cut:]
+    return data
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(which=st.sampled_from(["manifest.json", "checkpoint.json", "archive.npz"]),
+       edits=st.lists(st.tuples(st.integers(0, 40_000), st.binary(max_size=6), st.integers(0, 6)), min_size=1,
+                      max_size=3),
+       replace=st.booleans(), junk=st.binary(max_size=400), resign=st.booleans())
+def test_fuzz_map_record_files(built, tmp_path, which, edits, replace, junk, resign):
+    """An edited or garbage map file is read correctly or refused with one RunRecordError line: nothing else."""
+    folder = tmp_path / "m"
+    folder.mkdir(exist_ok=True)
+    for name in ("manifest.json", "checkpoint.json", "archive.npz"):
+        data = (built / name).read_bytes()
+        (folder / name).write_bytes((junk if replace else _apply(data, edits)) if name == which else data)
+    if resign and which != "archive.npz":  # a careful forger: the edit, with the hashes recomputed
+        try:
+            doc = json.loads((folder / which).read_bytes())
+        except ValueError:
+            doc = None
+        if isinstance(doc, dict):
+            from hexlab.illumination_record import map_sha256
+            from hexlab.records import signed_json
+
+            if which == "checkpoint.json":
+                doc.pop("sha256", None)
+                (folder / which).write_text(signed_json(doc))
+            else:
+                doc["map_sha256"] = map_sha256(doc)
+                (folder / which).write_text(json.dumps(doc))
+    try:
+        record = read_illumination(folder)
+        read_elites(folder)
+    except RunRecordError as err:
+        assert "\n" not in str(err)
+        return
+    assert record["evaluations"] == 200
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(which=st.sampled_from(["manifest.json", "checkpoint.json"]), pick=st.integers(0, 10_000),
+       value=st.sampled_from(forgeries.JUNK_VALUES), delete=st.booleans())
+def test_fuzz_map_record_values_with_the_hashes_recomputed(built, tmp_path, which, pick, value, delete):
+    """Any one value of a map's manifest or checkpoint replaced (or a key deleted) and every hash recomputed:
+    the readers give a record or one RunRecordError line, never another exception."""
+    from hexlab.illumination_record import map_sha256
+    from hexlab.records import signed_json
+
+    folder = tmp_path / "m"
+    if not folder.exists():
+        shutil.copytree(built, folder)
+    for name in ("manifest.json", "checkpoint.json"):
+        (folder / name).write_bytes((built / name).read_bytes())
+    doc = json.loads((folder / which).read_text())
+    doc.pop("sha256", None)
+    forgeries.forge_value(doc, pick, value, delete)
+    if which == "checkpoint.json":
+        (folder / which).write_text(signed_json(doc))
+    else:
+        doc["map_sha256"] = map_sha256(doc)
+        manifest = doc
+        (folder / which).write_text(json.dumps(manifest))
+        check = json.loads((folder / "checkpoint.json").read_text())  # the checkpoint names the manifest's hash
+        check.pop("sha256")
+        check["map_sha256"] = map_sha256(manifest) if isinstance(manifest, dict) else check["map_sha256"]
+        (folder / "checkpoint.json").write_text(signed_json(check))
+    for read in (read_illumination, read_elites, summarize_illumination, load_map):
+        try:
+            read(folder)
+        except RunRecordError as err:
+            assert "\n" not in str(err)

@@ -198,3 +198,24 @@ def test_a_plug_in_strategy_study_is_reported_with_its_plugin_named(tmp_path, ca
     report = hexlab("report", out, "--out", tmp_path / "r.html", "--plugin", plugin)
     assert report.returncode == 0, report.stderr
     assert (tmp_path / "r.html").is_file()
+
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(pick=st.integers(0, 10_000), value=st.sampled_from(forgeries.JUNK_VALUES), delete=st.booleans())
+def test_fuzz_study_description_values(built, tmp_path, pick, value, delete):
+    """Any one value of study.json replaced (or deleted): the report's check gives the study or one line."""
+    import json
+
+    folder = tmp_path / "s"
+    if not folder.exists():
+        shutil.copytree(built, folder)
+    doc = json.loads((built / STUDY_FILE).read_text())
+    forgeries.forge_value(doc, pick, value, delete)
+    (folder / STUDY_FILE).write_text(json.dumps(doc))
+    try:
+        verify_study(folder)
+    except RunRecordError as err:
+        assert "\n" not in str(err)

@@ -164,6 +164,11 @@ CASES: dict[str, Case] = {
                                "NaN is not a JSON number"),
     "score --param 40 deep": Case(0, lambda t: ["score", "preset:tripod", "--param", "target_mm=" + "[" * 40
                                                 + "]" * 40], "nested deeper than 32"),
+    "score --param cycles=1e9": Case(0, lambda t: ["score", "preset:tripod", "--strategy", "paper", "--param",
+                                                    "cycles=1000000000"], "'cycles' must be at most 10,000"),
+    "score --param a number too large for a float": Case(0, lambda t: ["score", "preset:tripod", "--strategy",
+                                                                       "paper", "--param", "efficiency_base=" + "9" * 20],
+                                                         "ok"),
     "sweep --set nested 60,000 deep": Case(0, lambda t: ["sweep", "--set", f"population_size={DEEP}", "--out",
                                                          str(t / "s")], "--set population_size"),
     "sweep --set 5,000 digits": Case(0, lambda t: ["sweep", "--set", f"population_size={LONG}", "--out",

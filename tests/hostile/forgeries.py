@@ -213,3 +213,36 @@ MAP = {
                                                "declares"),
     "archive zip bomb, rehashed": (lambda f: write_archive(f, data=_bomb()), "unpacks to 80,000,"),
 }
+
+
+# ------------------------------------------------------------------ one value replaced (the fuzz tests)
+
+
+#: What a forger or a careless edit puts in place of a record's value.
+JUNK_VALUES = [None, "x", -1, 0, 1e300, [], {}, True, 2 ** 70, [[[[1]]]], {"a": None}, 1.5, "\u202e", "nosuch",
+               ["x", [1]]]
+
+
+def paths(doc, prefix=()):
+    """Every path (dict keys, the first 3 indices of lists) to a value inside a JSON document."""
+    if prefix:
+        yield prefix
+    if isinstance(doc, dict):
+        for key, value in doc.items():
+            yield from paths(value, prefix + (key,))
+    elif isinstance(doc, list):
+        for i, value in enumerate(doc[:3]):
+            yield from paths(value, prefix + (i,))
+
+
+def forge_value(doc, pick: int, value, delete: bool, keep=("sha256", "run_sha256", "map_sha256")) -> None:
+    """Replace the ``pick``-th value of ``doc`` (modulo their number) by ``value``, or delete its key."""
+    found = [p for p in paths(doc) if p[0] not in keep]
+    path = found[pick % len(found)]
+    parent = doc
+    for key in path[:-1]:
+        parent = parent[key]
+    if delete and isinstance(parent, dict):
+        del parent[path[-1]]
+    else:
+        parent[path[-1]] = value
